@@ -1,0 +1,68 @@
+# SPDX-License-Identifier: MIT
+cmake_minimum_required(VERSION 3.25)
+project(vertexpipe VERSION 0.1.0
+        DESCRIPTION "Fused SIMD vertex processing: skinning, normals, texgen, texture matrix"
+        LANGUAGES CXX)
+
+# Tests, bench and tools default on only when vertexpipe is the top-level project, so an engine
+# that add_subdirectory()s it builds the library alone. Parent-set values win (CMP0077 is NEW).
+option(VERTEXPIPE_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
+option(VERTEXPIPE_BUILD_BENCH "Build vertexpipe-bench" ${PROJECT_IS_TOP_LEVEL})
+option(VERTEXPIPE_BUILD_TOOLS "Build the mesh I/O library and the vertexpipe tool" ${PROJECT_IS_TOP_LEVEL})
+option(VERTEXPIPE_INSTALL "Generate install and package-config rules" ${PROJECT_IS_TOP_LEVEL})
+option(VERTEXPIPE_SCALAR_ONLY "Build only the portable scalar kernel (no SIMD)" OFF)
+option(VERTEXPIPE_ENABLE_AVX512 "Build the AVX-512 kernel" ON)
+option(VERTEXPIPE_SHARED "Build a shared library with hidden symbols" OFF)
+option(VERTEXPIPE_WERROR "Treat warnings as errors (on in CI, off by default)" OFF)
+option(VERTEXPIPE_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+set(VERTEXPIPE_SANITIZE "" CACHE STRING "Sanitizers for the whole build, e.g. address;undefined")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES AND PROJECT_IS_TOP_LEVEL)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_EXTENSIONS OFF)
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+
+find_package(glm CONFIG REQUIRED)
+
+# Warnings for vertexpipe's own targets only; never exported to consumers.
+add_library(vertexpipe_warnings INTERFACE)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(vertexpipe_warnings INTERFACE -Wall -Wextra -Wshadow
+                         $<$<BOOL:${VERTEXPIPE_WERROR}>:-Werror>)
+elseif(MSVC)
+  target_compile_options(vertexpipe_warnings INTERFACE /W4 $<$<BOOL:${VERTEXPIPE_WERROR}>:/WX>)
+endif()
+
+if(VERTEXPIPE_SANITIZE)
+  list(JOIN VERTEXPIPE_SANITIZE "," _vp_sanitizers)
+  add_compile_options(-fsanitize=${_vp_sanitizers} -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${_vp_sanitizers})
+endif()
+
+add_subdirectory(src)
+
+if(VERTEXPIPE_BUILD_TESTS OR VERTEXPIPE_BUILD_BENCH OR VERTEXPIPE_BUILD_TOOLS)
+  add_subdirectory(src/meshdata)
+endif()
+if(VERTEXPIPE_BUILD_TOOLS AND EXISTS ${PROJECT_SOURCE_DIR}/src/io/CMakeLists.txt)
+  add_subdirectory(src/io)
+  add_subdirectory(tools)
+endif()
+if(VERTEXPIPE_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+if(VERTEXPIPE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(VERTEXPIPE_INSTALL AND EXISTS ${PROJECT_SOURCE_DIR}/cmake/install.cmake)
+  include(install)
+endif()
+
+message(STATUS "vertexpipe ${PROJECT_VERSION}: scalar-only=${VERTEXPIPE_SCALAR_ONLY} "
+               "avx512=${VERTEXPIPE_ENABLE_AVX512} shared=${VERTEXPIPE_SHARED} "
+               "tests=${VERTEXPIPE_BUILD_TESTS} bench=${VERTEXPIPE_BUILD_BENCH} "
+               "tools=${VERTEXPIPE_BUILD_TOOLS} sanitize='${VERTEXPIPE_SANITIZE}'")

@@ -1,0 +1,25 @@
+# SPDX-License-Identifier: MIT
+# The core library: the plan, CPU detection, threads helper, skinning scan, sphere-map helpers,
+# and the per-ISA kernels (src/kernels). Depends on GLM headers only.
+if(VERTEXPIPE_SHARED)
+  add_library(vertexpipe SHARED)
+  set_target_properties(vertexpipe PROPERTIES CXX_VISIBILITY_PRESET hidden
+                                              VISIBILITY_INLINES_HIDDEN ON
+                                              VERSION ${PROJECT_VERSION}
+                                              SOVERSION ${PROJECT_VERSION_MAJOR})
+  target_compile_definitions(vertexpipe PUBLIC VERTEXPIPE_SHARED PRIVATE VERTEXPIPE_BUILDING)
+else()
+  add_library(vertexpipe STATIC)
+endif()
+add_library(vertexpipe::vertexpipe ALIAS vertexpipe)
+
+target_sources(vertexpipe PRIVATE plan.cpp cpu.cpp status.cpp threads.cpp scan.cpp spheremap.cpp)
+target_include_directories(vertexpipe
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_features(vertexpipe PUBLIC cxx_std_17)
+target_link_libraries(vertexpipe PUBLIC glm::glm PRIVATE vertexpipe_warnings)
+set_target_properties(vertexpipe PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_subdirectory(kernels)
+add_subdirectory(reference)

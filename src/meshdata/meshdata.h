@@ -1,0 +1,89 @@
+// SPDX-License-Identifier: MIT
+// Mesh data for tests, the benchmark and the tools (not part of the core library): an owning
+// structure-of-arrays container, procedural meshes (the article's torus, a sphere, a synthetic
+// skinned cloud) and the default scene. Deterministic: the same seed gives the same bytes on
+// every machine (own generator, no <random> distributions, whose output is library-defined).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/mat4x4.hpp>
+
+#include "vertexpipe/vertexpipe.h"
+
+namespace vertexpipe::meshdata {
+
+struct MeshData {
+  std::string name;
+  std::vector<float> position[3];
+  std::vector<float> normal[3];
+  std::vector<float> texcoord[2];
+  uint32_t influences = 0;  // 0..4
+  uint32_t bone_count = 0;  // palette size when influences > 0
+  // Bone indices of each influence, in both widths (u8 only filled when bone_count <= 256).
+  std::vector<uint8_t> index_u8[4];
+  std::vector<uint16_t> index_u16[4];
+  std::vector<float> weight[4];      // all `influences` weights stored (explicit)
+  std::vector<uint32_t> triangles;   // 3 indices per triangle; may be empty (point clouds)
+  std::vector<glm::mat4> palette;    // object-to-world bone matrices for the mesh's frame
+
+  size_t vertexCount() const { return position[0].size(); }
+  // Input streams for `scene`: only what the scene uses (the other streams stay empty), with
+  // the index width of scene.index_type and, for implicit-last weights, influences - 1 weights.
+  InputStreams streams(const SceneDesc& scene) const;
+};
+
+// Owning output storage with the streams a scene needs.
+struct OutputData {
+  std::vector<float> position[3], clip[4], normal[3], texcoord[4];
+  void allocate(const SceneDesc& scene, size_t vertex_count);
+  OutputStreams streams();
+};
+
+// A small deterministic generator (splitmix64): identical sequences everywhere.
+class Rng {
+ public:
+  explicit Rng(uint64_t seed) : state_(seed) {}
+  uint64_t next();
+  float uniform();                   // [0, 1)
+  float uniform(float lo, float hi);  // [lo, hi)
+  uint32_t below(uint32_t n);        // [0, n)
+
+ private:
+  uint64_t state_;
+};
+
+// The article's torus: ring radius `major` around the y axis, tube radius `minor`, `rings`
+// segments around the ring and `sides` around the tube. Unit normals, (u, v) in [0,1].
+MeshData makeTorus(float major = 1.0f, float minor = 0.4f, uint32_t rings = 96,
+                   uint32_t sides = 48);
+// A UV sphere of `radius` with `stacks` x `slices` segments.
+MeshData makeSphere(float radius = 1.0f, uint32_t stacks = 32, uint32_t slices = 64);
+// `vertices` random points in [-1,1]^3 with random unit normals, `influences` random distinct
+// bones out of `bones` each, random positive weights that sum to one, and a random palette of
+// rigid bones with a mild uniform scale (0.9..1.1) and translations in [-1,1].
+MeshData makeSkinned(size_t vertices, uint32_t bones = 64, uint32_t influences = 4,
+                     uint64_t seed = 0x5eed);
+
+// A complete workload: a mesh, what its scene needs, and one frame of matrices.
+struct Workload {
+  std::string name;
+  MeshData mesh;
+  SceneDesc scene;
+  glm::mat4 world{1.0f}, view{1.0f}, projection{1.0f}, texture{1.0f};
+  FrameConstants frame() const;  // points into mesh.palette: valid while the workload lives
+};
+
+// The default scene: the article's reflective torus, left-handed (Direct3D), tilted towards a
+// camera at distance 4, camera-space reflection with a local viewer, the linear sphere-map
+// texture matrix (scale 1/4, the first-order match), 2 texcoords, position out, refined.
+Workload defaultTorusScene();
+// The synthetic skinned workload of the benchmark and the speed targets: the full pipeline
+// (normals, normalize, local reflection, 2-output sphere-map matrix, camera-space position).
+Workload skinnedScene(size_t vertices, uint32_t bones = 64, uint32_t influences = 4,
+                      uint64_t seed = 0x5eed);
+
+}  // namespace vertexpipe::meshdata
