@@ -44,11 +44,16 @@ endif()
 
 add_subdirectory(src)
 
+# Support libraries for tests, bench and tools; never installed. src/io needs OpenMesh and
+# Assimp; meshdata and metrics need GLM only.
 if(VERTEXPIPE_BUILD_TESTS OR VERTEXPIPE_BUILD_BENCH OR VERTEXPIPE_BUILD_TOOLS)
-  add_subdirectory(src/meshdata)
+  foreach(support meshdata metrics io)
+    if(EXISTS ${PROJECT_SOURCE_DIR}/src/${support}/CMakeLists.txt)
+      add_subdirectory(src/${support})
+    endif()
+  endforeach()
 endif()
-if(VERTEXPIPE_BUILD_TOOLS AND EXISTS ${PROJECT_SOURCE_DIR}/src/io/CMakeLists.txt)
-  add_subdirectory(src/io)
+if(VERTEXPIPE_BUILD_TOOLS)
   add_subdirectory(tools)
 endif()
 if(VERTEXPIPE_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
