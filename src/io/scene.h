@@ -1,0 +1,86 @@
+// SPDX-License-Identifier: MIT
+// Scene files: a JSON document naming the mesh, the frame (animation time, world, camera,
+// projection) and what the scene requires of the pipeline. Every key is optional unless marked;
+// unknown keys and bad values are errors that give the key's JSON pointer, e.g.
+// "torus.json: /camera/eye/1: expected a number".
+//
+// {
+//   "mesh": "torus.obj",            // required; relative to the scene file, or "builtin:torus",
+//                                   // "builtin:sphere", "builtin:tube" (meshdata generators)
+//   "time": 0.5,                    // animation time in seconds (skinned meshes), default 0
+//   "animation": 0,                 // which animation of the file, default 0
+//   "handedness": "left",           // "left" (Direct3D, default) or "right" (OpenGL)
+//   "world": {"translate": [x,y,z], "rotate": {"axis": [x,y,z], "degrees": d},
+//             "scale": s or [x,y,z]}           // applied T * R * S; or {"matrix": [16 floats]}
+//   "camera": {"eye": [..], "target": [..], "up": [..]}   // lookAt of the scene's handedness,
+//             or {"matrix": [16 floats]}                   // the view matrix
+//   "projection": {"type": "perspective", "fov_y_degrees": 50, "aspect": 1.333, "near": 0.1,
+//                  "far": 100}      // left-handed: depth 0..1 (D3D); right-handed: -1..1 (GL)
+//              or {"type": "orthographic", "left","right","bottom","top","near","far"}
+//              or {"matrix": [16 floats]}
+//   "skinning": {"influences": 0..4 (default: the mesh's), "weights": "explicit" |
+//                "implicit_last", "index_type": "u8" | "u16" (default: u8 when it fits),
+//                "normal_matrix": "inverse_transpose" | "bone_matrix"},
+//   "normalize": true,
+//   "texgen": {"mode": "none" | "pass_through" | "camera_normal" | "camera_position" |
+//                      "reflection" | "sphere_map", "viewer": "local" | "orthogonal"},
+//   "texture": {"matrix": [16 floats]                  // column-major, GLM order
+//               or "sphere_map": {"source": "linear" | "exact", "scale": 0.25,
+//                   "trim": 0.99 or {"texels": 256, "margin": 1},
+//                   "ellipse": [x, y], "atlas": {"columns": a, "rows": b, "column": i, "row": j}},
+//               "count": 2..4, "projected": false, "divide_per_vertex": false},
+//   "outputs": ["position", "clip", "normal", "texcoord"],   // default ["position"]
+//   "precision": "fast" | "refined" | "exact" | "deterministic",  // default "refined"
+//   "isa": "auto" | "scalar" | "sse4.1" | "avx2" | "avx512"       // default "auto"
+// }
+//
+// Matrices written as 16 numbers are column-major (GLM storage), which is also the order of a
+// Direct3D D3DMATRIX's 16 floats (see vertexpipe.h). The sphere-map texture matrix's handedness
+// is the scene's.
+#pragma once
+
+#include <cstddef>
+#include <string>
+
+#include <glm/mat4x4.hpp>
+
+#include "meshdata.h"
+#include "mesh_io.h"
+#include "result.h"
+#include "vertexpipe/vertexpipe.h"
+
+namespace vertexpipe::io {
+
+// The parsed file, before the mesh is loaded. Pure data: parseScene() reads no other file.
+struct SceneSpec {
+  std::string mesh;          // as written in the file ("torus.obj", "builtin:torus")
+  std::string mesh_path;     // resolved against the scene's directory; == mesh for builtins
+  double time_seconds = 0.0;
+  uint32_t animation = 0;
+  bool influences_from_mesh = true;  // "skinning/influences" absent: use the mesh's
+  bool index_type_from_mesh = true;  // "skinning/index_type" absent: u8 when bones fit
+  SceneDesc scene;           // influences/bone_count/index_type completed by buildScene()
+  PlanOptions options;       // the ISA (honour_environment stays true for "auto")
+  glm::mat4 world{1.0f}, view{1.0f}, projection{1.0f}, texture{1.0f};
+};
+
+// The scene ready to run: the mesh loaded, SceneDesc completed from the mesh, the palette at
+// the scene's time with the world matrix folded in. workload.frame() gives the FrameConstants.
+struct Scene {
+  std::string source;  // the scene file (or the name given to the parser)
+  SceneSpec spec;
+  meshdata::Workload workload;
+  PlanOptions options;
+  Skinning skinning;       // the load report of a skinned mesh
+  std::string loader;      // "builtin", "openmesh" or "assimp"
+};
+
+// Parses JSON text; `name` is used in messages and its directory resolves the mesh path.
+Result parseScene(const std::string& text, const std::string& name, SceneSpec* out);
+// Loads the spec's mesh and completes the scene (fails if the scene asks for more influences
+// than the mesh has, or for texcoords the mesh lacks).
+Result buildScene(const SceneSpec& spec, const std::string& name, Scene* out);
+// Reads the file, then parseScene() and buildScene().
+Result loadScene(const std::string& path, Scene* out);
+
+}  // namespace vertexpipe::io
