@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include <glm/mat3x3.hpp>
@@ -61,5 +62,133 @@ struct OutputBuffers {
   void allocate(const SceneDesc& scene, size_t vertex_count);
   OutputArrays<T> arrays();
 };
+
+// ---------------------------------------------------------------------------------------------
+// The stages, in pipeline order. run() calls them once per vertex; tests call them directly.
+// Vectors are glm::vec<N, T>; every input value a stage reads from a stream is a float widened
+// to T.
+
+template <class T>
+using Vec2 = glm::vec<2, T>;
+template <class T>
+using Vec3 = glm::vec<3, T>;
+template <class T>
+using Vec4 = glm::vec<4, T>;
+template <class T>
+using Mat3 = glm::mat<3, 3, T>;
+template <class T>
+using Mat4 = glm::mat<4, 4, T>;
+
+// --- Frame preparation ------------------------------------------------------------------------
+
+// `view * model` in T, with the last row of both taken as (0, 0, 0, 1): bone, world and view
+// matrices are affine by contract, and a stray last row must not leak into the top three rows.
+template <class T>
+Mat4<T> modelViewMatrix(const glm::mat4& view, const glm::mat4& model);
+
+// det(m) * m^-T: the columns are the cross products of m's columns (b x c, c x a, a x b). It
+// points the way the inverse transpose points whenever that exists, and is finite always.
+glm::dmat3 cofactorMatrix(const glm::dmat3& m);
+
+// The normal matrix of a model-view 3x3, in double. kInverseTranspose: m^-T, or the cofactor
+// matrix when det(m) == 0 or an entry of m^-T exceeds FLT_MAX in magnitude (it would not fit
+// the float palette). kBoneMatrix: m itself.
+glm::dmat3 normalMatrix(const glm::dmat3& model_view, NormalMatrixMode mode);
+
+// --- Skinning ---------------------------------------------------------------------------------
+
+// The influences of one vertex, read and resolved: indices clamped, implicit weight filled in.
+template <class T>
+struct Influences {
+  uint32_t count = 0;  // 0..4; 0 means the single model-view matrix frame.skin[0], no weight
+  uint32_t bone[4] = {};
+  T weight[4] = {};
+};
+
+// An index at or past the palette clamps to the last bone (bone_count >= 1).
+uint32_t clampBoneIndex(uint32_t index, size_t bone_count);
+
+// Bone index of influence `j` of `vertex`, unclamped, from the u8 or u16 stream the scene names.
+uint32_t readBoneIndex(const SceneDesc& scene, const InputStreams& in, uint32_t j, size_t vertex);
+
+// The implied last weight 1 - (w[0] + w[1] + ...), summed left to right in T; 1 when
+// stored_count == 0. Never clamped: stored weights above 1 give a negative last weight.
+template <class T>
+T implicitLastWeight(const T* stored, uint32_t stored_count);
+
+// Reads scene.influences influences of `vertex`: indices clamped to `bone_count`, weights as
+// stored (explicit) or with the last one implied (implicit last). Never renormalised.
+template <class T>
+Influences<T> readInfluences(const SceneDesc& scene, const InputStreams& in, size_t vertex,
+                             size_t bone_count);
+
+// Camera-space position: sum_j w_j * (skin[bone_j] * [p, 1]).xyz, j ascending; with no
+// influences, (skin[0] * [p, 1]).xyz.
+template <class T>
+Vec3<T> skinPosition(const Frame<T>& frame, const Influences<T>& influences, const Vec3<T>& p);
+
+// Camera-space normal before normalization: sum_j w_j * normal[bone_j] * n (or normal[0] * n).
+template <class T>
+Vec3<T> skinNormal(const Frame<T>& frame, const Influences<T>& influences, const Vec3<T>& n);
+
+// --- Normalization ----------------------------------------------------------------------------
+
+// v / |v| with the project's rules: (0,0,0) stays (0,0,0); any Inf or NaN component gives
+// (NaN, NaN, NaN). The length is taken after an exact power-of-two scaling by the largest
+// |component|, so no finite input overflows or underflows (1e-30 and 1e30 included).
+template <class T>
+Vec3<T> normalizeOrZero(const Vec3<T>& v);
+
+// --- Generated texture coordinate -------------------------------------------------------------
+
+// The forward axis f of the camera: (0,0,1) left-handed, (0,0,-1) right-handed.
+template <class T>
+Vec3<T> forwardAxis(Handedness handedness);
+
+// reflect(i, n) = i - 2 (n . i) n.
+template <class T>
+Vec3<T> reflectVector(const Vec3<T>& i, const Vec3<T>& n);
+
+// Local viewer: reflect(normalizeOrZero(p_c), n_c), the eye-to-vertex direction reflected. A
+// vertex at the eye (p_c = 0) gives R = 0.
+template <class T>
+Vec3<T> reflectLocalViewer(const Vec3<T>& p_c, const Vec3<T>& n_c);
+
+// Orthogonal viewer: reflect(f, n_c); left-handed (-2 nz nx, -2 nz ny, 1 - 2 nz^2).
+template <class T>
+Vec3<T> reflectOrthogonalViewer(const Vec3<T>& n_c, Handedness handedness);
+
+// The exact sphere-map (s, t) of a reflection vector. Right-handed (GL_SPHERE_MAP):
+// m = 2 |(rx, ry, rz + 1)|, s = rx / m + 1/2, t = ry / m + 1/2. Left-handed: m = 2 |(rx, ry,
+// 1 - rz)| and t = 1/2 - ry / m (v points down). m == 0 gives (1/2, 1/2); the length is
+// prescaled like normalizeOrZero(), so a huge finite R does not overflow. A non-finite R
+// gives (NaN, NaN).
+template <class T>
+Vec2<T> sphereMapCoordinates(const Vec3<T>& r, Handedness handedness);
+
+// The coordinate t fed to the texture matrix, per scene.texgen (docs/semantics.md section 3):
+// pass-through (u, v, 1, 0); camera normal (n_c, 1); camera position (p_c, 1); reflection
+// (R, 1) per scene.viewer; sphere map (s, t, 0, 1) of R per scene.viewer. `n_c` is the normal
+// after the normalize stage (raw when the scene does not normalize). kNone gives (0, 0, 0, 0).
+template <class T>
+Vec4<T> generateTexcoord(const SceneDesc& scene, const Vec3<T>& p_c, const Vec3<T>& n_c,
+                         const Vec2<T>& uv);
+
+// --- Texture matrix and clip position ---------------------------------------------------------
+
+// texture * t, keeping components 0..count-1 (count 2..4); the others are returned as 0 and
+// run() does not write them. projected && divide_per_vertex: components 0..count-2 are divided
+// by component count-1 (IEEE: a zero divisor gives Inf or NaN) and component count-1 becomes 1.
+// projected alone changes nothing here: the divisor is emitted for the rasterizer.
+template <class T>
+Vec4<T> applyTextureMatrix(const Mat4<T>& texture, const Vec4<T>& t, uint32_t count, bool projected,
+                           bool divide_per_vertex);
+
+// projection * [p_c, 1], all four components.
+template <class T>
+Vec4<T> clipPosition(const Mat4<T>& projection, const Vec3<T>& p_c);
+
+// Whether the scene computes N_c at all: it outputs normals or its texgen reads them.
+bool sceneNeedsNormal(const SceneDesc& scene);
 
 }  // namespace vertexpipe::reference
