@@ -1,0 +1,90 @@
+// SPDX-License-Identifier: MIT
+// runParallel(): one plan over a mesh on several threads. Every vertex is computed
+// independently, so splitting the range cannot change a byte of the output; ranges start on
+// 64-vertex boundaries so each job's lane blocks (and cache lines of aligned streams) are the
+// ones a single run would use.
+#include <algorithm>
+#include <new>
+#include <system_error>
+#include <thread>
+#include <vector>
+
+#include "vertexpipe/vertexpipe.h"
+
+namespace vertexpipe {
+namespace {
+
+constexpr size_t kRangeAlignment = 64;
+
+struct ParallelRun {
+  const Plan* plan;
+  const Binding* binding;
+  size_t blocks;  // 64-vertex blocks in the mesh, the last one possibly partial
+  size_t jobs;
+  Status* results;  // one per job
+
+  // Job i gets blocks [i * blocks / jobs, (i + 1) * blocks / jobs): sizes differ by at most
+  // one block, and no job is empty because jobs <= blocks.
+  void runJob(size_t i) const {
+    const size_t n = binding->vertex_count;
+    const size_t first = std::min(n, (i * blocks / jobs) * kRangeAlignment);
+    const size_t end = std::min(n, ((i + 1) * blocks / jobs) * kRangeAlignment);
+    results[i] = plan->run(*binding, first, end - first);
+  }
+
+  static void entry(void* context, size_t i) { static_cast<const ParallelRun*>(context)->runJob(i); }
+};
+
+// The caller's thread takes job 0; if the system refuses a thread, its jobs run here too.
+void runOnOwnThreads(const ParallelRun& work) {
+  std::vector<std::thread> threads;
+  size_t spawned_until = 1;
+  try {
+    threads.reserve(work.jobs - 1);
+    for (; spawned_until < work.jobs; ++spawned_until) {
+      threads.emplace_back(&ParallelRun::runJob, &work, spawned_until);
+    }
+  } catch (const std::system_error&) {
+  } catch (const std::bad_alloc&) {
+  }
+  work.runJob(0);
+  for (size_t i = spawned_until; i < work.jobs; ++i) work.runJob(i);
+  for (std::thread& t : threads) t.join();
+}
+
+}  // namespace
+
+Status runParallel(const Plan& plan, const Binding& binding, size_t job_count,
+                   JobSubmitter submit, void* user) {
+  // An empty range runs every check of run() (plan ready, binding from this plan) without
+  // touching memory, so a bad call fails before any thread starts.
+  if (Status s = plan.run(binding, 0, 0); !s) return s;
+  const size_t n = binding.vertex_count;
+  if (n == 0) return Status{};
+  const size_t blocks = n / kRangeAlignment + (n % kRangeAlignment != 0 ? 1 : 0);
+  // hardware_concurrency() may return 0; treat a job count of 0 as "no parallelism".
+  const size_t jobs = std::clamp<size_t>(job_count, 1, blocks);
+  if (jobs == 1 && submit == nullptr) return plan.run(binding, 0, n);
+
+  // A job the submitter never runs keeps this status, so a lost job cannot pass as success.
+  const Status not_run{ErrorCode::kInvalidRange, "submit", "the submitter did not run every job",
+                       0};
+  std::vector<Status> results;
+  try {
+    results.assign(jobs, not_run);
+  } catch (const std::bad_alloc&) {
+    return Status{ErrorCode::kOutOfMemory, "job_count", "cannot allocate the job results", jobs};
+  }
+  ParallelRun work{&plan, &binding, blocks, jobs, results.data()};
+  if (submit != nullptr) {
+    submit(user, jobs, &ParallelRun::entry, &work);
+  } else {
+    runOnOwnThreads(work);
+  }
+  for (const Status& s : results) {
+    if (!s) return s;
+  }
+  return Status{};
+}
+
+}  // namespace vertexpipe
