@@ -18,7 +18,11 @@ target_include_directories(vertexpipe
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_features(vertexpipe PUBLIC cxx_std_17)
-target_link_libraries(vertexpipe PUBLIC glm::glm PRIVATE vertexpipe_warnings)
+# runParallel() uses std::thread. The warnings target is build-only: it must not appear in the
+# installed export (cmake/install.cmake), where a static library lists its private links.
+find_package(Threads REQUIRED)
+target_link_libraries(vertexpipe PUBLIC glm::glm
+                      PRIVATE Threads::Threads $<BUILD_INTERFACE:vertexpipe_warnings>)
 set_target_properties(vertexpipe PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_subdirectory(kernels)
