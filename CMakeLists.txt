@@ -35,6 +35,16 @@ elseif(MSVC)
   target_compile_options(vertexpipe_warnings INTERFACE /W4 $<$<BOOL:${VERTEXPIPE_WERROR}>:/WX>)
 endif()
 
+# libFuzzer targets (tests/fuzz) only find what the code they call is built to show: every
+# target gets coverage instrumentation and, unless other sanitizers were asked for, ASan+UBSan.
+# libFuzzer's main is linked into the fuzz targets alone. Other compilers: see tests/fuzz.
+if(VERTEXPIPE_BUILD_FUZZERS AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  if(NOT VERTEXPIPE_SANITIZE)
+    set(VERTEXPIPE_SANITIZE address undefined)
+  endif()
+  list(APPEND VERTEXPIPE_SANITIZE fuzzer-no-link)
+endif()
+
 if(VERTEXPIPE_SANITIZE)
   list(JOIN VERTEXPIPE_SANITIZE "," _vp_sanitizers)
   add_compile_options(-fsanitize=${_vp_sanitizers} -fno-omit-frame-pointer
