@@ -1,0 +1,55 @@
+# SPDX-License-Identifier: MIT
+# Install rules (VERTEXPIPE_INSTALL): the public headers, the library, the CMake package
+# (vertexpipe::vertexpipe through find_package(vertexpipe)) and a pkg-config file. Everything
+# goes into the component "vertexpipe", so `cmake --install <build> --component vertexpipe`
+# installs the library alone. The per-ISA kernels are object files inside the library and their
+# flags are private: a consumer compiles with no special options.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+set(_vp_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/vertexpipe)
+
+# reference.h stays behind: the reference pipeline is a test oracle, not part of the library.
+install(FILES include/vertexpipe/vertexpipe.h include/vertexpipe/export.h
+              include/vertexpipe/spheremap.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vertexpipe COMPONENT vertexpipe)
+
+install(TARGETS vertexpipe EXPORT vertexpipeTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT vertexpipe
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT vertexpipe
+                NAMELINK_COMPONENT vertexpipe
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT vertexpipe
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT vertexpipeTargets NAMESPACE vertexpipe:: DESTINATION ${_vp_cmake_dir}
+        COMPONENT vertexpipe)
+
+# glm::glm is part of the public interface (vertexpipe.h uses glm::mat4); Threads is a private
+# link of the static library that the consumer's link line still needs.
+file(WRITE ${PROJECT_BINARY_DIR}/vertexpipeConfig.cmake
+"# SPDX-License-Identifier: MIT
+# vertexpipe package: provides the imported target vertexpipe::vertexpipe.
+include(CMakeFindDependencyMacro)
+find_dependency(glm CONFIG)
+find_dependency(Threads)
+include(\${CMAKE_CURRENT_LIST_DIR}/vertexpipeTargets.cmake)
+")
+# 0.x releases break the API between minor versions, so only the same minor version matches.
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/vertexpipeConfigVersion.cmake
+                                 VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/vertexpipeConfig.cmake
+              ${PROJECT_BINARY_DIR}/vertexpipeConfigVersion.cmake
+        DESTINATION ${_vp_cmake_dir} COMPONENT vertexpipe)
+
+# pkg-config: the prefix is found relative to the .pc file, so the install stays relocatable.
+file(RELATIVE_PATH VERTEXPIPE_PC_PREFIX_FROM_PCDIR
+     /${CMAKE_INSTALL_LIBDIR}/pkgconfig /)
+string(REGEX REPLACE "/$" "" VERTEXPIPE_PC_PREFIX_FROM_PCDIR "${VERTEXPIPE_PC_PREFIX_FROM_PCDIR}")
+set(VERTEXPIPE_PC_CFLAGS "")
+if(VERTEXPIPE_SHARED)
+  set(VERTEXPIPE_PC_CFLAGS " -DVERTEXPIPE_SHARED")
+endif()
+set(VERTEXPIPE_PC_LIBS_PRIVATE "${CMAKE_THREAD_LIBS_INIT}")
+configure_file(${CMAKE_CURRENT_LIST_DIR}/vertexpipe.pc.in ${PROJECT_BINARY_DIR}/vertexpipe.pc
+               @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/vertexpipe.pc
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig COMPONENT vertexpipe)
