@@ -23,9 +23,13 @@ TEST(Metrics, PositionsAreRelativeToTheReferenceMagnitude) {
   EXPECT_NEAR(e.relative.max, 1.0 / 101.0, 1e-12);
   EXPECT_EQ(e.relative.worst_vertex, 1u);
   EXPECT_EQ(e.relative.p999, e.relative.max);  // fewer than 1000 samples: the max
+  // Ulps are counted at the reference's magnitude: near 0 the spacing is the denormal one, so
+  // 1e-33 against an exact 0 is a huge count.
+  EXPECT_EQ(e.ulps.worst_vertex, 2u);
   // |got - ref| = 1 where floats near 101 are 2^-17 apart.
-  EXPECT_DOUBLE_EQ(e.ulps.max, 131072.0);
-  EXPECT_EQ(e.ulps.non_finite, 0u);
+  const PositionErrors first_two = comparePositions(got, ref, 3, 2);
+  EXPECT_DOUBLE_EQ(first_two.ulps.max, 131072.0);
+  EXPECT_EQ(first_two.ulps.non_finite, 0u);
 }
 
 TEST(Metrics, DirectionsScoreAngleAndLength) {
