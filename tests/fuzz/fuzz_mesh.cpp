@@ -1,0 +1,116 @@
+// SPDX-License-Identifier: MIT
+// Fuzz target: one mesh loader, from memory. VERTEXPIPE_FUZZ_FORMAT (a compile definition, e.g.
+// "obj") is the extension of the name the bytes are loaded under, which picks the format.
+//
+// Beyond "no crash, no sanitizer report, no unbounded allocation", a load that succeeds must give
+// a mesh the rest of vertexpipe can use without further checks: streams of one length, triangle
+// indices inside the mesh, bone indices inside the palette, no more vertices than allowed. Then
+// the mesh goes through a plan exactly as the tools use it (MeshData::streams), which must bind
+// and run.
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "fuzz_input.h"
+#include "mesh_io.h"
+#include "meshdata.h"
+#include "vertexpipe/vertexpipe.h"
+
+#ifndef VERTEXPIPE_FUZZ_FORMAT
+#error "VERTEXPIPE_FUZZ_FORMAT must name the format, e.g. \"obj\""
+#endif
+
+namespace vertexpipe::fuzz {
+namespace {
+
+// Small enough that a fuzzed header cannot make a load slow, large enough for any seed.
+constexpr size_t kMaxVertices = size_t{1} << 16;
+
+template <class T>
+bool emptyOrSized(const std::vector<T>& v, size_t n) {
+  return v.empty() || v.size() == n;
+}
+
+void checkMesh(const meshdata::MeshData& mesh) {
+  const size_t n = mesh.vertexCount();
+  VERTEXPIPE_FUZZ_CHECK(n <= kMaxVertices, "the loader honours max_vertices");
+  VERTEXPIPE_FUZZ_CHECK(mesh.position[1].size() == n && mesh.position[2].size() == n,
+                        "positions have one length");
+  for (int c = 0; c < 3; ++c) {
+    VERTEXPIPE_FUZZ_CHECK(mesh.normal[c].size() == mesh.normal[0].size() &&
+                              emptyOrSized(mesh.normal[c], n),
+                          "normals are absent or one per vertex");
+  }
+  for (int c = 0; c < 2; ++c) {
+    VERTEXPIPE_FUZZ_CHECK(mesh.texcoord[c].size() == mesh.texcoord[0].size() &&
+                              emptyOrSized(mesh.texcoord[c], n),
+                          "texcoords are absent or one per vertex");
+  }
+  VERTEXPIPE_FUZZ_CHECK(mesh.triangles.size() % 3 == 0, "triangles come in threes");
+  VERTEXPIPE_FUZZ_CHECK(std::all_of(mesh.triangles.begin(), mesh.triangles.end(),
+                                    [n](uint32_t i) { return i < n; }),
+                        "triangle indices are vertices");
+  VERTEXPIPE_FUZZ_CHECK(mesh.influences <= 4, "at most 4 influences");
+  if (mesh.influences == 0) return;
+  VERTEXPIPE_FUZZ_CHECK(mesh.bone_count >= 1 && mesh.bone_count <= 65536, "palette size");
+  VERTEXPIPE_FUZZ_CHECK(mesh.palette.size() == mesh.bone_count, "one matrix per bone");
+  for (uint32_t j = 0; j < mesh.influences; ++j) {
+    VERTEXPIPE_FUZZ_CHECK(mesh.weight[j].size() == n, "one weight per vertex and influence");
+    VERTEXPIPE_FUZZ_CHECK(mesh.index_u16[j].size() == n, "one index per vertex and influence");
+    VERTEXPIPE_FUZZ_CHECK(std::all_of(mesh.index_u16[j].begin(), mesh.index_u16[j].end(),
+                                      [&](uint16_t b) { return b < mesh.bone_count; }),
+                          "bone indices are inside the palette");
+    VERTEXPIPE_FUZZ_CHECK(mesh.bone_count > 256 || mesh.index_u8[j] == std::vector<uint8_t>(
+                                                       mesh.index_u16[j].begin(),
+                                                       mesh.index_u16[j].end()),
+                          "u8 indices match the u16 ones when the palette fits");
+  }
+}
+
+// The mesh through a plan, the way the tools run a loaded mesh.
+void runMesh(const meshdata::MeshData& mesh) {
+  SceneDesc scene;
+  scene.influences = mesh.influences;
+  scene.bone_count = mesh.influences > 0 ? mesh.bone_count : 0;
+  scene.index_type = mesh.bone_count <= 256 ? IndexType::kU8 : IndexType::kU16;
+  scene.outputs = kOutputPosition;
+  if (!mesh.normal[0].empty()) {
+    scene.outputs |= kOutputNormal | kOutputTexcoord;
+    scene.texgen = TexGen::kSphereMap;
+  }
+  PlanOptions options;
+  options.honour_environment = false;
+  Plan plan;
+  VERTEXPIPE_FUZZ_CHECK(Plan::create(scene, options, &plan).ok(), "a loaded mesh's scene plans");
+  FrameConstants frame;
+  frame.bones = mesh.palette.data();
+  frame.bone_count = scene.bone_count;
+  frame.view[3][2] = 5.0f;  // the mesh in front of the camera
+  VERTEXPIPE_FUZZ_CHECK(plan.setFrame(frame).ok(), "a loaded palette is a valid frame");
+  meshdata::OutputData outputs;
+  outputs.allocate(scene, mesh.vertexCount());
+  const Status run = plan.run(mesh.streams(scene), outputs.streams(), mesh.vertexCount());
+  VERTEXPIPE_FUZZ_CHECK(run.ok(), "a loaded mesh binds and runs");
+}
+
+}  // namespace
+}  // namespace vertexpipe::fuzz
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  using namespace vertexpipe;
+  io::LoadOptions options;
+  options.max_vertices = fuzz::kMaxVertices;
+  io::LoadedMesh loaded;
+  const io::Result result =
+      io::loadMeshFromMemory(data, size, "fuzz." VERTEXPIPE_FUZZ_FORMAT, options, &loaded);
+  if (!result) {
+    VERTEXPIPE_FUZZ_CHECK(result.error.rfind("fuzz." VERTEXPIPE_FUZZ_FORMAT, 0) == 0,
+                          "load errors start with the file name");
+    return 0;
+  }
+  fuzz::checkMesh(loaded.mesh);
+  fuzz::runMesh(loaded.mesh);
+  return 0;
+}

@@ -1,0 +1,601 @@
+// SPDX-License-Identifier: MIT
+// Fuzz target: plan validation and the run it guards.
+//
+// The input picks a SceneDesc (mostly valid values, sometimes raw out-of-range ones), plan
+// options, a frame (palette size, null palette, singular or raw matrices), a vertex count (small,
+// or huge enough to overflow byte sizes) and, for every one of the 31 streams, what the caller
+// passes: what the scene needs, a fresh region of a perturbed size, any region of one shared
+// arena (so streams alias), a null pointer with a size, or a pointer with size 0. Then
+// create, setFrame, scanSkinning, bind and one of several ways to run. The bytes left over fill
+// the arena.
+//
+// What it checks, beyond "no crash, no sanitizer report":
+//   - bind() reads no stream data; scanSkinning() reads only [0, vertex_count) of the inputs;
+//     run() reads and writes only [first, first + count) of the bound streams. Everything else
+//     of the arena is ASan-poisoned during each call, so a stray access is reported where it
+//     happens (ASan granules are 8 bytes: accesses near a stream's ends may go unseen; the
+//     snapshot comparison below catches such writes in every build).
+//   - A call that fails writes nothing: the arena is byte-identical afterwards. A run that
+//     succeeds changes only the bytes of its output range.
+//   - What bind() accepts is safe independently of how the plan decided it: every stream given
+//     is empty or holds vertex_count elements, positions are present, and no output overlaps
+//     another output or an input.
+//   - run() fails before a successful setFrame(), on a range past the vertex count, and on
+//     another plan's binding.
+//   - Consistency of the kernels: a run split in two ranges, and runParallel() with any job
+//     count, give the bytes of one whole run; a deterministic-precision plan gives the same
+//     values on the scalar kernel as on the ISA chosen (NaN matches any NaN).
+#include <sanitizer/asan_interface.h>  // ASAN_(UN)POISON_MEMORY_REGION: no-ops without ASan
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include <glm/mat4x4.hpp>
+
+#include "fuzz_input.h"
+#include "vertexpipe/vertexpipe.h"
+
+namespace vertexpipe::fuzz {
+namespace {
+
+constexpr size_t kArenaBytes = size_t{64} << 10;
+constexpr size_t kMaxSmallVertexCount = 300;  // > 3 x 16 lanes + 1: every tail length
+constexpr size_t kMaxFrameBones = 65537;      // one past the largest valid palette
+
+// One stream as the caller passed it, in arena coordinates.
+struct Slot {
+  const char* name;
+  const void* data;
+  size_t size;  // elements
+  size_t element_size;
+  bool output;
+};
+
+class Arena {
+ public:
+  Arena() : bytes_(new uint8_t[kArenaBytes]) {}
+  ~Arena() { ASAN_UNPOISON_MEMORY_REGION(bytes_.get(), kArenaBytes); }
+  Arena(const Arena&) = delete;
+  Arena& operator=(const Arena&) = delete;
+
+  uint8_t* data() { return bytes_.get(); }
+  size_t offsetOf(const void* p) const {
+    return static_cast<size_t>(static_cast<const uint8_t*>(p) - bytes_.get());
+  }
+
+  // The bytes the next call may touch; the rest is poisoned. ASan tracks 8-byte granules and
+  // cannot mark a granule's tail alone, so allowed granules are widened outwards.
+  void allow(const std::vector<bool>& allowed_bytes) {
+    ASAN_POISON_MEMORY_REGION(bytes_.get(), kArenaBytes);
+    constexpr size_t kGranule = 8;
+    for (size_t g = 0; g < kArenaBytes; g += kGranule) {
+      const auto first = allowed_bytes.begin() + static_cast<std::ptrdiff_t>(g);
+      if (std::find(first, first + kGranule, true) != first + kGranule) {
+        ASAN_UNPOISON_MEMORY_REGION(bytes_.get() + g, kGranule);
+      }
+    }
+  }
+  void allowAll() { ASAN_UNPOISON_MEMORY_REGION(bytes_.get(), kArenaBytes); }
+
+  std::vector<uint8_t> snapshot() const {
+    return std::vector<uint8_t>(bytes_.get(), bytes_.get() + kArenaBytes);
+  }
+
+ private:
+  std::unique_ptr<uint8_t[]> bytes_;
+};
+
+template <class T>
+void addSlot(std::vector<Slot>* slots, const char* name, const Stream<T>& s, bool output) {
+  slots->push_back({name, s.data, s.size, sizeof(T), output});
+}
+
+std::vector<Slot> slotsOf(const InputStreams& in, const OutputStreams& out) {
+  static const char* const kIn[] = {"in.position", "in.normal", "in.texcoord", "in.index_u8",
+                                    "in.index_u16", "in.weight"};
+  static const char* const kOut[] = {"out.position", "out.clip", "out.normal", "out.texcoord"};
+  std::vector<Slot> slots;
+  for (const auto& s : in.position) addSlot(&slots, kIn[0], s, false);
+  for (const auto& s : in.normal) addSlot(&slots, kIn[1], s, false);
+  for (const auto& s : in.texcoord) addSlot(&slots, kIn[2], s, false);
+  for (const auto& s : in.bone_index_u8) addSlot(&slots, kIn[3], s, false);
+  for (const auto& s : in.bone_index_u16) addSlot(&slots, kIn[4], s, false);
+  for (const auto& s : in.weight) addSlot(&slots, kIn[5], s, false);
+  for (const auto& s : out.position) addSlot(&slots, kOut[0], s, true);
+  for (const auto& s : out.clip) addSlot(&slots, kOut[1], s, true);
+  for (const auto& s : out.normal) addSlot(&slots, kOut[2], s, true);
+  for (const auto& s : out.texcoord) addSlot(&slots, kOut[3], s, true);
+  return slots;
+}
+
+// Marks elements [first, first + count) of the selected slots, as far as each slot reaches.
+std::vector<bool> rangeBytes(const Arena& arena, const std::vector<Slot>& slots, size_t first,
+                             size_t count, bool inputs, bool outputs) {
+  std::vector<bool> bytes(kArenaBytes, false);
+  for (const Slot& s : slots) {
+    if (s.data == nullptr || first >= s.size || (s.output ? !outputs : !inputs)) continue;
+    const size_t begin = arena.offsetOf(s.data) + first * s.element_size;
+    const size_t elements = std::min(count, s.size - first);
+    std::fill_n(bytes.begin() + static_cast<std::ptrdiff_t>(begin), elements * s.element_size,
+                true);
+  }
+  return bytes;
+}
+
+void checkStatus(const Status& s) {
+  VERTEXPIPE_FUZZ_CHECK(s.field != nullptr && s.message != nullptr, "status strings are set");
+  VERTEXPIPE_FUZZ_CHECK(std::strlen(s.message) > 0, "status has a message");
+  VERTEXPIPE_FUZZ_CHECK(s.ok() == (s.code == ErrorCode::kOk), "ok() agrees with the code");
+  VERTEXPIPE_FUZZ_CHECK(errorCodeName(s.code) != nullptr, "every code has a name");
+}
+
+// Mostly a valid value of [0, n), sometimes a raw byte, so validation sees out-of-range enums.
+uint8_t takeChoice(FuzzInput& input, uint8_t n) {
+  const uint8_t b = input.byte();
+  return b < 240 ? static_cast<uint8_t>(b % n) : b;
+}
+
+SceneDesc takeScene(FuzzInput& input) {
+  SceneDesc scene;
+  scene.influences = takeChoice(input, 5);
+  scene.weight_mode = static_cast<WeightMode>(takeChoice(input, 2));
+  scene.index_type = static_cast<IndexType>(takeChoice(input, 2));
+  const uint8_t bones = input.byte();
+  if (bones < 200) {
+    scene.bone_count = scene.influences == 0 ? 0u : bones % 64u + 1u;
+  } else if (bones < 250) {
+    scene.bone_count = uint32_t{input.take<uint16_t>()} + 1u;  // 1..65536
+  } else {
+    scene.bone_count = input.take<uint32_t>();
+  }
+  scene.normal_matrix = static_cast<NormalMatrixMode>(takeChoice(input, 2));
+  scene.normalize = input.flag();
+  scene.texgen = static_cast<TexGen>(takeChoice(input, 6));
+  scene.viewer = static_cast<Viewer>(takeChoice(input, 2));
+  scene.handedness = static_cast<Handedness>(takeChoice(input, 2));
+  const uint8_t count = input.byte();
+  scene.texcoord_count = count < 240 ? 2u + count % 3u : count;
+  scene.projected = input.flag();
+  scene.divide_per_vertex = input.flag();
+  const uint8_t outputs = input.byte();
+  scene.outputs = outputs < 240 ? (outputs % 15u) + 1u : outputs;
+  scene.precision = static_cast<Precision>(takeChoice(input, 4));
+  return scene;
+}
+
+glm::mat4 takeMatrix(FuzzInput& input) {
+  glm::mat4 m(1.0f);
+  switch (input.byte() % 4) {
+    case 0:  // identity
+      break;
+    case 1:  // a nice affine matrix: scale and translation in [-2, 2)
+      for (int i = 0; i < 3; ++i) m[i][i] = (input.byte() - 128) / 64.0f;
+      for (int i = 0; i < 3; ++i) m[3][i] = (input.byte() - 128) / 64.0f;
+      break;
+    case 2:  // raw: NaN, Inf, denormals, huge
+      for (int c = 0; c < 4; ++c) {
+        for (int r = 0; r < 4; ++r) m[c][r] = input.take<float>();
+      }
+      break;
+    default:  // singular: one axis scaled to zero
+      m[input.byte() % 3] = glm::vec4(0.0f);
+      break;
+  }
+  return m;
+}
+
+// What a caller that follows the header would pass for this scene (a guess, used only to make
+// valid bindings likely; the checks never rely on it).
+struct Needs {
+  bool normal = false, texcoord = false;
+  uint32_t index_u8 = 0, index_u16 = 0, weights = 0;
+  bool out_position = false, out_clip = false, out_normal = false;
+  uint32_t out_texcoord = 0;
+};
+
+Needs needsOf(const SceneDesc& scene) {
+  Needs n;
+  const uint32_t influences = std::min(scene.influences, 4u);
+  const bool texgen_normal = scene.texgen == TexGen::kCameraSpaceNormal ||
+                             scene.texgen == TexGen::kReflection ||
+                             scene.texgen == TexGen::kSphereMap;
+  n.out_position = (scene.outputs & kOutputPosition) != 0;
+  n.out_clip = (scene.outputs & kOutputClip) != 0;
+  n.out_normal = (scene.outputs & kOutputNormal) != 0;
+  n.out_texcoord = (scene.outputs & kOutputTexcoord) != 0 ? std::min(scene.texcoord_count, 4u) : 0;
+  n.normal = n.out_normal || (n.out_texcoord > 0 && texgen_normal);
+  n.texcoord = n.out_texcoord > 0 && scene.texgen == TexGen::kPassThrough;
+  (scene.index_type == IndexType::kU16 ? n.index_u16 : n.index_u8) = influences;
+  n.weights = scene.weight_mode == WeightMode::kImplicitLast && influences > 0 ? influences - 1
+                                                                               : influences;
+  return n;
+}
+
+// Places streams in the arena as the input says.
+class StreamPlacer {
+ public:
+  StreamPlacer(FuzzInput& input, Arena& arena, size_t vertex_count)
+      : input_(input), arena_(arena), vertex_count_(vertex_count) {}
+
+  template <class T>
+  void place(Stream<T>* s, bool needed) {
+    const uint8_t mode = input_.byte();
+    const size_t misalign = mode >> 3;  // elements past a 64-byte boundary
+    switch (mode % 8) {
+      case 5:  // present whether needed or not, size off by -2..+2
+        *s = fresh<T>(misalign, perturb(vertex_count_));
+        break;
+      case 6: {  // anywhere: overlaps other streams
+        const size_t elements = kArenaBytes / sizeof(T);
+        const size_t offset = input_.take<uint16_t>() % elements;
+        const size_t size = input_.take<uint16_t>() % (elements - offset + 1);
+        *s = {reinterpret_cast<T*>(arena_.data() + offset * sizeof(T)), size};
+        break;
+      }
+      case 7:  // null with a size, or a pointer with size 0
+        if (misalign % 2 == 0) {
+          *s = {nullptr, misalign / 2 + 1};
+        } else {
+          *s = {reinterpret_cast<T*>(arena_.data()), 0};
+        }
+        break;
+      default:  // what the scene needs
+        *s = needed ? fresh<T>(misalign, vertex_count_) : Stream<T>{};
+        break;
+    }
+  }
+
+ private:
+  size_t perturb(size_t n) {
+    const int delta = static_cast<int>(input_.byte() % 5) - 2;
+    return delta < 0 && n < size_t(-delta) ? 0 : n + static_cast<size_t>(delta);
+  }
+
+  // The next unused region; shortened to what is left when the arena is full.
+  template <class T>
+  Stream<T> fresh(size_t misalign, size_t size) {
+    size_t begin = (cursor_ + 63) / 64 * 64 + misalign * sizeof(T);
+    begin = std::min(begin, kArenaBytes) / sizeof(T) * sizeof(T);
+    const size_t fits = (kArenaBytes - begin) / sizeof(T);
+    size = std::min(size, fits);
+    cursor_ = begin + size * sizeof(T);
+    return {reinterpret_cast<T*>(arena_.data() + begin), size};
+  }
+
+  FuzzInput& input_;
+  Arena& arena_;
+  size_t vertex_count_;
+  size_t cursor_ = 0;
+};
+
+void placeStreams(FuzzInput& input, Arena& arena, const SceneDesc& scene, size_t vertex_count,
+                  InputStreams* in, OutputStreams* out) {
+  const Needs n = needsOf(scene);
+  StreamPlacer placer(input, arena, vertex_count);
+  for (auto& s : in->position) placer.place(&s, true);
+  for (auto& s : in->normal) placer.place(&s, n.normal);
+  for (auto& s : in->texcoord) placer.place(&s, n.texcoord);
+  for (uint32_t j = 0; j < 4; ++j) placer.place(&in->bone_index_u8[j], j < n.index_u8);
+  for (uint32_t j = 0; j < 4; ++j) placer.place(&in->bone_index_u16[j], j < n.index_u16);
+  for (uint32_t j = 0; j < 4; ++j) placer.place(&in->weight[j], j < n.weights);
+  for (auto& s : out->position) placer.place(&s, n.out_position);
+  for (auto& s : out->clip) placer.place(&s, n.out_clip);
+  for (auto& s : out->normal) placer.place(&s, n.out_normal);
+  for (uint32_t j = 0; j < 4; ++j) placer.place(&out->texcoord[j], j < n.out_texcoord);
+}
+
+// The arena's content: the input's last bytes as they are, or as small floats in [-2, 2).
+void fillArena(FuzzInput& input, Arena& arena) {
+  const bool raw = input.flag();
+  const uint8_t* rest = input.rest();
+  const size_t n = input.remaining();
+  uint8_t* bytes = arena.data();
+  if (n == 0) {
+    std::fill_n(bytes, kArenaBytes, uint8_t{0x3f});  // 0.747 as floats, index 63
+  } else if (raw) {
+    for (size_t i = 0; i < kArenaBytes; ++i) bytes[i] = rest[i % n];
+  } else {
+    for (size_t i = 0; i < kArenaBytes / sizeof(float); ++i) {
+      const float value = (rest[i % n] - 128) / 64.0f;
+      std::memcpy(bytes + i * sizeof(float), &value, sizeof(float));
+    }
+  }
+}
+
+// What bind() accepted must be safe to run, whatever the plan's reasoning.
+void checkAcceptedBinding(const Arena& arena, const std::vector<Slot>& slots,
+                          size_t vertex_count) {
+  for (const Slot& s : slots) {
+    VERTEXPIPE_FUZZ_CHECK(s.data != nullptr ? s.size >= vertex_count : s.size == 0,
+                          "accepted streams are empty or long enough");
+  }
+  VERTEXPIPE_FUZZ_CHECK(vertex_count == 0 || (slots[0].data && slots[1].data && slots[2].data),
+                        "accepted bindings have positions");
+  if (vertex_count == 0) return;
+  for (size_t a = 0; a < slots.size(); ++a) {
+    if (!slots[a].output || slots[a].data == nullptr) continue;
+    const size_t a_begin = arena.offsetOf(slots[a].data);
+    const size_t a_end = a_begin + vertex_count * slots[a].element_size;
+    for (size_t b = 0; b < slots.size(); ++b) {
+      if (a == b || slots[b].data == nullptr) continue;
+      const size_t b_begin = arena.offsetOf(slots[b].data);
+      const size_t b_end = b_begin + vertex_count * slots[b].element_size;
+      VERTEXPIPE_FUZZ_CHECK(a_end <= b_begin || b_end <= a_begin,
+                            "accepted outputs overlap nothing");
+    }
+  }
+}
+
+std::vector<uint8_t> outputBytes(const Arena& arena, const std::vector<bool>& mask) {
+  const std::vector<uint8_t> all = arena.snapshot();
+  std::vector<uint8_t> bytes;
+  for (size_t i = 0; i < kArenaBytes; ++i) {
+    if (mask[i]) bytes.push_back(all[i]);
+  }
+  return bytes;
+}
+
+// Float-wise equality where any NaN equals any NaN (payloads are not part of the contract).
+bool sameValues(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i + sizeof(float) <= a.size(); i += sizeof(float)) {
+    float x, y;
+    std::memcpy(&x, &a[i], sizeof(float));
+    std::memcpy(&y, &b[i], sizeof(float));
+    if (!(std::isnan(x) && std::isnan(y)) && std::memcmp(&x, &y, sizeof(float)) != 0) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// Runs job i for every i, serially, last to first: an engine's job system may use any order.
+void serialSubmitter(void*, size_t job_count, void (*job)(void*, size_t), void* context) {
+  for (size_t i = job_count; i-- > 0;) job(context, i);
+}
+
+class Case {
+ public:
+  Case(FuzzInput& input, Arena& arena) : input_(input), arena_(arena) {}
+
+  void run() {
+    scene_ = takeScene(input_);
+    options_.isa = static_cast<Isa>(takeChoice(input_, 5));
+    options_.honour_environment = false;  // the run must not depend on the caller's shell
+    const Status created = Plan::create(scene_, options_, &plan_);
+    checkStatus(created);
+    VERTEXPIPE_FUZZ_CHECK(created.ok() == plan_.valid(), "valid() tells whether create() did");
+    if (created) {
+      VERTEXPIPE_FUZZ_CHECK(isaSupported(plan_.isa()), "plans use supported ISAs only");
+      VERTEXPIPE_FUZZ_CHECK(options_.isa == Isa::kAuto || options_.isa == plan_.isa(),
+                            "a requested ISA is honoured or refused");
+      VERTEXPIPE_FUZZ_CHECK(std::strlen(plan_.describe()) > 0, "valid plans describe themselves");
+    }
+
+    takeFrame();
+    vertex_count_ = takeVertexCount();
+    placeStreams(input_, arena_, scene_, vertex_count_, &in_, &out_);
+    slots_ = slotsOf(in_, out_);
+    const uint8_t run_mode = input_.byte();
+    fillArena(input_, arena_);
+
+    scan();
+    Binding binding;
+    const Status bound = checkedCall([&] { return plan_.bind(in_, out_, vertex_count_, &binding); },
+                                     std::vector<bool>(kArenaBytes, false), false);
+    if (!created) {
+      VERTEXPIPE_FUZZ_CHECK(!bound, "bind() fails on a plan create() refused");
+      runWhole(binding);
+      return;
+    }
+    if (!bound) return;
+    checkAcceptedBinding(arena_, slots_, vertex_count_);
+    switch (run_mode % 7) {
+      case 0:
+        runWhole(binding);
+        break;
+      case 1: {
+        const size_t first = vertex_count_ == 0 ? 0 : input_.take<uint32_t>() % (vertex_count_ + 1);
+        runRange(binding, first, input_.take<uint32_t>() % (vertex_count_ - first + 1));
+        break;
+      }
+      case 2:  // past the end, or overflowing first + count
+        runRange(binding, input_.take<uint64_t>(), input_.take<uint64_t>());
+        break;
+      case 3:
+        checkedCall([&] { return plan_.run(in_, out_, vertex_count_); }, rangeMask(0, vertex_count_),
+                    true);
+        break;
+      case 4:
+        splitRun(binding, run_mode >> 3);
+        break;
+      case 5:
+        otherPlanRun(binding);
+        break;
+      default:
+        scalarAgreement(binding);
+        break;
+    }
+  }
+
+ private:
+  void takeFrame() {
+    const uint8_t mode = input_.byte();
+    size_t bones = std::min<size_t>(scene_.bone_count, kMaxFrameBones);
+    if (mode % 16 == 15) bones = input_.take<uint16_t>();
+    palette_.resize(bones);
+    for (glm::mat4& m : palette_) m = takeMatrix(input_);
+    frame_.bones = (mode % 32 == 14) ? nullptr : palette_.data();
+    frame_.bone_count = bones;
+    frame_.world = takeMatrix(input_);
+    frame_.view = takeMatrix(input_);
+    frame_.projection = takeMatrix(input_);
+    frame_.texture = takeMatrix(input_);
+    // Usually one call; sometimes none, or a second one with a palette one bone short (or a
+    // null one) whose failure must not break the frame already set.
+    const int calls = mode < 224 ? 1 : mode < 240 ? 0 : 2;
+    for (int i = 0; i < calls; ++i) {
+      FrameConstants frame = frame_;
+      if (i == 1 && frame.bone_count == 0) frame = {nullptr, 1};
+      if (i == 1 && frame.bone_count > 0) --frame.bone_count;
+      const Status s = plan_.setFrame(frame);
+      checkStatus(s);
+      VERTEXPIPE_FUZZ_CHECK(plan_.valid() || !s, "setFrame() fails on an invalid plan");
+      VERTEXPIPE_FUZZ_CHECK(scene_.influences == 0 || frame.bone_count == scene_.bone_count || !s,
+                            "setFrame() refuses a palette of the wrong size");
+      VERTEXPIPE_FUZZ_CHECK(scene_.influences == 0 || frame.bones != nullptr || !s,
+                            "setFrame() refuses a null palette");
+      frame_set_ = frame_set_ || s.ok();
+    }
+  }
+
+  size_t takeVertexCount() {
+    const uint8_t mode = input_.byte();
+    if (mode < 248) return input_.take<uint16_t>() % (kMaxSmallVertexCount + 1);
+    if (mode < 252) return std::numeric_limits<size_t>::max() / (mode - 246);
+    return input_.take<uint64_t>();
+  }
+
+  std::vector<bool> rangeMask(size_t first, size_t count, bool inputs = true,
+                              bool outputs = true) const {
+    return rangeBytes(arena_, slots_, first, count, inputs, outputs);
+  }
+
+  // Runs `call` with only `allowed` unpoisoned. On failure the arena must be unchanged; on
+  // success only the output bytes of `allowed` may change (when `writes` says it may write).
+  template <class Call>
+  Status checkedCall(Call call, const std::vector<bool>& allowed, bool writes) {
+    const std::vector<uint8_t> before = arena_.snapshot();
+    arena_.allow(allowed);
+    const Status s = call();
+    arena_.allowAll();
+    checkStatus(s);
+    const std::vector<uint8_t> after = arena_.snapshot();
+    if (before == after) return s;
+    for (size_t i = 0; i < kArenaBytes; ++i) {
+      if (before[i] == after[i]) continue;
+      VERTEXPIPE_FUZZ_CHECK(s.ok() && writes, "a failed call leaves every buffer untouched");
+      VERTEXPIPE_FUZZ_CHECK(allowed[i], "a run writes inside its output range only");
+    }
+    return s;
+  }
+
+  void scan() {
+    SkinningReport report;
+    const bool readable = vertex_count_ <= kArenaBytes;
+    const Status s = checkedCall(
+        [&] { return scanSkinning(scene_, in_, vertex_count_, &report); },
+        readable ? rangeMask(0, vertex_count_, true, false) : std::vector<bool>(kArenaBytes, false),
+        false);
+    if (!s) return;
+    VERTEXPIPE_FUZZ_CHECK(report.vertices == vertex_count_, "the scan covers every vertex");
+    VERTEXPIPE_FUZZ_CHECK(report.clean() == (report.first_bad_vertex == SIZE_MAX),
+                          "first_bad_vertex is set exactly when something is bad");
+    VERTEXPIPE_FUZZ_CHECK(report.clean() || report.first_bad_vertex < vertex_count_,
+                          "first_bad_vertex is a vertex");
+  }
+
+  // A valid range only opens its own bytes; an invalid one opens nothing and must fail.
+  Status runRange(const Binding& binding, size_t first, size_t count) {
+    const bool valid = first <= vertex_count_ && count <= vertex_count_ - first;
+    const Status s = checkedCall([&] { return plan_.run(binding, first, count); },
+                                 valid ? rangeMask(first, count)
+                                       : std::vector<bool>(kArenaBytes, false),
+                                 true);
+    VERTEXPIPE_FUZZ_CHECK(valid || !s, "run() refuses a range past the vertex count");
+    VERTEXPIPE_FUZZ_CHECK(frame_set_ || !s, "run() fails before a successful setFrame()");
+    return s;
+  }
+
+  Status runWhole(const Binding& binding) { return runRange(binding, 0, binding.vertex_count); }
+
+  // Two ranges and runParallel() must reproduce the bytes of one whole run.
+  void splitRun(const Binding& binding, size_t job_count) {
+    if (!runWhole(binding)) return;
+    const std::vector<bool> outputs = rangeMask(0, vertex_count_, false, true);
+    const std::vector<uint8_t> whole = outputBytes(arena_, outputs);
+    if (whole.empty()) return;
+
+    scribble(outputs, 0xa5);
+    const size_t split = input_.take<uint16_t>() % (vertex_count_ + 1);
+    VERTEXPIPE_FUZZ_CHECK(runRange(binding, 0, split).ok() &&
+                              runRange(binding, split, vertex_count_ - split).ok(),
+                          "valid ranges of a bound mesh run");
+    VERTEXPIPE_FUZZ_CHECK(outputBytes(arena_, outputs) == whole,
+                          "two ranges give the bytes of one run");
+
+    scribble(outputs, 0x5a);
+    const Status parallel = checkedCall(
+        [&] { return runParallel(plan_, binding, job_count, serialSubmitter, nullptr); },
+        rangeMask(0, vertex_count_), true);
+    VERTEXPIPE_FUZZ_CHECK(job_count == 0 || parallel.ok(), "runParallel() runs a valid binding");
+    if (parallel) {
+      VERTEXPIPE_FUZZ_CHECK(outputBytes(arena_, outputs) == whole,
+                            "runParallel() gives the bytes of one run");
+    }
+  }
+
+  void otherPlanRun(const Binding& binding) {
+    Plan other;
+    if (!Plan::create(scene_, options_, &other) || !other.setFrame(frame_)) return;
+    const Status s = checkedCall([&] { return other.run(binding, 0, vertex_count_); },
+                                 std::vector<bool>(kArenaBytes, false), true);
+    VERTEXPIPE_FUZZ_CHECK(!s, "run() refuses another plan's binding");
+  }
+
+  void scalarAgreement(const Binding& binding) {
+    if (scene_.precision != Precision::kDeterministic || plan_.isa() == Isa::kScalar) {
+      runWhole(binding);
+      return;
+    }
+    Plan scalar;
+    PlanOptions scalar_options = options_;
+    scalar_options.isa = Isa::kScalar;
+    VERTEXPIPE_FUZZ_CHECK(Plan::create(scene_, scalar_options, &scalar).ok(),
+                          "a scene valid on one ISA is valid on the scalar one");
+    if (!scalar.setFrame(frame_) || !runWhole(binding)) return;
+    const std::vector<bool> outputs = rangeMask(0, vertex_count_, false, true);
+    const std::vector<uint8_t> simd = outputBytes(arena_, outputs);
+    scribble(outputs, 0xa5);
+    const Status s = checkedCall([&] { return scalar.run(in_, out_, vertex_count_); },
+                                 rangeMask(0, vertex_count_), true);
+    VERTEXPIPE_FUZZ_CHECK(s.ok(), "the scalar plan runs what the other plan ran");
+    VERTEXPIPE_FUZZ_CHECK(sameValues(outputBytes(arena_, outputs), simd),
+                          "deterministic precision gives the same values on every ISA");
+  }
+
+  void scribble(const std::vector<bool>& mask, uint8_t value) {
+    for (size_t i = 0; i < kArenaBytes; ++i) {
+      if (mask[i]) arena_.data()[i] = value;
+    }
+  }
+
+  FuzzInput& input_;
+  Arena& arena_;
+  SceneDesc scene_;
+  PlanOptions options_;
+  Plan plan_;
+  std::vector<glm::mat4> palette_;
+  FrameConstants frame_;
+  bool frame_set_ = false;
+  size_t vertex_count_ = 0;
+  InputStreams in_;
+  OutputStreams out_;
+  std::vector<Slot> slots_;
+};
+
+}  // namespace
+}  // namespace vertexpipe::fuzz
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  vertexpipe::fuzz::FuzzInput input(data, size);
+  vertexpipe::fuzz::Arena arena;
+  vertexpipe::fuzz::Case(input, arena).run();
+  return 0;
+}
