@@ -1,0 +1,7 @@
+// SPDX-License-Identifier: MIT
+// The scalar kernels: lane_scalar.h and the fused body (kernel_instance.h explains the build).
+#define VERTEXPIPE_KERNEL_NAMESPACE scalar
+#define VERTEXPIPE_KERNEL_LANE "kernels/lane_scalar.h"
+#define VERTEXPIPE_KERNEL_TABLE tableScalar
+#define VERTEXPIPE_KERNEL_ISA 1  // vertexpipe::Isa::kScalar
+#include "kernels/kernel_instance.h"

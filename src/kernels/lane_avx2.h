@@ -1,0 +1,85 @@
+// SPDX-License-Identifier: MIT
+// The 8-lane AVX2 + FMA type. Same operations as lane_scalar.h, lane by lane; madd<true> is one
+// vfmadd (a single rounding), madd<false> a multiply then an add, as on every other lane type.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include <immintrin.h>
+
+namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
+
+struct Lane {
+  static constexpr int kWidth = 8;
+  static constexpr bool kMaskedTail = false;  // tails go through a scratch (fused_body.h)
+  static constexpr bool kHasFma = true;
+
+  struct F {
+    __m256 v;
+  };
+  using Mask = __m256;
+
+  static F set1(float x) { return F{_mm256_set1_ps(x)}; }
+  static F zero() { return F{_mm256_setzero_ps()}; }
+  static F load(const float* p) { return F{_mm256_loadu_ps(p)}; }
+  static void store(float* p, F x) { _mm256_storeu_ps(p, x.v); }
+
+  static F add(F a, F b) { return F{_mm256_add_ps(a.v, b.v)}; }
+  static F sub(F a, F b) { return F{_mm256_sub_ps(a.v, b.v)}; }
+  static F mul(F a, F b) { return F{_mm256_mul_ps(a.v, b.v)}; }
+  static F div(F a, F b) { return F{_mm256_div_ps(a.v, b.v)}; }
+  template <bool kFused>
+  static F madd(F a, F b, F c) {
+    if constexpr (kFused) {
+      return F{_mm256_fmadd_ps(a.v, b.v, c.v)};
+    } else {
+      return F{_mm256_add_ps(_mm256_mul_ps(a.v, b.v), c.v)};
+    }
+  }
+  template <bool kFused>
+  static F nmadd(F a, F b, F c) {
+    if constexpr (kFused) {
+      return F{_mm256_fnmadd_ps(a.v, b.v, c.v)};
+    } else {
+      return F{_mm256_sub_ps(c.v, _mm256_mul_ps(a.v, b.v))};
+    }
+  }
+  static F sqrt(F a) { return F{_mm256_sqrt_ps(a.v)}; }
+  static F rsqrtEstimate(F a) { return F{_mm256_rsqrt_ps(a.v)}; }
+  static F abs(F a) { return F{_mm256_andnot_ps(_mm256_set1_ps(-0.0f), a.v)}; }
+  static F max(F a, F b) { return F{_mm256_max_ps(a.v, b.v)}; }
+  static Mask equal(F a, F b) { return _mm256_cmp_ps(a.v, b.v, _CMP_EQ_OQ); }
+  static F select(Mask m, F a, F b) { return F{_mm256_blendv_ps(b.v, a.v, m)}; }
+
+  static F exponentScale(F m) {
+    const __m256i exponent = _mm256_srli_epi32(
+        _mm256_and_si256(_mm256_castps_si256(m.v), _mm256_set1_epi32(0x7F800000)), 23);
+    const __m256i scale_exponent = _mm256_max_epi32(
+        _mm256_sub_epi32(_mm256_set1_epi32(254), exponent), _mm256_set1_epi32(1));
+    return F{_mm256_castsi256_ps(_mm256_slli_epi32(scale_exponent, 23))};
+  }
+
+  // 8x8 transpose: rows[l] = 8 floats of lane l -> rows[c] = component c of the 8 lanes.
+  // Always inlined: out of line, the rows would go through memory twice per block.
+  [[gnu::always_inline]] static inline void transposeSquare(F* rows) {
+    __m256 t[8], u[8];
+    for (int k = 0; k < 4; ++k) {
+      t[2 * k] = _mm256_unpacklo_ps(rows[2 * k].v, rows[2 * k + 1].v);
+      t[2 * k + 1] = _mm256_unpackhi_ps(rows[2 * k].v, rows[2 * k + 1].v);
+    }
+    for (int k = 0; k < 2; ++k) {
+      u[4 * k] = _mm256_shuffle_ps(t[4 * k], t[4 * k + 2], 0x44);
+      u[4 * k + 1] = _mm256_shuffle_ps(t[4 * k], t[4 * k + 2], 0xEE);
+      u[4 * k + 2] = _mm256_shuffle_ps(t[4 * k + 1], t[4 * k + 3], 0x44);
+      u[4 * k + 3] = _mm256_shuffle_ps(t[4 * k + 1], t[4 * k + 3], 0xEE);
+    }
+    // u[4k + q]: component q (low 128 bits) and q + 4 (high) of lanes 4k..4k+3.
+    for (int q = 0; q < 4; ++q) {
+      rows[q].v = _mm256_permute2f128_ps(u[q], u[4 + q], 0x20);
+      rows[4 + q].v = _mm256_permute2f128_ps(u[q], u[4 + q], 0x31);
+    }
+  }
+};
+
+}  // namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE

@@ -1,0 +1,97 @@
+// SPDX-License-Identifier: MIT
+// The 16-lane AVX-512F type. Same operations as lane_scalar.h, lane by lane; tails use masked
+// loads and stores (fault-suppressing: nothing past n is touched). rsqrt14 is the estimate.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include <immintrin.h>
+
+namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
+
+struct Lane {
+  static constexpr int kWidth = 16;
+  static constexpr bool kMaskedTail = true;  // loadN/storeN: masked, fault-suppressing
+  static constexpr bool kHasFma = true;
+
+  struct F {
+    __m512 v;
+  };
+  using Mask = __mmask16;
+
+  static __mmask16 firstN(size_t n) { return static_cast<__mmask16>((1u << n) - 1u); }
+
+  static F set1(float x) { return F{_mm512_set1_ps(x)}; }
+  static F zero() { return F{_mm512_setzero_ps()}; }
+  static F load(const float* p) { return F{_mm512_loadu_ps(p)}; }
+  static F loadN(const float* p, size_t n) { return F{_mm512_maskz_loadu_ps(firstN(n), p)}; }
+  static void store(float* p, F x) { _mm512_storeu_ps(p, x.v); }
+  static void storeN(float* p, F x, size_t n) { _mm512_mask_storeu_ps(p, firstN(n), x.v); }
+
+  static F add(F a, F b) { return F{_mm512_add_ps(a.v, b.v)}; }
+  static F sub(F a, F b) { return F{_mm512_sub_ps(a.v, b.v)}; }
+  static F mul(F a, F b) { return F{_mm512_mul_ps(a.v, b.v)}; }
+  static F div(F a, F b) { return F{_mm512_div_ps(a.v, b.v)}; }
+  template <bool kFused>
+  static F madd(F a, F b, F c) {
+    if constexpr (kFused) {
+      return F{_mm512_fmadd_ps(a.v, b.v, c.v)};
+    } else {
+      return F{_mm512_add_ps(_mm512_mul_ps(a.v, b.v), c.v)};
+    }
+  }
+  template <bool kFused>
+  static F nmadd(F a, F b, F c) {
+    if constexpr (kFused) {
+      return F{_mm512_fnmadd_ps(a.v, b.v, c.v)};
+    } else {
+      return F{_mm512_sub_ps(c.v, _mm512_mul_ps(a.v, b.v))};
+    }
+  }
+  static F sqrt(F a) { return F{_mm512_sqrt_ps(a.v)}; }
+  static F rsqrtEstimate(F a) { return F{_mm512_rsqrt14_ps(a.v)}; }
+  static F abs(F a) { return F{_mm512_abs_ps(a.v)}; }
+  static F max(F a, F b) { return F{_mm512_max_ps(a.v, b.v)}; }
+  static Mask equal(F a, F b) { return _mm512_cmp_ps_mask(a.v, b.v, _CMP_EQ_OQ); }
+  static F select(Mask m, F a, F b) { return F{_mm512_mask_blend_ps(m, b.v, a.v)}; }
+
+  static F exponentScale(F m) {
+    const __m512i exponent = _mm512_srli_epi32(
+        _mm512_and_si512(_mm512_castps_si512(m.v), _mm512_set1_epi32(0x7F800000)), 23);
+    const __m512i scale_exponent = _mm512_max_epi32(
+        _mm512_sub_epi32(_mm512_set1_epi32(254), exponent), _mm512_set1_epi32(1));
+    return F{_mm512_castsi512_ps(_mm512_slli_epi32(scale_exponent, 23))};
+  }
+
+  // 16x16 transpose: rows[l] = 16 floats of lane l -> rows[c] = component c of the 16 lanes.
+  // Always inlined: out of line, the rows would go through memory twice per block.
+  [[gnu::always_inline]] static inline void transposeSquare(F* rows) {
+    __m512 t[16], u[16];
+    for (int k = 0; k < 8; ++k) {
+      t[2 * k] = _mm512_unpacklo_ps(rows[2 * k].v, rows[2 * k + 1].v);
+      t[2 * k + 1] = _mm512_unpackhi_ps(rows[2 * k].v, rows[2 * k + 1].v);
+    }
+    for (int k = 0; k < 4; ++k) {
+      const __m512d a = _mm512_castps_pd(t[4 * k]), b = _mm512_castps_pd(t[4 * k + 1]);
+      const __m512d c = _mm512_castps_pd(t[4 * k + 2]), d = _mm512_castps_pd(t[4 * k + 3]);
+      u[4 * k] = _mm512_castpd_ps(_mm512_unpacklo_pd(a, c));
+      u[4 * k + 1] = _mm512_castpd_ps(_mm512_unpackhi_pd(a, c));
+      u[4 * k + 2] = _mm512_castpd_ps(_mm512_unpacklo_pd(b, d));
+      u[4 * k + 3] = _mm512_castpd_ps(_mm512_unpackhi_pd(b, d));
+    }
+    // u[4g + q]: components q, q+4, q+8, q+12 (one per 128-bit lane) of lanes 4g..4g+3.
+    for (int q = 0; q < 4; ++q) {
+      const __m512 v1 = _mm512_shuffle_f32x4(u[q], u[4 + q], 0x44);
+      const __m512 v2 = _mm512_shuffle_f32x4(u[q], u[4 + q], 0xEE);
+      const __m512 v3 = _mm512_shuffle_f32x4(u[8 + q], u[12 + q], 0x44);
+      const __m512 v4 = _mm512_shuffle_f32x4(u[8 + q], u[12 + q], 0xEE);
+      rows[q].v = _mm512_shuffle_f32x4(v1, v3, 0x88);
+      rows[4 + q].v = _mm512_shuffle_f32x4(v1, v3, 0xDD);
+      rows[8 + q].v = _mm512_shuffle_f32x4(v2, v4, 0x88);
+      rows[12 + q].v = _mm512_shuffle_f32x4(v2, v4, 0xDD);
+    }
+  }
+};
+
+}  // namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE

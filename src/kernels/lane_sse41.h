@@ -1,0 +1,61 @@
+// SPDX-License-Identifier: MIT
+// The 4-lane SSE4.1 type. Same operations as lane_scalar.h, lane by lane (maxps returns the
+// second operand when either is NaN, as the scalar max does); no FMA on this ISA.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include <smmintrin.h>
+
+namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
+
+struct Lane {
+  static constexpr int kWidth = 4;
+  static constexpr bool kMaskedTail = false;  // tails go through a scratch (fused_body.h)
+  static constexpr bool kHasFma = false;
+
+  struct F {
+    __m128 v;
+  };
+  using Mask = __m128;
+
+  static F set1(float x) { return F{_mm_set1_ps(x)}; }
+  static F zero() { return F{_mm_setzero_ps()}; }
+  static F load(const float* p) { return F{_mm_loadu_ps(p)}; }
+  static void store(float* p, F x) { _mm_storeu_ps(p, x.v); }
+
+  static F add(F a, F b) { return F{_mm_add_ps(a.v, b.v)}; }
+  static F sub(F a, F b) { return F{_mm_sub_ps(a.v, b.v)}; }
+  static F mul(F a, F b) { return F{_mm_mul_ps(a.v, b.v)}; }
+  static F div(F a, F b) { return F{_mm_div_ps(a.v, b.v)}; }
+  template <bool kFused>
+  static F madd(F a, F b, F c) {
+    return F{_mm_add_ps(_mm_mul_ps(a.v, b.v), c.v)};
+  }
+  template <bool kFused>
+  static F nmadd(F a, F b, F c) {
+    return F{_mm_sub_ps(c.v, _mm_mul_ps(a.v, b.v))};
+  }
+  static F sqrt(F a) { return F{_mm_sqrt_ps(a.v)}; }
+  static F rsqrtEstimate(F a) { return F{_mm_rsqrt_ps(a.v)}; }
+  static F abs(F a) { return F{_mm_andnot_ps(_mm_set1_ps(-0.0f), a.v)}; }
+  static F max(F a, F b) { return F{_mm_max_ps(a.v, b.v)}; }
+  static Mask equal(F a, F b) { return _mm_cmpeq_ps(a.v, b.v); }
+  static F select(Mask m, F a, F b) { return F{_mm_blendv_ps(b.v, a.v, m)}; }
+
+  static F exponentScale(F m) {
+    const __m128i exponent = _mm_srli_epi32(
+        _mm_and_si128(_mm_castps_si128(m.v), _mm_set1_epi32(0x7F800000)), 23);
+    const __m128i scale_exponent =
+        _mm_max_epi32(_mm_sub_epi32(_mm_set1_epi32(254), exponent), _mm_set1_epi32(1));
+    return F{_mm_castsi128_ps(_mm_slli_epi32(scale_exponent, 23))};
+  }
+
+  // Always inlined: out of line, the rows would go through memory twice per block.
+  [[gnu::always_inline]] static inline void transposeSquare(F* rows) {
+    _MM_TRANSPOSE4_PS(rows[0].v, rows[1].v, rows[2].v, rows[3].v);
+  }
+};
+
+}  // namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE

@@ -1,0 +1,309 @@
+// SPDX-License-Identifier: MIT
+#include "kernel_test_util.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "meshdata.h"
+#include "vertexpipe/reference.h"
+
+namespace vertexpipe::kernel_test {
+
+bool texGenReadsNormal(TexGenKind t) {
+  return t == TexGenKind::kCameraNormal || t == TexGenKind::kReflectLocal ||
+         t == TexGenKind::kReflectOrthogonal || t == TexGenKind::kSphereLocal ||
+         t == TexGenKind::kSphereOrthogonal;
+}
+
+bool validStages(NormalKind n, TexGenKind t) {
+  return n != NormalKind::kNone || !texGenReadsNormal(t);
+}
+
+const char* texGenKindName(TexGenKind t) {
+  switch (t) {
+    case TexGenKind::kNone:
+      return "none";
+    case TexGenKind::kPassThrough:
+      return "pass-through";
+    case TexGenKind::kCameraNormal:
+      return "camera-normal";
+    case TexGenKind::kCameraPosition:
+      return "camera-position";
+    case TexGenKind::kReflectLocal:
+      return "reflect-local";
+    case TexGenKind::kReflectOrthogonal:
+      return "reflect-orthogonal";
+    case TexGenKind::kSphereLocal:
+      return "sphere-local";
+    case TexGenKind::kSphereOrthogonal:
+      return "sphere-orthogonal";
+  }
+  return "?";
+}
+
+RuntimeSwitches sampleSwitches(uint64_t* rng_state) {
+  meshdata::Rng rng(*rng_state);
+  RuntimeSwitches s;
+  s.index_u16 = rng.below(2) != 0;
+  s.implicit_last = rng.below(2) != 0;
+  s.right_handed = rng.below(2) != 0;
+  s.texcoord_count = 2 + rng.below(3);
+  s.divide_per_vertex = rng.below(2) != 0;
+  s.out_position = rng.below(2) != 0;
+  s.out_clip = rng.below(2) != 0;
+  *rng_state = rng.next();
+  return s;
+}
+
+SceneDesc makeScene(uint32_t influences, NormalKind n, TexGenKind t, Precision p,
+                    const RuntimeSwitches& s, uint32_t bone_count) {
+  SceneDesc scene;
+  scene.influences = influences;
+  scene.weight_mode = s.implicit_last ? WeightMode::kImplicitLast : WeightMode::kExplicit;
+  scene.index_type = s.index_u16 ? IndexType::kU16 : IndexType::kU8;
+  scene.bone_count = influences > 0 ? bone_count : 0;
+  scene.normalize = n == NormalKind::kTransformNormalize;
+  switch (t) {
+    case TexGenKind::kNone:
+      scene.texgen = TexGen::kNone;
+      break;
+    case TexGenKind::kPassThrough:
+      scene.texgen = TexGen::kPassThrough;
+      break;
+    case TexGenKind::kCameraNormal:
+      scene.texgen = TexGen::kCameraSpaceNormal;
+      break;
+    case TexGenKind::kCameraPosition:
+      scene.texgen = TexGen::kCameraSpacePosition;
+      break;
+    case TexGenKind::kReflectLocal:
+    case TexGenKind::kReflectOrthogonal:
+      scene.texgen = TexGen::kReflection;
+      break;
+    case TexGenKind::kSphereLocal:
+    case TexGenKind::kSphereOrthogonal:
+      scene.texgen = TexGen::kSphereMap;
+      break;
+  }
+  scene.viewer = t == TexGenKind::kReflectOrthogonal || t == TexGenKind::kSphereOrthogonal
+                     ? Viewer::kOrthogonal
+                     : Viewer::kLocal;
+  scene.handedness = s.right_handed ? Handedness::kRight : Handedness::kLeft;
+  scene.texcoord_count = s.texcoord_count;
+  scene.projected = s.divide_per_vertex;
+  scene.divide_per_vertex = s.divide_per_vertex;
+  uint32_t outputs = 0;
+  if (s.out_position) outputs |= kOutputPosition;
+  if (s.out_clip) outputs |= kOutputClip;
+  // A normal stage the texgen does not read runs only for the normal output.
+  if (n != NormalKind::kNone && !texGenReadsNormal(t)) outputs |= kOutputNormal;
+  if (t != TexGenKind::kNone) outputs |= kOutputTexcoord;
+  if (outputs == 0) outputs = kOutputPosition;
+  scene.outputs = outputs;
+  scene.precision = p;
+  return scene;
+}
+
+namespace {
+
+glm::mat4 smallRigidScaled(meshdata::Rng& rng, float max_angle, float max_translation,
+                           bool non_uniform) {
+  const glm::vec3 axis = glm::normalize(
+      glm::vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)) + glm::vec3(0.01f));
+  glm::mat4 m = glm::translate(glm::mat4(1.0f), glm::vec3(rng.uniform(-max_translation,
+                                                                      max_translation),
+                                                          rng.uniform(-max_translation,
+                                                                      max_translation),
+                                                          rng.uniform(-max_translation,
+                                                                      max_translation)));
+  m = glm::rotate(m, rng.uniform(-max_angle, max_angle), axis);
+  if (non_uniform) {
+    m = glm::scale(m, glm::vec3(rng.uniform(0.8f, 1.2f), rng.uniform(0.8f, 1.2f),
+                                rng.uniform(0.8f, 1.2f)));
+  }
+  return m;
+}
+
+}  // namespace
+
+TestMesh makeMesh(size_t count, uint32_t bone_count, bool right_handed, uint64_t seed) {
+  meshdata::Rng rng(seed);
+  TestMesh mesh;
+  mesh.count = count;
+  const float facing = right_handed ? 1.0f : -1.0f;  // the sign of Nz of a camera-facing normal
+  for (size_t i = 0; i < count; ++i) {
+    for (int c = 0; c < 3; ++c) mesh.position[c].push_back(rng.uniform(-1.0f, 1.0f));
+    glm::vec3 n(rng.uniform(-0.6f, 0.6f), rng.uniform(-0.6f, 0.6f), facing);
+    n = glm::normalize(n);
+    for (int c = 0; c < 3; ++c) mesh.normal[c].push_back(n[c]);
+    for (int c = 0; c < 2; ++c) mesh.texcoord[c].push_back(rng.uniform(0.0f, 1.0f));
+    float w[4], sum = 0.0f;
+    for (float& x : w) sum += (x = rng.uniform(0.05f, 1.0f));
+    for (int j = 0; j < 4; ++j) {
+      mesh.weight[j].push_back(w[j] / sum);
+      const uint32_t bone = rng.below(bone_count);
+      mesh.index_u16[j].push_back(static_cast<uint16_t>(bone));
+      mesh.index_u8[j].push_back(static_cast<uint8_t>(std::min(bone, 255u)));
+    }
+  }
+  for (uint32_t b = 0; b < bone_count; ++b) mesh.bones.push_back(smallRigidScaled(rng, 0.2f, 0.5f, true));
+  mesh.world = smallRigidScaled(rng, 0.2f, 0.5f, true);
+  mesh.view = glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 0.0f, right_handed ? -5.0f : 5.0f)) *
+              smallRigidScaled(rng, 0.1f, 0.0f, false);
+  for (int c = 0; c < 4; ++c) {
+    for (int r = 0; r < 4; ++r) mesh.projection[c][r] = rng.uniform(-1.0f, 1.0f) + (c == r ? 2.0f : 0.0f);
+  }
+  for (int c = 0; c < 4; ++c) {
+    for (int r = 0; r < 4; ++r) mesh.texture[c][r] = rng.uniform(-0.2f, 0.2f) + (c == r ? 1.0f : 0.0f);
+  }
+  return mesh;
+}
+
+InputStreams TestMesh::streams(const SceneDesc& scene) const {
+  InputStreams in;
+  for (int c = 0; c < 3; ++c) in.position[c] = {position[c].data(), count};
+  const bool normals = (scene.outputs & kOutputNormal) != 0 ||
+                       scene.texgen == TexGen::kCameraSpaceNormal ||
+                       scene.texgen == TexGen::kReflection || scene.texgen == TexGen::kSphereMap;
+  if (normals) {
+    for (int c = 0; c < 3; ++c) in.normal[c] = {normal[c].data(), count};
+  }
+  if (scene.texgen == TexGen::kPassThrough) {
+    for (int c = 0; c < 2; ++c) in.texcoord[c] = {texcoord[c].data(), count};
+  }
+  for (uint32_t j = 0; j < scene.influences; ++j) {
+    if (scene.index_type == IndexType::kU16) {
+      in.bone_index_u16[j] = {index_u16[j].data(), count};
+    } else {
+      in.bone_index_u8[j] = {index_u8[j].data(), count};
+    }
+    const bool stored = scene.weight_mode == WeightMode::kExplicit || j + 1 < scene.influences;
+    if (stored) in.weight[j] = {weight[j].data(), count};
+  }
+  return in;
+}
+
+FrameConstants TestMesh::frame() const {
+  FrameConstants f;
+  f.bones = bones.data();
+  f.bone_count = bones.size();
+  f.world = world;
+  f.view = view;
+  f.projection = projection;
+  f.texture = texture;
+  return f;
+}
+
+void Outputs::allocate(const SceneDesc& scene, size_t count) {
+  auto fill = [count](std::vector<float>* v, int n) {
+    for (int c = 0; c < n; ++c) v[c].assign(count, -12345.0f);
+  };
+  if (scene.outputs & kOutputPosition) fill(position, 3);
+  if (scene.outputs & kOutputClip) fill(clip, 4);
+  if (scene.outputs & kOutputNormal) fill(normal, 3);
+  if (scene.outputs & kOutputTexcoord) fill(texcoord, static_cast<int>(scene.texcoord_count));
+}
+
+OutputStreams Outputs::streams() {
+  OutputStreams out;
+  auto bind = [](std::vector<float>* v, Stream<float>* s, int n) {
+    for (int c = 0; c < n; ++c) {
+      if (!v[c].empty()) s[c] = {v[c].data(), v[c].size()};
+    }
+  };
+  bind(position, out.position, 3);
+  bind(clip, out.clip, 4);
+  bind(normal, out.normal, 3);
+  bind(texcoord, out.texcoord, 4);
+  return out;
+}
+
+void runPlanStreams(const SceneDesc& scene, Isa isa, const FrameConstants& frame,
+                    const InputStreams& in, const OutputStreams& out, size_t count) {
+  PlanOptions options;
+  options.isa = isa;
+  options.honour_environment = false;
+  Plan plan;
+  Status s = Plan::create(scene, options, &plan);
+  ASSERT_TRUE(s.ok()) << "create: " << s.field << ": " << s.message;
+  s = plan.setFrame(frame);
+  ASSERT_TRUE(s.ok()) << "setFrame: " << s.field << ": " << s.message;
+  s = plan.run(in, out, count);
+  ASSERT_TRUE(s.ok()) << "run: " << s.field << ": " << s.message << " (" << plan.describe()
+                      << ")";
+}
+
+void runPlan(const SceneDesc& scene, Isa isa, const TestMesh& mesh, Outputs* out) {
+  out->allocate(scene, mesh.count);
+  runPlanStreams(scene, isa, mesh.frame(), mesh.streams(scene), out->streams(), mesh.count);
+}
+
+OutputTolerance measureErrors(const SceneDesc& scene, const TestMesh& mesh, const Outputs& out) {
+  const reference::Frame<double> frame = reference::prepareFrame<double>(scene, mesh.frame());
+  reference::OutputBuffers<double> expected;
+  expected.allocate(scene, mesh.count);
+  reference::run<double>(scene, frame, mesh.streams(scene), 0, mesh.count, expected.arrays());
+
+  auto worst = [&](const std::vector<double>* want, const std::vector<float>* got, int n) {
+    double error = 0.0;
+    if (got[0].empty()) return error;
+    for (size_t i = 0; i < mesh.count; ++i) {
+      double length2 = 0.0;
+      for (int c = 0; c < n; ++c) length2 += want[c][i] * want[c][i];
+      const double scale = std::max(1.0, std::sqrt(length2));
+      for (int c = 0; c < n; ++c) {
+        const double e = std::fabs(static_cast<double>(got[c][i]) - want[c][i]) / scale;
+        // NaN compares false: count it as an infinite error.
+        error = e <= error ? error : (std::isnan(e) ? INFINITY : e);
+      }
+    }
+    return error;
+  };
+  OutputTolerance e{};
+  e.position = worst(expected.position, out.position, 3);
+  e.clip = worst(expected.clip, out.clip, 4);
+  e.normal = worst(expected.normal, out.normal, 3);
+  e.texcoord = worst(expected.texcoord, out.texcoord, static_cast<int>(scene.texcoord_count));
+  return e;
+}
+
+void expectWithinTolerance(const SceneDesc& scene, const TestMesh& mesh, const Outputs& out,
+                           const std::string& what) {
+  const OutputTolerance tolerance = kernelTolerance(scene.precision);
+  const OutputTolerance e = measureErrors(scene, mesh, out);
+  EXPECT_LE(e.position, tolerance.position) << what;
+  EXPECT_LE(e.clip, tolerance.clip) << what;
+  EXPECT_LE(e.normal, tolerance.normal) << what;
+  EXPECT_LE(e.texcoord, tolerance.texcoord) << what;
+}
+
+const char* isaUnavailableReason(Isa isa) {
+  if (isaSupported(isa)) return nullptr;
+  SceneDesc scene;
+  PlanOptions options;
+  options.isa = isa;
+  options.honour_environment = false;
+  Plan plan;
+  const Status s = Plan::create(scene, options, &plan);
+  return s.ok() ? "not supported" : s.message;
+}
+
+void PerIsa::SetUp() {
+  if (const char* reason = isaUnavailableReason(isa())) {
+    std::fprintf(stderr, "SKIPPED %s: %s\n", isaName(isa()), reason);
+    GTEST_SKIP() << "SKIPPED " << isaName(isa()) << ": " << reason;
+  }
+}
+
+std::string isaParamName(const ::testing::TestParamInfo<Isa>& info) {
+  std::string name = isaName(info.param);
+  for (char& c : name) {
+    if (c == '.') c = '_';
+  }
+  return name;
+}
+
+}  // namespace vertexpipe::kernel_test
