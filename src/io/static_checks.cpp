@@ -1,0 +1,467 @@
+// SPDX-License-Identifier: MIT
+// Structural checks of the OpenMesh formats. OpenMesh's readers take the counts in a header and
+// the indices in a face on trust: a face naming vertex 1000 of an 8-vertex file, or a header
+// promising more data than the file holds, reads out of bounds or yields silent garbage. These
+// checks walk the bytes once, bounded by the buffer, and name the first problem.
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "loaders.h"
+
+namespace vertexpipe::io::detail {
+namespace {
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) {
+    s.remove_prefix(1);
+  }
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) {
+    s.remove_suffix(1);
+  }
+  return s;
+}
+
+std::vector<std::string_view> splitWords(std::string_view s) {
+  std::vector<std::string_view> words;
+  size_t i = 0;
+  while (i < s.size()) {
+    while (i < s.size() && std::strchr(" \t\r\n", s[i]) != nullptr) ++i;
+    const size_t start = i;
+    while (i < s.size() && std::strchr(" \t\r\n", s[i]) == nullptr) ++i;
+    if (i > start) words.push_back(s.substr(start, i - start));
+  }
+  return words;
+}
+
+// Lines of a text buffer, numbered from 1.
+class LineReader {
+ public:
+  LineReader(const char* data, size_t size) : text_(data, size) {}
+  bool next(std::string_view* line) {
+    if (pos_ >= text_.size()) return false;
+    const size_t end = text_.find('\n', pos_);
+    const size_t stop = end == std::string_view::npos ? text_.size() : end;
+    *line = text_.substr(pos_, stop - pos_);
+    pos_ = stop + 1;
+    ++number_;
+    return true;
+  }
+  size_t number() const { return number_; }
+  size_t offset() const { return pos_; }
+
+ private:
+  std::string_view text_;
+  size_t pos_ = 0;
+  size_t number_ = 0;
+};
+
+bool parseInteger(std::string_view word, long long* out) {
+  if (word.empty() || word.size() > 20) return false;
+  char buffer[24];
+  std::memcpy(buffer, word.data(), word.size());
+  buffer[word.size()] = '\0';
+  char* end = nullptr;
+  *out = std::strtoll(buffer, &end, 10);
+  return end == buffer + word.size();
+}
+
+bool parseNumber(std::string_view word) {
+  if (word.empty() || word.size() > 64) return false;
+  char buffer[72];
+  std::memcpy(buffer, word.data(), word.size());
+  buffer[word.size()] = '\0';
+  char* end = nullptr;
+  std::strtod(buffer, &end);
+  return end == buffer + word.size();
+}
+
+std::string lineMessage(size_t line, const std::string& what) {
+  return "line " + std::to_string(line) + ": " + what;
+}
+
+// An OBJ index (1-based, or negative counting back from the last element) must name an element
+// defined before it.
+bool objIndexValid(long long index, size_t defined) {
+  const long long n = static_cast<long long>(defined);
+  return (index >= 1 && index <= n) || (index < 0 && -index <= n);
+}
+
+}  // namespace
+
+std::string checkObj(const char* data, size_t size, size_t max_vertices) {
+  LineReader lines(data, size);
+  std::string_view line;
+  size_t positions = 0, texcoords = 0, normals = 0, faces = 0;
+  while (lines.next(&line)) {
+    const std::vector<std::string_view> words = splitWords(line);
+    if (words.empty() || words[0][0] == '#') continue;
+    if (words[0] == "v") {
+      if (words.size() < 4) return lineMessage(lines.number(), "vertex with fewer than 3 coordinates");
+      for (size_t i = 1; i < 4; ++i)
+        if (!parseNumber(words[i]))
+          return lineMessage(lines.number(), "vertex coordinate '" + std::string(words[i]) +
+                                                 "' is not a number");
+      if (++positions > max_vertices)
+        return "more than " + std::to_string(max_vertices) + " vertices";
+    } else if (words[0] == "vt") {
+      ++texcoords;
+    } else if (words[0] == "vn") {
+      ++normals;
+    } else if (words[0] == "f") {
+      if (words.size() < 4) return lineMessage(lines.number(), "face with fewer than 3 vertices");
+      for (size_t i = 1; i < words.size(); ++i) {
+        // v, v/vt, v//vn or v/vt/vn
+        std::string_view corner = words[i];
+        const size_t defined[3] = {positions, texcoords, normals};
+        const char* kinds[3] = {"vertex", "texture coordinate", "normal"};
+        for (int part = 0; part < 3; ++part) {
+          const size_t slash = corner.find('/');
+          const std::string_view field = corner.substr(0, slash);
+          if (!field.empty() || part == 0) {
+            long long index = 0;
+            if (!parseInteger(field, &index))
+              return lineMessage(lines.number(), "face index '" + std::string(words[i]) +
+                                                     "' is not an integer");
+            if (!objIndexValid(index, defined[part]))
+              return lineMessage(lines.number(),
+                                 std::string("face ") + kinds[part] + " index " +
+                                     std::to_string(index) + " out of range (" +
+                                     std::to_string(defined[part]) + " defined)");
+          }
+          if (slash == std::string_view::npos) break;
+          corner.remove_prefix(slash + 1);
+        }
+      }
+      ++faces;
+    }
+  }
+  if (positions == 0) return "no vertices";
+  if (faces == 0) return "no faces";
+  return {};
+}
+
+std::string checkOff(const char* data, size_t size, size_t max_vertices) {
+  LineReader lines(data, size);
+  std::string_view line;
+  // Meaningful lines only: comments and blank lines are skipped.
+  auto nextWords = [&](std::vector<std::string_view>* words) {
+    while (lines.next(&line)) {
+      const size_t hash = line.find('#');
+      *words = splitWords(trim(line.substr(0, hash)));
+      if (!words->empty()) return true;
+    }
+    return false;
+  };
+  std::vector<std::string_view> words;
+  if (!nextWords(&words)) return "empty file";
+  const std::string_view keyword = words[0];
+  if (keyword.size() < 3 || keyword.substr(keyword.size() - 3) != "OFF")
+    return "missing OFF keyword";
+  if (words.size() > 1 && words[1] == "BINARY") return "binary OFF is not supported";
+  // The header's prefixes say what each vertex line holds: ST texcoords, C colour, N normal,
+  // 4 homogeneous coordinates. A colour may have 3 or 4 components, so only a minimum is known.
+  const std::string_view prefix = keyword.substr(0, keyword.size() - 3);
+  if (prefix.find('n') != std::string_view::npos) return "nOFF (n-dimensional) is not supported";
+  size_t per_vertex = prefix.find('4') != std::string_view::npos ? 4 : 3;
+  if (prefix.find('N') != std::string_view::npos) per_vertex += 3;
+  if (prefix.find("ST") != std::string_view::npos) per_vertex += 2;
+  words.erase(words.begin());
+  if (words.empty() && !nextWords(&words)) return "missing vertex and face counts";
+  long long vertex_count = 0, face_count = 0;
+  if (words.size() < 2 || !parseInteger(words[0], &vertex_count) ||
+      !parseInteger(words[1], &face_count) || vertex_count < 0 || face_count < 0)
+    return lineMessage(lines.number(), "expected the vertex and face counts");
+  if (static_cast<unsigned long long>(vertex_count) > max_vertices)
+    return "header promises " + std::to_string(vertex_count) + " vertices, more than the limit " +
+           std::to_string(max_vertices);
+  if (vertex_count == 0 || face_count == 0) return "no vertices or no faces";
+  for (long long v = 0; v < vertex_count; ++v) {
+    if (!nextWords(&words))
+      return "file ends after " + std::to_string(v) + " of " + std::to_string(vertex_count) +
+             " vertices";
+    if (words.size() < per_vertex)
+      return lineMessage(lines.number(), "vertex has " + std::to_string(words.size()) +
+                                             " values, expected " + std::to_string(per_vertex));
+    for (const std::string_view w : words)
+      if (!parseNumber(w))
+        return lineMessage(lines.number(), "'" + std::string(w) + "' is not a number");
+  }
+  for (long long f = 0; f < face_count; ++f) {
+    if (!nextWords(&words))
+      return "file ends after " + std::to_string(f) + " of " + std::to_string(face_count) +
+             " faces";
+    long long corners = 0;
+    if (!parseInteger(words[0], &corners) || corners < 3 ||
+        static_cast<size_t>(corners) + 1 > words.size())
+      return lineMessage(lines.number(), "bad face vertex count");
+    for (long long c = 1; c <= corners; ++c) {
+      long long index = 0;
+      if (!parseInteger(words[static_cast<size_t>(c)], &index) || index < 0 ||
+          index >= vertex_count)
+        return lineMessage(lines.number(), "face index '" +
+                                               std::string(words[static_cast<size_t>(c)]) +
+                                               "' out of range (" +
+                                               std::to_string(vertex_count) + " vertices)");
+    }
+  }
+  return {};
+}
+
+namespace {
+
+struct PlyProperty {
+  std::string name;
+  int size = 0;        // bytes of the value (scalar) or of each list item
+  int count_size = 0;  // list: bytes of the count, 0 for a scalar
+  bool is_float = false;
+  bool is_signed = false;
+};
+
+struct PlyElement {
+  std::string name;
+  uint64_t count = 0;
+  std::vector<PlyProperty> properties;
+};
+
+bool plyType(std::string_view type, int* size, bool* is_float, bool* is_signed) {
+  struct Entry {
+    const char* name;
+    int size;
+    bool is_float, is_signed;
+  };
+  static const Entry kTypes[] = {
+      {"char", 1, false, true},     {"int8", 1, false, true},     {"uchar", 1, false, false},
+      {"uint8", 1, false, false},   {"short", 2, false, true},    {"int16", 2, false, true},
+      {"ushort", 2, false, false},  {"uint16", 2, false, false},  {"int", 4, false, true},
+      {"int32", 4, false, true},    {"uint", 4, false, false},    {"uint32", 4, false, false},
+      {"float", 4, true, true},     {"float32", 4, true, true},   {"double", 8, true, true},
+      {"float64", 8, true, true},
+  };
+  for (const Entry& e : kTypes) {
+    if (type == e.name) {
+      *size = e.size;
+      *is_float = e.is_float;
+      *is_signed = e.is_signed;
+      return true;
+    }
+  }
+  return false;
+}
+
+// Reads one binary integer of `size` bytes; false for float types (a list count or index
+// stored as float is not something OpenMesh reads either).
+int64_t readBinaryInteger(const unsigned char* p, int size, bool is_signed, bool big_endian) {
+  uint64_t v = 0;
+  for (int i = 0; i < size; ++i) {
+    const int byte = big_endian ? i : size - 1 - i;
+    v = (v << 8) | p[byte];
+  }
+  if (is_signed && size < 8 && (v >> (size * 8 - 1)) != 0) v |= ~uint64_t{0} << (size * 8);
+  return static_cast<int64_t>(v);
+}
+
+bool isVertexIndexList(const PlyElement& element, const PlyProperty& property) {
+  return element.name == "face" &&
+         (property.name == "vertex_indices" || property.name == "vertex_index");
+}
+
+}  // namespace
+
+std::string checkPly(const char* data, size_t size, size_t max_vertices) {
+  LineReader lines(data, size);
+  std::string_view line;
+  if (!lines.next(&line) || trim(line) != "ply") return "missing 'ply' magic";
+  enum { kAscii, kLittle, kBig } format = kAscii;
+  bool have_format = false, ended = false;
+  std::vector<PlyElement> elements;
+  while (lines.next(&line)) {
+    const std::vector<std::string_view> words = splitWords(line);
+    if (words.empty()) continue;
+    if (words[0] == "end_header") {
+      ended = true;
+      break;
+    }
+    if (words[0] == "comment" || words[0] == "obj_info") continue;
+    if (words[0] == "format") {
+      if (words.size() < 2) return lineMessage(lines.number(), "bad format line");
+      if (words[1] == "ascii") {
+        format = kAscii;
+      } else if (words[1] == "binary_little_endian") {
+        format = kLittle;
+      } else if (words[1] == "binary_big_endian") {
+        format = kBig;
+      } else {
+        return lineMessage(lines.number(), "unknown format '" + std::string(words[1]) + "'");
+      }
+      have_format = true;
+    } else if (words[0] == "element") {
+      long long count = 0;
+      if (words.size() != 3 || !parseInteger(words[2], &count) || count < 0)
+        return lineMessage(lines.number(), "bad element line");
+      elements.push_back({std::string(words[1]), static_cast<uint64_t>(count), {}});
+    } else if (words[0] == "property") {
+      if (elements.empty()) return lineMessage(lines.number(), "property before any element");
+      PlyProperty p;
+      bool ok = false;
+      if (words.size() == 5 && words[1] == "list") {
+        bool count_float = false, count_signed = false;
+        ok = plyType(words[2], &p.count_size, &count_float, &count_signed) && !count_float &&
+             plyType(words[3], &p.size, &p.is_float, &p.is_signed);
+        p.name = std::string(words[4]);
+      } else if (words.size() == 3) {
+        ok = plyType(words[1], &p.size, &p.is_float, &p.is_signed);
+        p.name = std::string(words[2]);
+      }
+      if (!ok) return lineMessage(lines.number(), "bad property line");
+      elements.back().properties.push_back(p);
+    } else {
+      return lineMessage(lines.number(), "unknown header keyword '" + std::string(words[0]) + "'");
+    }
+  }
+  if (!ended) return "header has no end_header";
+  if (!have_format) return "header has no format line";
+  uint64_t vertex_count = 0;
+  bool have_vertices = false;
+  for (const PlyElement& e : elements) {
+    if (e.name == "vertex") {
+      vertex_count = e.count;
+      have_vertices = true;
+    }
+  }
+  if (!have_vertices || vertex_count == 0) return "no vertices";
+  if (vertex_count > max_vertices)
+    return "header promises " + std::to_string(vertex_count) + " vertices, more than the limit " +
+           std::to_string(max_vertices);
+
+  const auto end_message = [](const PlyElement& e, uint64_t i) {
+    return "file ends in " + e.name + " " + std::to_string(i) + " of " + std::to_string(e.count);
+  };
+  const auto index_message = [vertex_count](const PlyElement& e, uint64_t i, long long index) {
+    return e.name + " " + std::to_string(i) + ": vertex index " + std::to_string(index) +
+           " out of range (" + std::to_string(vertex_count) + " vertices)";
+  };
+  if (format == kAscii) {
+    const std::vector<std::string_view> words =
+        splitWords(std::string_view(data + lines.offset(), size - std::min(size, lines.offset())));
+    size_t w = 0;
+    for (const PlyElement& e : elements) {
+      for (uint64_t i = 0; i < e.count; ++i) {
+        for (const PlyProperty& p : e.properties) {
+          long long items = 1;
+          if (p.count_size != 0) {
+            if (w >= words.size()) return end_message(e, i);
+            if (!parseInteger(words[w++], &items) || items < 0)
+              return e.name + " " + std::to_string(i) + ": bad list count";
+          }
+          for (long long k = 0; k < items; ++k) {
+            if (w >= words.size()) return end_message(e, i);
+            const std::string_view value = words[w++];
+            if (!parseNumber(value))
+              return e.name + " " + std::to_string(i) + ": '" + std::string(value) +
+                     "' is not a number";
+            long long index = 0;
+            if (isVertexIndexList(e, p) &&
+                (!parseInteger(value, &index) || index < 0 ||
+                 static_cast<uint64_t>(index) >= vertex_count))
+              return index_message(e, i, index);
+          }
+        }
+      }
+    }
+    return {};
+  }
+  const auto* bytes = reinterpret_cast<const unsigned char*>(data);
+  size_t pos = std::min(size, lines.offset());
+  const bool big = format == kBig;
+  for (const PlyElement& e : elements) {
+    for (uint64_t i = 0; i < e.count; ++i) {
+      for (const PlyProperty& p : e.properties) {
+        uint64_t items = 1;
+        if (p.count_size != 0) {
+          if (size - pos < static_cast<size_t>(p.count_size)) return end_message(e, i);
+          const int64_t n = readBinaryInteger(bytes + pos, p.count_size, false, big);
+          pos += static_cast<size_t>(p.count_size);
+          items = static_cast<uint64_t>(n);
+        }
+        if (items > (size - pos) / static_cast<size_t>(p.size)) return end_message(e, i);
+        if (isVertexIndexList(e, p) && !p.is_float) {
+          for (uint64_t k = 0; k < items; ++k) {
+            const int64_t index =
+                readBinaryInteger(bytes + pos + k * static_cast<size_t>(p.size), p.size,
+                                  p.is_signed, big);
+            if (index < 0 || static_cast<uint64_t>(index) >= vertex_count)
+              return index_message(e, i, static_cast<long long>(index));
+          }
+        }
+        pos += static_cast<size_t>(items) * static_cast<size_t>(p.size);
+      }
+    }
+  }
+  return {};
+}
+
+std::string checkStl(const char* data, size_t size, size_t max_vertices, bool* binary) {
+  // Binary: an 80-byte header, a uint32 triangle count, 50 bytes per triangle. The size decides,
+  // since binary headers often begin with "solid" too.
+  if (size >= 84) {
+    uint32_t triangles = 0;
+    std::memcpy(&triangles, data + 80, 4);  // little-endian by the format; so is x86
+    if (size == 84 + uint64_t{50} * triangles) {
+      *binary = true;
+      if (triangles == 0) return "no triangles";
+      if (uint64_t{3} * triangles > max_vertices) return "too many triangles";
+      return {};
+    }
+  }
+  *binary = false;
+  const std::string_view text(data, size);
+  const size_t start = text.find_first_not_of(" \t\r\n");
+  if (start == std::string_view::npos || text.compare(start, 5, "solid") != 0) {
+    if (size >= 84) {
+      uint32_t triangles = 0;
+      std::memcpy(&triangles, data + 80, 4);
+      return "binary STL of " + std::to_string(triangles) + " triangles needs " +
+             std::to_string(84 + uint64_t{50} * triangles) + " bytes, the file has " +
+             std::to_string(size);
+    }
+    return "neither ASCII STL ('solid') nor a complete binary STL";
+  }
+  const std::vector<std::string_view> words = splitWords(text);
+  size_t vertices = 0, facets = 0;
+  for (size_t i = 0; i < words.size(); ++i) {
+    if (words[i] == "vertex") {
+      if (i + 3 >= words.size() || !parseNumber(words[i + 1]) || !parseNumber(words[i + 2]) ||
+          !parseNumber(words[i + 3]))
+        return "vertex " + std::to_string(vertices) + " needs 3 numbers";
+      if (++vertices > max_vertices) return "too many vertices";
+    } else if (words[i] == "endfacet") {
+      if (vertices != 3 * ++facets)
+        return "facet " + std::to_string(facets - 1) + " does not have 3 vertices";
+    }
+  }
+  if (facets == 0) return "no facets";
+  if (vertices != 3 * facets) return "the last facet is not closed";
+  return {};
+}
+
+std::string checkOm(const char* data, size_t size, size_t max_vertices) {
+  // OpenMesh's own binary format: 'O' 'M', the mesh kind, a version byte, then the vertex, face
+  // and edge counts as uint32. The chunks that follow are walked by OpenMesh itself; the counts
+  // bound what it allocates.
+  if (size < 16 || data[0] != 'O' || data[1] != 'M') return "missing 'OM' magic";
+  uint32_t counts[3];
+  std::memcpy(counts, data + 4, sizeof(counts));
+  if (counts[0] == 0 || counts[1] == 0) return "no vertices or no faces";
+  if (counts[0] > max_vertices) return "too many vertices";
+  // Each vertex needs at least its 12-byte position; each face 3 indices of at least 1 byte.
+  if ((uint64_t{12} * counts[0] + uint64_t{3} * counts[1]) > size)
+    return "file too short for " + std::to_string(counts[0]) + " vertices and " +
+           std::to_string(counts[1]) + " faces";
+  return {};
+}
+
+}  // namespace vertexpipe::io::detail
