@@ -172,6 +172,23 @@ TEST(Pipeline, SkinnedImplicitWeightsAndClampedIndices) {
   }
 }
 
+TEST(Pipeline, NormalMatricesComeFromTheDoubleProduct) {
+  // 7 * float(1/7) = 1.0000000447: 1 in a float product, whose inverse would be exactly 1.
+  // From the double product the inverse is 0.99999995529, which rounds to 0.99999994f.
+  Mesh mesh;
+  mesh.addVertex(glm::vec3(0), glm::vec3(1, 0, 0));
+  SceneDesc scene;
+  scene.normalize = false;
+  scene.outputs = kOutputNormal;
+  FrameConstants fc;
+  fc.view = glm::scale(glm::mat4(1), glm::vec3(7));
+  fc.world = glm::scale(glm::mat4(1), glm::vec3(1.0f / 7));
+  const OutputBuffers<float> out = runScene<float>(scene, fc, mesh);
+  const float expected = static_cast<float>(1.0 / (7.0 * double{1.0f / 7}));
+  ASSERT_NE(expected, 1.0f);
+  EXPECT_EQ(out.normal[0][0], expected);
+}
+
 TEST(Pipeline, TextureMatrixCountsAndProjection) {
   Mesh mesh;
   mesh.addVertex(glm::vec3(2, 4, 8), glm::vec3(0, 0, 1));
@@ -301,10 +318,10 @@ double angleBetween(glm::dvec3 a, glm::dvec3 b) {
   return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
 }
 
-TEST(Pipeline, FloatAgreesWithDouble) {
+Agreement floatAgainstDouble(uint32_t seed) {
   constexpr size_t kVertices = 2000;
   constexpr uint32_t kBones = 16;
-  std::mt19937 gen(0x5eed);
+  std::mt19937 gen(seed);
   std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
   std::uniform_real_distribution<float> positive(0.05f, 1.0f);
   Mesh mesh;
@@ -371,15 +388,22 @@ TEST(Pipeline, FloatAgreesWithDouble) {
       }
     }
   }
-  std::printf(
-      "float vs double reference: position %.3g relative, normal %.3g rad, "
-      "|len-1| %.3g, texcoord %.3g\n",
-      worst.position_relative, worst.normal_angle, worst.normal_length, worst.texcoord);
-  // The stated tolerances (docs/semantics.md): a few float ulps of the magnitudes involved.
-  EXPECT_LT(worst.position_relative, 1e-6);
-  EXPECT_LT(worst.normal_angle, 1e-6);
-  EXPECT_LT(worst.normal_length, 5e-7);
-  EXPECT_LT(worst.texcoord, 1e-6);
+  return worst;
+}
+
+TEST(Pipeline, FloatAgreesWithDouble) {
+  for (const uint32_t seed : {0x5eedu, 1u, 2u}) {
+    const Agreement worst = floatAgainstDouble(seed);
+    std::printf(
+        "float vs double reference, seed %#x: position %.3g relative, normal %.3g rad, "
+        "|len-1| %.3g, texcoord %.3g\n",
+        seed, worst.position_relative, worst.normal_angle, worst.normal_length, worst.texcoord);
+    // The stated tolerances (docs/semantics.md): a few float ulps of the magnitudes involved.
+    EXPECT_LT(worst.position_relative, 1e-6);
+    EXPECT_LT(worst.normal_angle, 1e-6);
+    EXPECT_LT(worst.normal_length, 5e-7);
+    EXPECT_LT(worst.texcoord, 1e-6);
+  }
 }
 
 }  // namespace

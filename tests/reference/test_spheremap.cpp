@@ -88,11 +88,11 @@ TEST(SphereMapMatrix, AtlasCell) {
 TEST(SphereMapMatrix, Ellipse) {
   SphereMapLayout layout;
   layout.scale = 0.5f;
-  layout.ellipse_x = 1.0f;
+  layout.ellipse_x = 0.8f;
   layout.ellipse_y = 0.5f;
   const glm::mat4 m = matrixFor(layout);
-  expectUv(apply(m, 1, 0, 0), 1.0f, 0.5f);
-  expectUv(apply(m, 0, 1, 0), 0.5f, 0.25f);
+  expectUv(apply(m, 1, 0, 0), 0.9f, 0.5f);   // 1/2 + 1/2 * 0.8
+  expectUv(apply(m, 0, 1, 0), 0.5f, 0.25f);  // 1/2 - 1/2 * 0.5
 }
 
 TEST(SphereMapMatrix, ExactSourceOnlyPlacesTheSquare) {
