@@ -24,26 +24,31 @@ class Sequence {
   uint32_t state_;
 };
 
+// Streams of `n` elements; an unused (empty) vector gives the empty stream bind() wants.
 template <class T>
-Stream<const T> view(const std::vector<T>& v) {
-  return {v.data(), v.size()};
+Stream<const T> view(const std::vector<T>& v, size_t n) {
+  if (v.empty()) return {};
+  return {v.data(), n};
 }
 template <class T>
-Stream<T> view(std::vector<T>& v) {
-  return {v.data(), v.size()};
+Stream<T> view(std::vector<T>& v, size_t n) {
+  if (v.empty()) return {};
+  return {v.data(), n};
 }
 
 }  // namespace
 
 MeshBuffers::MeshBuffers(const SceneDesc& s, size_t vertex_count, uint32_t seed)
     : scene(s), n(vertex_count) {
+  // At least one element even for n == 0, so a needed stream is never null.
+  const size_t storage = std::max<size_t>(n, 1);
   Sequence rng(seed);
-  for (auto& c : position) c.resize(n);
+  for (auto& c : position) c.resize(storage);
   for (size_t v = 0; v < n; ++v) {
     for (auto& c : position) c[v] = rng.next(-2.0f, 2.0f);
   }
   if (sceneReadsNormals(s)) {
-    for (auto& c : normal) c.resize(n);
+    for (auto& c : normal) c.resize(storage);
     for (size_t v = 0; v < n; ++v) {
       float x = rng.next(-1.0f, 1.0f), y = rng.next(-1.0f, 1.0f), z = rng.next(-1.0f, 1.0f);
       const float len = std::sqrt(x * x + y * y + z * z) + 1e-3f;
@@ -53,16 +58,16 @@ MeshBuffers::MeshBuffers(const SceneDesc& s, size_t vertex_count, uint32_t seed)
     }
   }
   if (s.texgen == TexGen::kPassThrough) {
-    for (auto& c : texcoord) c.resize(n);
+    for (auto& c : texcoord) c.resize(storage);
     for (size_t v = 0; v < n; ++v) {
       for (auto& c : texcoord) c[v] = rng.next(0.0f, 1.0f);
     }
   }
   for (uint32_t j = 0; j < s.influences; ++j) {
     if (s.index_type == IndexType::kU8) {
-      index_u8[j].resize(n);
+      index_u8[j].resize(storage);
     } else {
-      index_u16[j].resize(n);
+      index_u16[j].resize(storage);
     }
     for (size_t v = 0; v < n; ++v) {
       const uint32_t bone = static_cast<uint32_t>((v * 7 + j * 3) % s.bone_count);
@@ -74,7 +79,7 @@ MeshBuffers::MeshBuffers(const SceneDesc& s, size_t vertex_count, uint32_t seed)
     }
   }
   const uint32_t stored = sceneStoredWeights(s);
-  for (uint32_t j = 0; j < stored; ++j) weight[j].resize(n);
+  for (uint32_t j = 0; j < stored; ++j) weight[j].resize(storage);
   for (size_t v = 0; v < n && s.influences > 0; ++v) {
     float raw[4], sum = 0.0f;
     for (uint32_t j = 0; j < s.influences; ++j) sum += raw[j] = rng.next(0.1f, 1.0f);
@@ -82,56 +87,39 @@ MeshBuffers::MeshBuffers(const SceneDesc& s, size_t vertex_count, uint32_t seed)
   }
   const uint32_t o = s.outputs;
   if (o & kOutputPosition) {
-    for (auto& c : out_position) c.resize(n);
+    for (auto& c : out_position) c.resize(storage);
   }
   if (o & kOutputClip) {
-    for (auto& c : out_clip) c.resize(n);
+    for (auto& c : out_clip) c.resize(storage);
   }
   if (o & kOutputNormal) {
-    for (auto& c : out_normal) c.resize(n);
+    for (auto& c : out_normal) c.resize(storage);
   }
   if (o & kOutputTexcoord) {
-    for (uint32_t c = 0; c < s.texcoord_count; ++c) out_texcoord[c].resize(n);
+    for (uint32_t c = 0; c < s.texcoord_count; ++c) out_texcoord[c].resize(storage);
   }
   fillOutputs(kSentinel);
 }
 
 InputStreams MeshBuffers::in() const {
   InputStreams r;
-  for (int c = 0; c < 3; ++c) r.position[c] = view(position[c]);
-  for (int c = 0; c < 3; ++c) r.normal[c] = view(normal[c]);
-  for (int c = 0; c < 2; ++c) r.texcoord[c] = view(texcoord[c]);
+  for (int c = 0; c < 3; ++c) r.position[c] = view(position[c], n);
+  for (int c = 0; c < 3; ++c) r.normal[c] = view(normal[c], n);
+  for (int c = 0; c < 2; ++c) r.texcoord[c] = view(texcoord[c], n);
   for (int j = 0; j < 4; ++j) {
-    r.bone_index_u8[j] = view(index_u8[j]);
-    r.bone_index_u16[j] = view(index_u16[j]);
-    r.weight[j] = view(weight[j]);
+    r.bone_index_u8[j] = view(index_u8[j], n);
+    r.bone_index_u16[j] = view(index_u16[j], n);
+    r.weight[j] = view(weight[j], n);
   }
-  // An empty vector may still have a non-null data(); bind() wants unused streams null.
-  auto clear_empty = [](auto& stream) {
-    if (stream.size == 0) stream.data = nullptr;
-  };
-  for (auto& st : r.position) clear_empty(st);
-  for (auto& st : r.normal) clear_empty(st);
-  for (auto& st : r.texcoord) clear_empty(st);
-  for (auto& st : r.bone_index_u8) clear_empty(st);
-  for (auto& st : r.bone_index_u16) clear_empty(st);
-  for (auto& st : r.weight) clear_empty(st);
   return r;
 }
 
 OutputStreams MeshBuffers::out() {
   OutputStreams r;
-  for (int c = 0; c < 3; ++c) r.position[c] = view(out_position[c]);
-  for (int c = 0; c < 4; ++c) r.clip[c] = view(out_clip[c]);
-  for (int c = 0; c < 3; ++c) r.normal[c] = view(out_normal[c]);
-  for (int c = 0; c < 4; ++c) r.texcoord[c] = view(out_texcoord[c]);
-  auto clear_empty = [](auto& stream) {
-    if (stream.size == 0) stream.data = nullptr;
-  };
-  for (auto& st : r.position) clear_empty(st);
-  for (auto& st : r.clip) clear_empty(st);
-  for (auto& st : r.normal) clear_empty(st);
-  for (auto& st : r.texcoord) clear_empty(st);
+  for (int c = 0; c < 3; ++c) r.position[c] = view(out_position[c], n);
+  for (int c = 0; c < 4; ++c) r.clip[c] = view(out_clip[c], n);
+  for (int c = 0; c < 3; ++c) r.normal[c] = view(out_normal[c], n);
+  for (int c = 0; c < 4; ++c) r.texcoord[c] = view(out_texcoord[c], n);
   return r;
 }
 
