@@ -68,7 +68,7 @@ enum class ErrorCode : uint8_t {
 };
 
 // Returned by value; converts to true on success. `field` names the offending field in C++
-// syntax ("streams.normal[2]", "scene.influences"); `message` says what is wrong. Both point
+// syntax ("in.normal[2]", "scene.influences"); `message` says what is wrong. Both point
 // to static strings: a Status never owns memory. `value` carries the number involved where
 // one helps (the short stream's size, the bad bone count), otherwise 0.
 struct Status {
@@ -180,7 +180,7 @@ enum Output : uint32_t {
   kOutputPosition = 1u << 0,  // OutputStreams::position
   kOutputClip = 1u << 1,      // OutputStreams::clip
   kOutputNormal = 1u << 2,    // OutputStreams::normal
-  kOutputTexcoord = 1u << 3,  // OutputStreams::texcoord (requires texgen != kNone)
+  kOutputTexcoord = 1u << 3,  // OutputStreams::texcoord (exactly when texgen != kNone)
 };
 
 struct SceneDesc {
@@ -262,6 +262,7 @@ struct Binding {
   OutputStreams out;
   size_t vertex_count = 0;
   uint64_t plan_id = 0;  // the plan that checked it; run() rejects another plan's binding
+                         // (kPlanNotReady, field "binding.plan_id")
 };
 
 class VERTEXPIPE_API Plan {
@@ -274,7 +275,8 @@ class VERTEXPIPE_API Plan {
   Plan& operator=(const Plan&) = delete;
 
   // Validates the scene, picks the ISA and the specialised kernel, and allocates the per-frame
-  // palette storage (48 bytes per bone plus padding). Not for the per-frame path.
+  // palette storage (96 bytes per bone: the 3x4 matrix and the padded normal matrix). Not for
+  // the per-frame path.
   static Status create(const SceneDesc& scene, const PlanOptions& options, Plan* out);
 
   // Folds the view into the palette, computes normal matrices in double precision and the
@@ -287,8 +289,9 @@ class VERTEXPIPE_API Plan {
               Binding* binding) const;
 
   // Processes vertices [first, first + count) of a bound mesh. Allocates nothing, locks nothing;
-  // safe concurrently on disjoint ranges. Saves the caller's MXCSR, sets the mode's FTZ/DAZ and
-  // restores it before returning.
+  // safe concurrently on disjoint ranges. Saves the caller's MXCSR, sets the mode's FTZ/DAZ
+  // (with round-to-nearest and every exception masked, so the caller's rounding mode or traps
+  // never change a result) and restores it, sticky flags included, before returning.
   Status run(const Binding& binding, size_t first, size_t count) const;
 
   // bind() and run() over the whole mesh in one call.
@@ -318,8 +321,10 @@ using JobSubmitter = void (*)(void* user, size_t job_count, void (*job)(void* co
                               void* context);
 
 // Splits [0, binding.vertex_count) into up to `job_count` ranges aligned to 64 vertices and runs
-// them through `submit` (or, with submit == nullptr, on job_count std::threads created for the
-// call). The output is byte-for-byte that of one run(). Returns the first error of any range.
+// them through `submit` (or, with submit == nullptr, on std::threads created for the call, the
+// calling thread taking the first range). job_count 0 counts as 1. The output is byte-for-byte
+// that of one run(). Returns the error of the first failing range (in vertex order); a job the
+// submitter never ran is an error too (field "submit").
 VERTEXPIPE_API Status runParallel(const Plan& plan, const Binding& binding, size_t job_count,
                                   JobSubmitter submit = nullptr, void* user = nullptr);
 
