@@ -10,9 +10,8 @@ include(CMakePackageConfigHelpers)
 set(_vp_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/vertexpipe)
 
 # reference.h stays behind: the reference pipeline is a test oracle, not part of the library.
-install(FILES include/vertexpipe/vertexpipe.h include/vertexpipe/export.h
-              include/vertexpipe/spheremap.h
-        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vertexpipe COMPONENT vertexpipe)
+install(DIRECTORY include/vertexpipe DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT vertexpipe
+        FILES_MATCHING PATTERN "*.h" PATTERN "reference.h" EXCLUDE)
 
 install(TARGETS vertexpipe EXPORT vertexpipeTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT vertexpipe
