@@ -60,7 +60,7 @@ if(MODE STREQUAL "install")
 
   step(${CMAKE_COMMAND} -S ${consumer_dir}/find_package -B ${WORK_DIR}/build ${common_options}
        -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_FIND_PACKAGE_NO_PACKAGE_REGISTRY=ON)
-  step(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
+  step(${CMAKE_COMMAND} --build ${WORK_DIR}/build --parallel 2)
   step(${WORK_DIR}/build/vertexpipe_consumer)
 
   find_program(PKG_CONFIG_EXECUTABLE pkg-config)
@@ -89,7 +89,7 @@ elseif(MODE STREQUAL "subdirectory")
   step(${CMAKE_COMMAND} -S ${consumer_dir}/subdirectory -B ${WORK_DIR}/build ${common_options}
        -DVERTEXPIPE_SOURCE_DIR=${SOURCE_DIR} -DVERTEXPIPE_SHARED=${SUBPROJECT_SHARED}
        -DVERTEXPIPE_SCALAR_ONLY=${SUBPROJECT_SCALAR_ONLY})
-  step(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
+  step(${CMAKE_COMMAND} --build ${WORK_DIR}/build --parallel 2)
   if(SUBPROJECT_SHARED)
     # The consumer must really link the shared library (and find it at run time via RPATH).
     file(GLOB_RECURSE shared_libs ${WORK_DIR}/build/vertexpipe/*libvertexpipe.so*)
