@@ -249,7 +249,8 @@ meshdata::Workload deterministicWorkload(size_t vertices) {
 }
 
 TEST(Deterministic, BitIdenticalAcrossIsas) {
-  const size_t n = 2000000 / kScale;
+  // Two texgens of a million vertices each: two million vertices per ISA.
+  const size_t n = 1000000 / kScale;
   meshdata::Workload w = deterministicWorkload(n);
   const TexGen texgens[] = {TexGen::kSphereMap, TexGen::kReflection};
   size_t compared = 0;
