@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <fstream>
+#include <sstream>
 #include <memory>
 
 #include <assimp/Exporter.hpp>
@@ -20,8 +22,8 @@ const char* exporterId(const std::string& extension) {
   if (extension == "glb") return "glb2";
   if (extension == "gltf") return "gltf2";
   if (extension == "dae") return "collada";
-  if (extension == "x") return "x";
-  if (extension == "fbx") return "fbx";
+  if (extension == "x") return "x";  // written by XWriter below
+  if (extension == "fbx") return "fbxa";
   return nullptr;
 }
 
@@ -108,9 +110,9 @@ aiMesh* buildMesh(const TubeOptions& o) {
 aiAnimation* buildAnimation(const TubeOptions& o) {
   auto animation = std::make_unique<aiAnimation>();
   animation->mName = "bend";
-  // One tick per millisecond, as Assimp's glTF importer reports.
-  animation->mTicksPerSecond = 1000.0;
-  animation->mDuration = o.duration_seconds * 1000.0;
+  // One tick per second: Assimp's Collada exporter writes tick values as seconds.
+  animation->mTicksPerSecond = 1.0;
+  animation->mDuration = o.duration_seconds;
   animation->mNumChannels = o.bones;
   animation->mChannels = new aiNodeAnim*[o.bones];
   for (uint32_t b = 0; b < o.bones; ++b) animation->mChannels[b] = nullptr;
@@ -118,21 +120,22 @@ aiAnimation* buildAnimation(const TubeOptions& o) {
   for (uint32_t b = 0; b < o.bones; ++b) {
     auto channel = std::make_unique<aiNodeAnim>();
     channel->mNodeName = boneName(b);
-    channel->mNumPositionKeys = 1;
-    channel->mPositionKeys = new aiVectorKey[1];
-    channel->mPositionKeys[0] =
-        aiVectorKey(0.0, aiVector3D(0.0f, b == 0 ? 0.0f : o.bone_length, 0.0f));
-    channel->mNumScalingKeys = 1;
-    channel->mScalingKeys = new aiVectorKey[1];
-    channel->mScalingKeys[0] = aiVectorKey(0.0, aiVector3D(1.0f, 1.0f, 1.0f));
+    // Every kind of key at every key time: Assimp's Collada exporter writes a channel's
+    // samplers only when the three key counts agree.
+    channel->mNumPositionKeys = keys;
     channel->mNumRotationKeys = keys;
+    channel->mNumScalingKeys = keys;
+    channel->mPositionKeys = new aiVectorKey[keys];
     channel->mRotationKeys = new aiQuatKey[keys];
+    channel->mScalingKeys = new aiVectorKey[keys];
+    const aiVector3D offset(0.0f, b == 0 ? 0.0f : o.bone_length, 0.0f);
     for (uint32_t k = 0; k < keys; ++k) {
       const double seconds = o.duration_seconds * k / (keys - 1);
-      const double angle = tubeBendRadians(o, seconds);
-      channel->mRotationKeys[k] =
-          aiQuatKey(seconds * 1000.0, aiQuaternion(aiVector3D(0.0f, 0.0f, 1.0f),
-                                                   static_cast<float>(angle)));
+      const double ticks = seconds;
+      const auto angle = static_cast<float>(tubeBendRadians(o, seconds));
+      channel->mPositionKeys[k] = aiVectorKey(ticks, offset);
+      channel->mRotationKeys[k] = aiQuatKey(ticks, aiQuaternion(aiVector3D(0.0f, 0.0f, 1.0f), angle));
+      channel->mScalingKeys[k] = aiVectorKey(ticks, aiVector3D(1.0f, 1.0f, 1.0f));
     }
     animation->mChannels[b] = channel.release();
   }
@@ -170,6 +173,124 @@ std::unique_ptr<aiScene> buildScene(const TubeOptions& o) {
   return scene;
 }
 
+// DirectX .x text writer: Assimp's own .x exporter drops the skin and the animation. A .x file
+// is left-handed and Assimp's importer converts it to right-handed (z mirrored, winding and v
+// flipped), so the tube is written mirrored here and reads back as built.
+class XWriter {
+ public:
+  explicit XWriter(std::ostream& out) : out_(out) {
+    // Assimp's .x parser wants a decimal point in every float.
+    out_.precision(9);
+    out_ << std::showpoint;
+  }
+
+  void write(const aiScene& scene) {
+    out_ << "xof 0303txt 0032\n\nAnimTicksPerSecond {\n 1000;\n}\n\n";
+    node(*scene.mRootNode, scene, 0);
+    if (scene.mNumAnimations > 0) animation(*scene.mAnimations[0]);
+  }
+
+ private:
+  static aiMatrix4x4 mirror(const aiMatrix4x4& m) {
+    aiMatrix4x4 s;
+    s.c3 = -1.0f;
+    return s * m * s;
+  }
+  void indent(int depth) { out_ << std::string(static_cast<size_t>(depth) * 2, ' '); }
+  // D3D order: the 16 floats of the column-vector matrix read column by column.
+  void matrix(const aiMatrix4x4& m) {
+    const aiMatrix4x4 x = mirror(m);
+    const float* rows[4] = {x[0], x[1], x[2], x[3]};
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) out_ << rows[r][c] << (c == 3 && r == 3 ? ";;" : ",");
+  }
+  void node(const aiNode& n, const aiScene& scene, int depth) {
+    indent(depth);
+    out_ << "Frame " << n.mName.C_Str() << " {\n";
+    indent(depth + 1);
+    out_ << "FrameTransformMatrix { ";
+    matrix(n.mTransformation);
+    out_ << " }\n";
+    for (unsigned i = 0; i < n.mNumMeshes; ++i) mesh(*scene.mMeshes[n.mMeshes[i]], depth + 1);
+    for (unsigned i = 0; i < n.mNumChildren; ++i) node(*n.mChildren[i], scene, depth + 1);
+    indent(depth);
+    out_ << "}\n";
+  }
+  template <class Item>
+  void list(unsigned count, const Item& item) {
+    out_ << count << ";\n";
+    for (unsigned i = 0; i < count; ++i) {
+      item(i);
+      out_ << (i + 1 == count ? ";\n" : ",\n");
+    }
+  }
+  void faces(const aiMesh& m) {
+    list(m.mNumFaces, [&](unsigned f) {
+      const unsigned* v = m.mFaces[f].mIndices;
+      out_ << "3;" << v[0] << "," << v[2] << "," << v[1] << ";";
+    });
+  }
+  void mesh(const aiMesh& m, int depth) {
+    indent(depth);
+    out_ << "Mesh " << m.mName.C_Str() << " {\n";
+    list(m.mNumVertices, [&](unsigned i) {
+      const aiVector3D& p = m.mVertices[i];
+      out_ << p.x << ";" << p.y << ";" << -p.z << ";";
+    });
+    faces(m);
+    out_ << "MeshNormals {\n";
+    list(m.mNumVertices, [&](unsigned i) {
+      const aiVector3D& q = m.mNormals[i];
+      out_ << q.x << ";" << q.y << ";" << -q.z << ";";
+    });
+    faces(m);
+    out_ << "}\nMeshTextureCoords {\n";
+    list(m.mNumVertices, [&](unsigned i) {
+      const aiVector3D& t = m.mTextureCoords[0][i];
+      out_ << t.x << ";" << 1.0f - t.y << ";";
+    });
+    out_ << "}\nXSkinMeshHeader {\n 4;\n 12;\n " << m.mNumBones << ";\n}\n";
+    for (unsigned b = 0; b < m.mNumBones; ++b) {
+      const aiBone& bone = *m.mBones[b];
+      out_ << "SkinWeights {\n\"" << bone.mName.C_Str() << "\";\n" << bone.mNumWeights << ";\n";
+      for (unsigned w = 0; w < bone.mNumWeights; ++w)
+        out_ << bone.mWeights[w].mVertexId << (w + 1 == bone.mNumWeights ? ";\n" : ",");
+      for (unsigned w = 0; w < bone.mNumWeights; ++w)
+        out_ << bone.mWeights[w].mWeight << (w + 1 == bone.mNumWeights ? ";\n" : ",");
+      matrix(bone.mOffsetMatrix);
+      out_ << "\n}\n";
+    }
+    indent(depth);
+    out_ << "}\n";
+  }
+  static long long ticks(double t) { return std::llround(t); }
+  void animation(const aiAnimation& a) {
+    // Key times are integers in .x: milliseconds, with AnimTicksPerSecond 1000 above.
+    const double to_ms = 1000.0 / (a.mTicksPerSecond > 0.0 ? a.mTicksPerSecond : 1.0);
+    out_ << "AnimationSet " << a.mName.C_Str() << " {\n";
+    for (unsigned c = 0; c < a.mNumChannels; ++c) {
+      const aiNodeAnim& ch = *a.mChannels[c];
+      out_ << " Animation {\n  {" << ch.mNodeName.C_Str() << "}\n  AnimationKey {\n   0;\n";
+      list(ch.mNumRotationKeys, [&](unsigned k) {
+        const aiQuatKey& key = ch.mRotationKeys[k];
+        // Mirrored (x, y, -z) and conjugated: Assimp reads .x quaternions as D3DX ones.
+        out_ << ticks(key.mTime * to_ms) << ";4;" << key.mValue.w << "," << key.mValue.x << ","
+             << key.mValue.y << "," << -key.mValue.z << ";;";
+      });
+      out_ << "  }\n  AnimationKey {\n   2;\n";
+      list(ch.mNumPositionKeys, [&](unsigned k) {
+        const aiVectorKey& key = ch.mPositionKeys[k];
+        out_ << ticks(key.mTime * to_ms) << ";3;" << key.mValue.x << "," << key.mValue.y << ","
+             << -key.mValue.z << ";;";
+      });
+      out_ << "  }\n }\n";
+    }
+    out_ << "}\n";
+  }
+
+  std::ostream& out_;
+};
+
 Result checkOptions(const TubeOptions& o) {
   if (o.bones < 1 || o.bones > 64) return Result::failure("tube: bones must be 1..64");
   if (o.segments_per_bone < 1 || o.segments_per_bone > 64)
@@ -196,6 +317,13 @@ Result writeTube(const TubeOptions& options, const std::string& path) {
     return Result::failure(path + ": the tube is written as glb, gltf, dae, x or fbx");
   try {
     const std::unique_ptr<aiScene> scene = buildScene(options);
+    if (std::string(id) == "x") {
+      std::ofstream file(path, std::ios::binary);
+      XWriter(file).write(*scene);
+      file.close();
+      if (!file) return Result::failure(path + ": write error");
+      return Result::success();
+    }
     Assimp::Exporter exporter;
     if (exporter.Export(scene.get(), id, path) != aiReturn_SUCCESS)
       return Result::failure(path + ": " + exporter.GetErrorString());
@@ -213,6 +341,13 @@ Result tubeBlob(const TubeOptions& options, const std::string& extension,
     return Result::failure("tube: in memory the tube is written as glb, dae, x or fbx");
   try {
     const std::unique_ptr<aiScene> scene = buildScene(options);
+    if (std::string(id) == "x") {
+      std::ostringstream text;
+      XWriter(text).write(*scene);
+      const std::string bytes = text.str();
+      out->assign(bytes.begin(), bytes.end());
+      return Result::success();
+    }
     Assimp::Exporter exporter;
     const aiExportDataBlob* blob = exporter.ExportToBlob(scene.get(), id);
     if (blob == nullptr) return Result::failure(std::string("tube: ") + exporter.GetErrorString());
