@@ -34,9 +34,7 @@ class FuzzInput {
   uint8_t byte() { return take<uint8_t>(); }
   bool flag() { return (byte() & 1) != 0; }
   // [0, n) for n > 0, from one byte when n <= 256 so small choices stay one mutation apart.
-  uint32_t below(uint32_t n) {
-    return n <= 256 ? uint32_t{byte()} % n : take<uint32_t>() % n;
-  }
+  uint32_t below(uint32_t n) { return n <= 256 ? uint32_t{byte()} % n : take<uint32_t>() % n; }
 
   size_t remaining() const { return size_ - pos_; }
   const uint8_t* rest() const { return data_ + pos_; }
@@ -50,11 +48,11 @@ class FuzzInput {
 }  // namespace vertexpipe::fuzz
 
 // A broken invariant: print what and where, then abort so the fuzzer records the input.
-#define VERTEXPIPE_FUZZ_CHECK(condition, what)                                               \
-  do {                                                                                       \
-    if (!(condition)) {                                                                      \
+#define VERTEXPIPE_FUZZ_CHECK(condition, what)                                              \
+  do {                                                                                      \
+    if (!(condition)) {                                                                     \
       std::fprintf(stderr, "%s:%d: fuzz check failed: %s (%s)\n", __FILE__, __LINE__, what, \
-                   #condition);                                                              \
-      std::abort();                                                                          \
-    }                                                                                        \
+                   #condition);                                                             \
+      std::abort();                                                                         \
+    }                                                                                       \
   } while (0)

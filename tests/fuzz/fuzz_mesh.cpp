@@ -39,19 +39,19 @@ void checkMesh(const meshdata::MeshData& mesh) {
   VERTEXPIPE_FUZZ_CHECK(mesh.position[1].size() == n && mesh.position[2].size() == n,
                         "positions have one length");
   for (int c = 0; c < 3; ++c) {
-    VERTEXPIPE_FUZZ_CHECK(mesh.normal[c].size() == mesh.normal[0].size() &&
-                              emptyOrSized(mesh.normal[c], n),
-                          "normals are absent or one per vertex");
+    VERTEXPIPE_FUZZ_CHECK(
+        mesh.normal[c].size() == mesh.normal[0].size() && emptyOrSized(mesh.normal[c], n),
+        "normals are absent or one per vertex");
   }
   for (int c = 0; c < 2; ++c) {
-    VERTEXPIPE_FUZZ_CHECK(mesh.texcoord[c].size() == mesh.texcoord[0].size() &&
-                              emptyOrSized(mesh.texcoord[c], n),
-                          "texcoords are absent or one per vertex");
+    VERTEXPIPE_FUZZ_CHECK(
+        mesh.texcoord[c].size() == mesh.texcoord[0].size() && emptyOrSized(mesh.texcoord[c], n),
+        "texcoords are absent or one per vertex");
   }
   VERTEXPIPE_FUZZ_CHECK(mesh.triangles.size() % 3 == 0, "triangles come in threes");
-  VERTEXPIPE_FUZZ_CHECK(std::all_of(mesh.triangles.begin(), mesh.triangles.end(),
-                                    [n](uint32_t i) { return i < n; }),
-                        "triangle indices are vertices");
+  VERTEXPIPE_FUZZ_CHECK(
+      std::all_of(mesh.triangles.begin(), mesh.triangles.end(), [n](uint32_t i) { return i < n; }),
+      "triangle indices are vertices");
   VERTEXPIPE_FUZZ_CHECK(mesh.influences <= 4, "at most 4 influences");
   if (mesh.influences == 0) return;
   VERTEXPIPE_FUZZ_CHECK(mesh.bone_count >= 1 && mesh.bone_count <= 65536, "palette size");
@@ -62,10 +62,10 @@ void checkMesh(const meshdata::MeshData& mesh) {
     VERTEXPIPE_FUZZ_CHECK(std::all_of(mesh.index_u16[j].begin(), mesh.index_u16[j].end(),
                                       [&](uint16_t b) { return b < mesh.bone_count; }),
                           "bone indices are inside the palette");
-    VERTEXPIPE_FUZZ_CHECK(mesh.bone_count > 256 || mesh.index_u8[j] == std::vector<uint8_t>(
-                                                       mesh.index_u16[j].begin(),
-                                                       mesh.index_u16[j].end()),
-                          "u8 indices match the u16 ones when the palette fits");
+    VERTEXPIPE_FUZZ_CHECK(
+        mesh.bone_count > 256 || mesh.index_u8[j] == std::vector<uint8_t>(mesh.index_u16[j].begin(),
+                                                                          mesh.index_u16[j].end()),
+        "u8 indices match the u16 ones when the palette fits");
   }
 }
 

@@ -48,6 +48,9 @@ constexpr size_t kArenaBytes = size_t{64} << 10;
 constexpr size_t kMaxSmallVertexCount = 300;  // > 3 x 16 lanes + 1: every tail length
 constexpr size_t kMaxFrameBones = 65537;      // one past the largest valid palette
 
+// One byte per arena byte: 1 where a call may touch it.
+using ByteMask = std::vector<uint8_t>;
+
 // One stream as the caller passed it, in arena coordinates.
 struct Slot {
   const char* name;
@@ -71,12 +74,11 @@ class Arena {
 
   // The bytes the next call may touch; the rest is poisoned. ASan tracks 8-byte granules and
   // cannot mark a granule's tail alone, so allowed granules are widened outwards.
-  void allow(const std::vector<bool>& allowed_bytes) {
+  void allow(const ByteMask& allowed_bytes) {
     ASAN_POISON_MEMORY_REGION(bytes_.get(), kArenaBytes);
     constexpr size_t kGranule = 8;
     for (size_t g = 0; g < kArenaBytes; g += kGranule) {
-      const auto first = allowed_bytes.begin() + static_cast<std::ptrdiff_t>(g);
-      if (std::find(first, first + kGranule, true) != first + kGranule) {
+      if (std::memchr(allowed_bytes.data() + g, 1, kGranule) != nullptr) {
         ASAN_UNPOISON_MEMORY_REGION(bytes_.get() + g, kGranule);
       }
     }
@@ -97,8 +99,8 @@ void addSlot(std::vector<Slot>* slots, const char* name, const Stream<T>& s, boo
 }
 
 std::vector<Slot> slotsOf(const InputStreams& in, const OutputStreams& out) {
-  static const char* const kIn[] = {"in.position", "in.normal", "in.texcoord", "in.index_u8",
-                                    "in.index_u16", "in.weight"};
+  static const char* const kIn[] = {"in.position", "in.normal",    "in.texcoord",
+                                    "in.index_u8", "in.index_u16", "in.weight"};
   static const char* const kOut[] = {"out.position", "out.clip", "out.normal", "out.texcoord"};
   std::vector<Slot> slots;
   for (const auto& s : in.position) addSlot(&slots, kIn[0], s, false);
@@ -115,15 +117,14 @@ std::vector<Slot> slotsOf(const InputStreams& in, const OutputStreams& out) {
 }
 
 // Marks elements [first, first + count) of the selected slots, as far as each slot reaches.
-std::vector<bool> rangeBytes(const Arena& arena, const std::vector<Slot>& slots, size_t first,
-                             size_t count, bool inputs, bool outputs) {
-  std::vector<bool> bytes(kArenaBytes, false);
+ByteMask rangeBytes(const Arena& arena, const std::vector<Slot>& slots, size_t first, size_t count,
+                    bool inputs, bool outputs) {
+  ByteMask bytes(kArenaBytes, 0);
   for (const Slot& s : slots) {
     if (s.data == nullptr || first >= s.size || (s.output ? !outputs : !inputs)) continue;
     const size_t begin = arena.offsetOf(s.data) + first * s.element_size;
     const size_t elements = std::min(count, s.size - first);
-    std::fill_n(bytes.begin() + static_cast<std::ptrdiff_t>(begin), elements * s.element_size,
-                true);
+    std::memset(bytes.data() + begin, 1, elements * s.element_size);
   }
   return bytes;
 }
@@ -309,8 +310,7 @@ void fillArena(FuzzInput& input, Arena& arena) {
 }
 
 // What bind() accepted must be safe to run, whatever the plan's reasoning.
-void checkAcceptedBinding(const Arena& arena, const std::vector<Slot>& slots,
-                          size_t vertex_count) {
+void checkAcceptedBinding(const Arena& arena, const std::vector<Slot>& slots, size_t vertex_count) {
   for (const Slot& s : slots) {
     VERTEXPIPE_FUZZ_CHECK(s.data != nullptr ? s.size >= vertex_count : s.size == 0,
                           "accepted streams are empty or long enough");
@@ -332,7 +332,7 @@ void checkAcceptedBinding(const Arena& arena, const std::vector<Slot>& slots,
   }
 }
 
-std::vector<uint8_t> outputBytes(const Arena& arena, const std::vector<bool>& mask) {
+std::vector<uint8_t> outputBytes(const Arena& arena, const ByteMask& mask) {
   const std::vector<uint8_t> all = arena.snapshot();
   std::vector<uint8_t> bytes;
   for (size_t i = 0; i < kArenaBytes; ++i) {
@@ -388,7 +388,7 @@ class Case {
     scan();
     Binding binding;
     const Status bound = checkedCall([&] { return plan_.bind(in_, out_, vertex_count_, &binding); },
-                                     std::vector<bool>(kArenaBytes, false), false);
+                                     ByteMask(kArenaBytes, 0), false);
     if (!created) {
       VERTEXPIPE_FUZZ_CHECK(!bound, "bind() fails on a plan create() refused");
       runWhole(binding);
@@ -409,8 +409,8 @@ class Case {
         runRange(binding, input_.take<uint64_t>(), input_.take<uint64_t>());
         break;
       case 3:
-        checkedCall([&] { return plan_.run(in_, out_, vertex_count_); }, rangeMask(0, vertex_count_),
-                    true);
+        checkedCall([&] { return plan_.run(in_, out_, vertex_count_); },
+                    rangeMask(0, vertex_count_), true);
         break;
       case 4:
         splitRun(binding, run_mode >> 3);
@@ -462,15 +462,14 @@ class Case {
     return input_.take<uint64_t>();
   }
 
-  std::vector<bool> rangeMask(size_t first, size_t count, bool inputs = true,
-                              bool outputs = true) const {
+  ByteMask rangeMask(size_t first, size_t count, bool inputs = true, bool outputs = true) const {
     return rangeBytes(arena_, slots_, first, count, inputs, outputs);
   }
 
   // Runs `call` with only `allowed` unpoisoned. On failure the arena must be unchanged; on
   // success only the output bytes of `allowed` may change (when `writes` says it may write).
   template <class Call>
-  Status checkedCall(Call call, const std::vector<bool>& allowed, bool writes) {
+  Status checkedCall(Call call, const ByteMask& allowed, bool writes) {
     const std::vector<uint8_t> before = arena_.snapshot();
     arena_.allow(allowed);
     const Status s = call();
@@ -491,8 +490,7 @@ class Case {
     const bool readable = vertex_count_ <= kArenaBytes;
     const Status s = checkedCall(
         [&] { return scanSkinning(scene_, in_, vertex_count_, &report); },
-        readable ? rangeMask(0, vertex_count_, true, false) : std::vector<bool>(kArenaBytes, false),
-        false);
+        readable ? rangeMask(0, vertex_count_, true, false) : ByteMask(kArenaBytes, 0), false);
     if (!s) return;
     VERTEXPIPE_FUZZ_CHECK(report.vertices == vertex_count_, "the scan covers every vertex");
     VERTEXPIPE_FUZZ_CHECK(report.clean() == (report.first_bad_vertex == SIZE_MAX),
@@ -505,9 +503,7 @@ class Case {
   Status runRange(const Binding& binding, size_t first, size_t count) {
     const bool valid = first <= vertex_count_ && count <= vertex_count_ - first;
     const Status s = checkedCall([&] { return plan_.run(binding, first, count); },
-                                 valid ? rangeMask(first, count)
-                                       : std::vector<bool>(kArenaBytes, false),
-                                 true);
+                                 valid ? rangeMask(first, count) : ByteMask(kArenaBytes, 0), true);
     VERTEXPIPE_FUZZ_CHECK(valid || !s, "run() refuses a range past the vertex count");
     VERTEXPIPE_FUZZ_CHECK(frame_set_ || !s, "run() fails before a successful setFrame()");
     return s;
@@ -518,15 +514,15 @@ class Case {
   // Two ranges and runParallel() must reproduce the bytes of one whole run.
   void splitRun(const Binding& binding, size_t job_count) {
     if (!runWhole(binding)) return;
-    const std::vector<bool> outputs = rangeMask(0, vertex_count_, false, true);
+    const ByteMask outputs = rangeMask(0, vertex_count_, false, true);
     const std::vector<uint8_t> whole = outputBytes(arena_, outputs);
     if (whole.empty()) return;
 
     scribble(outputs, 0xa5);
     const size_t split = input_.take<uint16_t>() % (vertex_count_ + 1);
-    VERTEXPIPE_FUZZ_CHECK(runRange(binding, 0, split).ok() &&
-                              runRange(binding, split, vertex_count_ - split).ok(),
-                          "valid ranges of a bound mesh run");
+    VERTEXPIPE_FUZZ_CHECK(
+        runRange(binding, 0, split).ok() && runRange(binding, split, vertex_count_ - split).ok(),
+        "valid ranges of a bound mesh run");
     VERTEXPIPE_FUZZ_CHECK(outputBytes(arena_, outputs) == whole,
                           "two ranges give the bytes of one run");
 
@@ -545,7 +541,7 @@ class Case {
     Plan other;
     if (!Plan::create(scene_, options_, &other) || !other.setFrame(frame_)) return;
     const Status s = checkedCall([&] { return other.run(binding, 0, vertex_count_); },
-                                 std::vector<bool>(kArenaBytes, false), true);
+                                 ByteMask(kArenaBytes, 0), true);
     VERTEXPIPE_FUZZ_CHECK(!s, "run() refuses another plan's binding");
   }
 
@@ -560,7 +556,7 @@ class Case {
     VERTEXPIPE_FUZZ_CHECK(Plan::create(scene_, scalar_options, &scalar).ok(),
                           "a scene valid on one ISA is valid on the scalar one");
     if (!scalar.setFrame(frame_) || !runWhole(binding)) return;
-    const std::vector<bool> outputs = rangeMask(0, vertex_count_, false, true);
+    const ByteMask outputs = rangeMask(0, vertex_count_, false, true);
     const std::vector<uint8_t> simd = outputBytes(arena_, outputs);
     scribble(outputs, 0xa5);
     const Status s = checkedCall([&] { return scalar.run(in_, out_, vertex_count_); },
@@ -570,7 +566,7 @@ class Case {
                           "deterministic precision gives the same values on every ISA");
   }
 
-  void scribble(const std::vector<bool>& mask, uint8_t value) {
+  void scribble(const ByteMask& mask, uint8_t value) {
     for (size_t i = 0; i < kArenaBytes; ++i) {
       if (mask[i]) arena_.data()[i] = value;
     }

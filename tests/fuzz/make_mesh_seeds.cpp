@@ -18,7 +18,8 @@ namespace {
 
 bool writeBytes(const std::string& path, const std::vector<unsigned char>& bytes) {
   std::ofstream file(path, std::ios::binary);
-  file.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  file.write(reinterpret_cast<const char*>(bytes.data()),
+             static_cast<std::streamsize>(bytes.size()));
   return static_cast<bool>(file);
 }
 
@@ -49,8 +50,7 @@ int main(int argc, char** argv) {
   for (const char* format : {"gltf", "glb", "dae", "x", "fbx"}) {
     for (const auto& tube : tubes) {
       std::vector<unsigned char> blob;
-      const std::string path =
-          corpus + "/fuzz_mesh_" + format + "/" + tube.name + "." + format;
+      const std::string path = corpus + "/fuzz_mesh_" + format + "/" + tube.name + "." + format;
       const io::Result r = io::tubeBlob(*tube.options, format, &blob);
       if (!r || !writeBytes(path, blob)) {
         std::fprintf(stderr, "%s: %s\n", path.c_str(), r ? "cannot write" : r.error.c_str());
