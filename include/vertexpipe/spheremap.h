@@ -44,15 +44,22 @@ struct SphereMapLayout {
   uint32_t cell_row = 0;
 };
 
-// The texture matrix for `layout`: the disc's centre lands on the cell's centre, and a unit
-// vector's (x, y) (kLinear) or the exact (s, t) (kExact) spans scale * trim * ellipse of the
-// cell. Returns false (and leaves *out alone) for a zero-sized grid, a cell outside it, or a
-// non-finite or non-positive scale, trim or ellipse factor.
+// The texture matrix for `layout`: the disc's centre lands on the cell's centre.
+//  - kLinear: u = cu + (scale * trim * ellipse_x / columns) x and
+//    v = cv -+ (scale * trim * ellipse_y / rows) y, minus left-handed (v down), plus
+//    right-handed; z never contributes, the offsets (cu, cv) sit in the fourth column.
+//  - kExact: (s, t) in [0,1]^2 is placed as a square of trim * ellipse of the cell around its
+//    centre; `scale` is ignored (any value accepted) and so is `handedness`, which the exact
+//    texgen has already applied.
+// Rows 2 and 3 of the matrix output the constant 1, so a projected output of any count divides
+// by one. Returns false (and leaves *out alone) for a null `out`, a zero-sized grid, a cell
+// outside it, or a non-finite or non-positive scale (kLinear), trim or ellipse factor.
 VERTEXPIPE_API bool sphereMapMatrix(const SphereMapLayout& layout, glm::mat4* out);
 
 // The trim factor that keeps `margin_texels` texels free at the rim of a map `texels_wide`
-// texels across: k = 1 - 2 * margin / width (k = 1 - 2/W for one texel). Returns 1 for
-// width 0, and never less than 0.
+// texels across: k = 1 - 2 * margin / width (k = 1 - 2/W for one texel). Returns 1 (no trim)
+// for width 0 or a negative or non-finite margin, and 0 for a margin of half the width or
+// more (which sphereMapMatrix() then refuses).
 VERTEXPIPE_API float sphereMapTrim(uint32_t texels_wide, float margin_texels = 1.0f);
 
 }  // namespace vertexpipe
