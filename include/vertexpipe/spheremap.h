@@ -45,9 +45,9 @@ struct SphereMapLayout {
 };
 
 // The texture matrix for `layout`: the disc's centre lands on the cell's centre.
-//  - kLinear: u = cu + (scale * trim * ellipse_x / columns) x and
-//    v = cv -+ (scale * trim * ellipse_y / rows) y, minus left-handed (v down), plus
-//    right-handed; z never contributes, the offsets (cu, cv) sit in the fourth column.
+//  - kLinear: u = cu + a x with a = scale * trim * ellipse_x / columns, and v = cv - b y
+//    left-handed (v down) or v = cv + b y right-handed, b = scale * trim * ellipse_y / rows;
+//    z never contributes, and the offsets (cu, cv) sit in the fourth column.
 //  - kExact: (s, t) in [0,1]^2 is placed as a square of trim * ellipse of the cell around its
 //    centre; `scale` is ignored (any value accepted) and so is `handedness`, which the exact
 //    texgen has already applied.
