@@ -46,6 +46,9 @@ struct Frame {
   glm::mat<4, 4, T> texture{1};
 };
 
+// skin[i] = modelViewMatrix<T>(view, bone[i]) (or of the world matrix when influences == 0);
+// normal[i] = normalMatrix() of the same product formed in double, then rounded to T, as the
+// plan prepares its palette. Reads frame.bone_count bones.
 template <class T>
 Frame<T> prepareFrame(const SceneDesc& scene, const FrameConstants& frame);
 
