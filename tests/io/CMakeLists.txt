@@ -1,0 +1,37 @@
+# SPDX-License-Identifier: MIT
+# Mesh loaders, scene files, output writers and the vertexpipe tool (label "io").
+if(NOT TARGET vertexpipe_io)
+  return()
+endif()
+
+set(_vp_io_work ${CMAKE_CURRENT_BINARY_DIR}/work)
+file(MAKE_DIRECTORY ${_vp_io_work})
+vertexpipe_add_test(io_tests
+  SOURCES static_mesh_test.cpp skinned_mesh_test.cpp scene_test.cpp outputs_test.cpp
+  LIBS vertexpipe_io vertexpipe_meshdata vertexpipe::vertexpipe
+  LABELS io)
+target_compile_definitions(io_tests PRIVATE
+  VERTEXPIPE_IO_WORK_DIR="${_vp_io_work}"
+  VERTEXPIPE_IO_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  VERTEXPIPE_MESHES_DIR="${PROJECT_SOURCE_DIR}/meshes")
+
+# The tool end to end: every scene of meshes/ runs and writes CSV and PLY; describe works; a
+# bad scene fails with a message naming the file.
+if(TARGET vertexpipe_tool)
+  file(GLOB _vp_scenes CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/meshes/*.json)
+  foreach(scene ${_vp_scenes})
+    get_filename_component(stem ${scene} NAME_WE)
+    add_test(NAME io_tool_run_${stem}
+             COMMAND $<TARGET_FILE:vertexpipe_tool> run ${scene} --out ${_vp_io_work}/${stem}.csv)
+    add_test(NAME io_tool_describe_${stem}
+             COMMAND $<TARGET_FILE:vertexpipe_tool> describe ${scene} --isa scalar)
+    set_tests_properties(io_tool_run_${stem} io_tool_describe_${stem} PROPERTIES LABELS io)
+  endforeach()
+  add_test(NAME io_tool_info_tube COMMAND $<TARGET_FILE:vertexpipe_tool> info
+           ${PROJECT_SOURCE_DIR}/meshes/tube.glb)
+  add_test(NAME io_tool_bad_scene COMMAND $<TARGET_FILE:vertexpipe_tool> run
+           ${CMAKE_CURRENT_SOURCE_DIR}/data/bad-scene.json --out ${_vp_io_work}/bad.csv)
+  set_tests_properties(io_tool_info_tube PROPERTIES LABELS io PASS_REGULAR_EXPRESSION "bones +4")
+  set_tests_properties(io_tool_bad_scene PROPERTIES LABELS io
+                       PASS_REGULAR_EXPRESSION "bad-scene.json: /camera/eye/1: expected a number")
+endif()

@@ -1,0 +1,260 @@
+// SPDX-License-Identifier: MIT
+// Scene files: what they set, errors with the key's JSON pointer, the scenes of meshes/, and a
+// skinned scene run through the plan agreeing with the double reference.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include <glm/gtc/type_ptr.hpp>
+
+#include "io_test_util.h"
+#include "run_scene.h"
+#include "scene.h"
+#include "tube.h"
+#include "vertexpipe/reference.h"
+#include "vertexpipe/spheremap.h"
+
+namespace vertexpipe::io {
+namespace {
+
+using test::workDir;
+using test::writeText;
+
+SceneSpec parseOk(const std::string& text) {
+  SceneSpec spec;
+  const Result r = parseScene(text, "scene.json", &spec);
+  EXPECT_TRUE(r.ok()) << r.error;
+  return spec;
+}
+
+void expectError(const std::string& text, const std::string& message) {
+  SceneSpec spec;
+  const Result r = parseScene(text, "dir/scene.json", &spec);
+  ASSERT_FALSE(r.ok()) << text;
+  EXPECT_EQ(r.error, "dir/scene.json: " + message);
+}
+
+TEST(SceneParse, ReadsEveryField) {
+  const SceneSpec spec = parseOk(R"({
+    "mesh": "tube.glb", "time": 0.75, "handedness": "right",
+    "world": {"translate": [1, 2, 3], "scale": 2},
+    "camera": {"eye": [0, 0, 5], "target": [0, 0, 0], "up": [0, 1, 0]},
+    "projection": {"type": "perspective", "fov_y_degrees": 60, "aspect": 1.5, "near": 0.1,
+                   "far": 50},
+    "skinning": {"influences": 2, "weights": "implicit_last", "index_type": "u16",
+                 "normal_matrix": "bone_matrix"},
+    "normalize": false,
+    "texgen": {"mode": "sphere_map", "viewer": "orthogonal"},
+    "texture": {"sphere_map": {"trim": {"texels": 256}, "atlas": {"columns": 2, "rows": 1,
+                "column": 1, "row": 0}}, "count": 3, "projected": true,
+                "divide_per_vertex": true},
+    "outputs": ["position", "clip", "normal", "texcoord"],
+    "precision": "deterministic", "isa": "scalar"
+  })");
+  EXPECT_EQ(spec.mesh_path, "tube.glb");
+  EXPECT_EQ(spec.time_seconds, 0.75);
+  const SceneDesc& s = spec.scene;
+  EXPECT_EQ(s.handedness, Handedness::kRight);
+  EXPECT_FALSE(spec.influences_from_mesh);
+  EXPECT_EQ(s.influences, 2u);
+  EXPECT_EQ(s.weight_mode, WeightMode::kImplicitLast);
+  EXPECT_EQ(s.index_type, IndexType::kU16);
+  EXPECT_EQ(s.normal_matrix, NormalMatrixMode::kBoneMatrix);
+  EXPECT_FALSE(s.normalize);
+  EXPECT_EQ(s.texgen, TexGen::kSphereMap);
+  EXPECT_EQ(s.viewer, Viewer::kOrthogonal);
+  EXPECT_EQ(s.texcoord_count, 3u);
+  EXPECT_TRUE(s.projected && s.divide_per_vertex);
+  EXPECT_EQ(s.outputs, kOutputPosition | kOutputClip | kOutputNormal | kOutputTexcoord);
+  EXPECT_EQ(s.precision, Precision::kDeterministic);
+  EXPECT_EQ(spec.options.isa, Isa::kScalar);
+  // Right-handed camera at +z looking at the origin: the origin is 5 units down -z.
+  const glm::vec4 origin = spec.view * glm::vec4(0, 0, 0, 1);
+  EXPECT_NEAR(origin.z, -5.0f, 1e-6f);
+  EXPECT_NEAR((spec.world * glm::vec4(1, 1, 1, 1)).x, 3.0f, 1e-6f);
+  // The sphere-map layout goes through the library's helper.
+  SphereMapLayout layout;
+  layout.source = SphereMapSource::kExact;
+  layout.handedness = Handedness::kRight;
+  layout.trim = sphereMapTrim(256);
+  layout.atlas_columns = 2;
+  layout.cell_column = 1;
+  glm::mat4 expected;
+  ASSERT_TRUE(sphereMapMatrix(layout, &expected));
+  EXPECT_EQ(spec.texture, expected);
+}
+
+TEST(SceneParse, RawMatricesAreColumnMajor) {
+  const SceneSpec spec = parseOk(R"({"mesh": "builtin:torus",
+      "camera": {"matrix": [1,0,0,0, 0,1,0,0, 0,0,1,0, 7,8,9,1]},
+      "texture": {"matrix": [0.5,0,0,0, 0,-0.5,0,0, 0,0,1,0, 0.5,0.5,0,1]},
+      "texgen": {"mode": "camera_normal"}, "outputs": ["texcoord"]})");
+  EXPECT_EQ(spec.view[3][0], 7.0f);
+  EXPECT_EQ(spec.view[3][2], 9.0f);
+  EXPECT_EQ(spec.texture[1][1], -0.5f);
+  EXPECT_EQ(spec.texture[3][1], 0.5f);
+  EXPECT_TRUE(spec.influences_from_mesh);
+}
+
+TEST(SceneParse, ResolvesTheMeshAgainstTheSceneDirectory) {
+  SceneSpec spec;
+  ASSERT_TRUE(parseScene(R"({"mesh": "m/tube.glb"})", "scenes/a.json", &spec).ok());
+  EXPECT_EQ(spec.mesh_path, "scenes/m/tube.glb");
+  ASSERT_TRUE(parseScene(R"({"mesh": "/abs/tube.glb"})", "scenes/a.json", &spec).ok());
+  EXPECT_EQ(spec.mesh_path, "/abs/tube.glb");
+}
+
+TEST(SceneParse, ErrorsNameTheJsonPointer) {
+  const std::string mesh = R"("mesh": "builtin:torus", )";
+  expectError("{" + mesh + R"("camera": {"eye": [0, "x", 0], "target": [0, 0, 0]}})",
+              "/camera/eye/1: expected a number");
+  expectError("{" + mesh + R"("camera": {"eye": [0, 0], "target": [0, 0, 0]}})",
+              "/camera/eye: expected an array of 3 numbers");
+  expectError("{" + mesh + R"("camera": {"eye": [0, 0, 1], "target": [0, 0, 1]}})",
+              "/camera: eye and target coincide");
+  expectError("{" + mesh + R"("colour": 3})",
+              "/colour: unknown key (expected one of: mesh, time, animation, handedness, world, "
+              "camera, projection, skinning, normalize, texgen, texture, outputs, precision, "
+              "isa)");
+  expectError("{" + mesh + R"("texgen": {"mode": "sphere", "viewer": "local"}})",
+              "/texgen/mode: unknown value 'sphere' (expected one of: none, pass_through, "
+              "camera_normal, camera_position, reflection, sphere_map)");
+  expectError("{" + mesh + R"("texgen": {"mod": "none"}})",
+              "/texgen/mod: unknown key (expected one of: mode, viewer)");
+  expectError("{" + mesh + R"("skinning": {"influences": 5}})",
+              "/skinning/influences: expected an integer in [0, 4], got 5");
+  expectError("{" + mesh + R"("skinning": {"influences": 1.5}})",
+              "/skinning/influences: expected an integer");
+  expectError("{" + mesh + R"("normalize": "yes"})", "/normalize: expected true or false");
+  expectError("{" + mesh + R"("texture": {"count": 1}})",
+              "/texture/count: expected an integer in [2, 4], got 1");
+  expectError("{" + mesh + R"("texture": {"matrix": [1, 2, 3]}})",
+              "/texture/matrix: expected an array of 16 numbers");
+  expectError("{" + mesh + R"("texture": {"sphere_map": {"atlas": {"columns": 2, "rows": 2,
+              "column": 2, "row": 0}}}})",
+              "/texture/sphere_map/atlas/column: expected an integer in [0, 1], got 2");
+  expectError("{" + mesh + R"("texture": {"divide_per_vertex": true}})",
+              "/texture/divide_per_vertex: needs \"projected\": true");
+  expectError("{" + mesh + R"("outputs": ["texcoord"]})",
+              "/outputs: 'texcoord' needs a texgen mode other than none");
+  expectError("{" + mesh + R"("outputs": ["position", "position"]})", "/outputs/1: listed twice");
+  expectError("{" + mesh + R"("outputs": []})",
+              "/outputs: expected a non-empty array of output names");
+  expectError("{" + mesh + R"("precision": "exactish"})",
+              "/precision: unknown precision 'exactish' (expected fast, refined, exact or "
+              "deterministic)");
+  expectError("{" + mesh + R"("isa": "neon"})",
+              "/isa: unknown ISA 'neon' (expected auto, scalar, sse4.1, avx2 or avx512)");
+  expectError("{" + mesh + R"("projection": {"type": "perspective", "fov_y_degrees": 60,
+              "aspect": 1, "near": 0.1}})",
+              "/projection/far: missing");
+  expectError("{" + mesh + R"("world": {"rotate": {"axis": [0, 0, 0], "degrees": 3}}})",
+              "/world/rotate/axis: the axis must not be zero");
+  expectError(R"({"time": 1})", "/mesh: missing (a path relative to the scene, or builtin:NAME)");
+  expectError(R"({"mesh": "builtin:cube"})",
+              "/mesh: unknown builtin 'cube' (expected torus, sphere or tube)");
+  expectError(R"([1, 2])", "/: expected an object");
+  expectError(R"({"a/b": 1, "mesh": "x.obj"})",
+              "/a~1b: unknown key (expected one of: mesh, time, animation, handedness, world, "
+              "camera, projection, skinning, normalize, texgen, texture, outputs, precision, "
+              "isa)");
+  SceneSpec spec;
+  const Result r = parseScene("{\"mesh\": ", "bad.json", &spec);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error.rfind("bad.json: invalid JSON: parse error at line 1, column 10", 0), 0u)
+      << r.error;
+}
+
+TEST(SceneBuild, InfluencesBeyondTheMeshAreAnError) {
+  SceneSpec spec = parseOk(R"({"mesh": "builtin:torus", "skinning": {"influences": 2}})");
+  Scene scene;
+  const Result r = buildScene(spec, "scene.json", &scene);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error,
+            "scene.json: /skinning/influences: the scene asks for 2 influences, builtin:torus "
+            "has 0");
+}
+
+TEST(SceneBuild, MissingMeshFileNamesTheFile) {
+  const std::string dir = workDir();
+  writeText(dir + "/scene.json", R"({"mesh": "absent.obj"})");
+  Scene scene;
+  const Result r = loadScene(dir + "/scene.json", &scene);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error, dir + "/absent.obj: cannot open the file");
+}
+
+// Every scene of meshes/ loads and runs.
+TEST(SceneBuild, MeshesDirectoryScenesRun) {
+  size_t scenes = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(VERTEXPIPE_MESHES_DIR)) {
+    if (entry.path().extension() != ".json") continue;
+    ++scenes;
+    Scene scene;
+    const Result loaded = loadScene(entry.path().string(), &scene);
+    ASSERT_TRUE(loaded.ok()) << loaded.error;
+    Plan plan;
+    meshdata::OutputData outputs;
+    const Result ran = runScene(scene, &plan, &outputs);
+    ASSERT_TRUE(ran.ok()) << ran.error;
+  }
+  EXPECT_GE(scenes, 6u);  // one per texgen mode at least
+}
+
+// A skinned file at a time, through the plan, against the double reference on the same data.
+class SkinnedSceneAgainstReference : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SkinnedSceneAgainstReference, OutputsAgree) {
+  const std::string dir = workDir();
+  const std::string mesh = std::string("tube.") + GetParam();
+  ASSERT_TRUE(writeTube(TubeOptions{}, dir + "/" + mesh).ok());
+  writeText(dir + "/scene.json", R"({"mesh": ")" + mesh + R"(", "time": 0.6,
+      "camera": {"eye": [3, 2, -6], "target": [0, 2, 0]},
+      "projection": {"type": "perspective", "fov_y_degrees": 50, "aspect": 1, "near": 0.1,
+                     "far": 100},
+      "texgen": {"mode": "sphere_map"}, "texture": {"sphere_map": {"trim": 0.98}},
+      "outputs": ["position", "clip", "normal", "texcoord"], "precision": "exact"})");
+  Scene scene;
+  const Result loaded = loadScene(dir + "/scene.json", &scene);
+  ASSERT_TRUE(loaded.ok()) << loaded.error;
+  ASSERT_EQ(scene.workload.scene.influences, 2u);
+  Plan plan;
+  meshdata::OutputData out;
+  const Result ran = runScene(scene, &plan, &out);
+  ASSERT_TRUE(ran.ok()) << ran.error;
+
+  const meshdata::Workload& w = scene.workload;
+  const size_t n = w.mesh.vertexCount();
+  const auto frame = reference::prepareFrame<double>(w.scene, w.frame());
+  reference::OutputBuffers<double> expected;
+  expected.allocate(w.scene, n);
+  reference::run<double>(w.scene, frame, w.mesh.streams(w.scene), 0, n, expected.arrays());
+  double worst_position = 0, worst_normal = 0, worst_uv = 0;
+  for (size_t i = 0; i < n; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      worst_position = std::max(worst_position, std::fabs(out.position[c][i] - expected.position[c][i]));
+      worst_normal = std::max(worst_normal, std::fabs(out.normal[c][i] - expected.normal[c][i]));
+    }
+    for (int c = 0; c < 2; ++c)
+      worst_uv = std::max(worst_uv, std::fabs(out.texcoord[c][i] - expected.texcoord[c][i]));
+  }
+  EXPECT_LT(worst_position, 1e-5);  // positions within a few units of the camera
+  EXPECT_LT(worst_normal, 1e-5);
+  EXPECT_LT(worst_uv, 1e-5);
+  // And the skinning itself, computed here from the palette: position = sum w (V B) p.
+  for (size_t i = 0; i < n; i += 13) {
+    glm::dvec4 p(0.0);
+    for (uint32_t j = 0; j < w.mesh.influences; ++j)
+      p += double(w.mesh.weight[j][i]) *
+           (glm::dmat4(w.view) * glm::dmat4(w.mesh.palette[w.mesh.index_u16[j][i]]) *
+            glm::dvec4(w.mesh.position[0][i], w.mesh.position[1][i], w.mesh.position[2][i], 1));
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(out.position[c][i], p[c], 1e-5) << i;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Formats, SkinnedSceneAgainstReference, ::testing::Values("glb", "x"));
+
+}  // namespace
+}  // namespace vertexpipe::io

@@ -1,0 +1,212 @@
+// SPDX-License-Identifier: MIT
+// The Assimp formats on the generated tube: glTF (.glb and .gltf + .bin), Collada, FBX and
+// DirectX .x give the same skin, and the palette at a time agrees with the tube's animation
+// computed here by hand. The influence limit, and malformed files of each format.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <glm/ext/matrix_transform.hpp>
+
+#include "io_test_util.h"
+#include "mesh_io.h"
+#include "tube.h"
+
+namespace vertexpipe::io {
+namespace {
+
+using test::expectConsistent;
+using test::readBytes;
+using test::workDir;
+using test::writeBytes;
+using test::writeText;
+
+// The tube's palette at `seconds`, from its definition: every joint turns by the same angle
+// about +z, the keys' angles interpolated linearly (slerp about one axis), bone b sits one bone
+// length up bone b-1, and its offset undoes its bind translation.
+std::vector<glm::dmat4> expectedPalette(const TubeOptions& o, double seconds) {
+  const double step = o.duration_seconds / (o.keys - 1);
+  const double clamped = std::min(std::max(seconds, 0.0), o.duration_seconds);
+  const double k = std::min(std::floor(clamped / step), static_cast<double>(o.keys - 2));
+  const double f = (clamped - k * step) / step;
+  const double angle = tubeBendRadians(o, k * step) * (1.0 - f) +
+                       tubeBendRadians(o, (k + 1) * step) * f;
+  std::vector<glm::dmat4> palette;
+  glm::dmat4 global(1.0);
+  for (uint32_t b = 0; b < o.bones; ++b) {
+    const glm::dmat4 local =
+        glm::rotate(glm::translate(glm::dmat4(1.0), glm::dvec3(0, b == 0 ? 0 : o.bone_length, 0)),
+                    angle, glm::dvec3(0, 0, 1));
+    global = global * local;
+    palette.push_back(global *
+                      glm::translate(glm::dmat4(1.0), glm::dvec3(0, -o.bone_length * b, 0)));
+  }
+  return palette;
+}
+
+void expectPalette(const LoadedMesh& loaded, const TubeOptions& o, double seconds) {
+  const std::vector<glm::dmat4> expected = expectedPalette(o, seconds);
+  ASSERT_EQ(loaded.mesh.palette.size(), expected.size());
+  for (size_t b = 0; b < expected.size(); ++b) {
+    EXPECT_EQ(loaded.skinning.bone_names[b], "bone" + std::to_string(b));
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r)
+        EXPECT_NEAR(loaded.mesh.palette[b][c][r], expected[b][c][r], 2e-5)
+            << "bone " << b << " [" << c << "][" << r << "] at " << seconds << " s";
+  }
+}
+
+LoadedMesh loadAt(const std::string& path, double seconds) {
+  LoadOptions options;
+  options.time_seconds = seconds;
+  LoadedMesh loaded;
+  const Result r = loadMesh(path, options, &loaded);
+  EXPECT_TRUE(r.ok()) << r.error;
+  return loaded;
+}
+
+class SkinnedFormats : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SkinnedFormats, TubePaletteFollowsTheAnimation) {
+  const TubeOptions tube;
+  const std::string path = workDir() + "/tube." + GetParam();
+  ASSERT_TRUE(writeTube(tube, path).ok());
+  // t = 0 (bind pose), on a key, between keys, and past the end (clamped to the last key).
+  for (const double seconds : {0.0, 0.25, 0.6, 1.37, 5.0}) {
+    const LoadedMesh loaded = loadAt(path, seconds);
+    EXPECT_EQ(loaded.loader, "assimp");
+    EXPECT_EQ(loaded.mesh.influences, 2u);
+    EXPECT_EQ(loaded.mesh.bone_count, tube.bones);
+    EXPECT_EQ(loaded.skinning.vertices_over_limit, 0u);
+    EXPECT_EQ(loaded.skinning.animation_count, 1u);
+    EXPECT_NEAR(loaded.skinning.animation_seconds, tube.duration_seconds, 1e-6);
+    expectConsistent(loaded.mesh);
+    expectPalette(loaded, tube, seconds);
+  }
+}
+
+TEST_P(SkinnedFormats, SameSkinAsTheGlb) {
+  const std::string dir = workDir();
+  ASSERT_TRUE(writeTube(TubeOptions{}, dir + "/tube.glb").ok());
+  ASSERT_TRUE(writeTube(TubeOptions{}, dir + "/other." + GetParam()).ok());
+  const LoadedMesh glb = loadAt(dir + "/tube.glb", 0.8);
+  const LoadedMesh other = loadAt(dir + "/other." + GetParam(), 0.8);
+  // Some importers split vertices per face corner: compare the skinned bind positions per
+  // vertex through the palette instead of by index: every vertex of `other` must be a vertex
+  // of the glb with the same weights.
+  const auto skinned = [](const meshdata::MeshData& m, size_t i) {
+    glm::dvec4 p(0.0);
+    for (uint32_t j = 0; j < m.influences; ++j)
+      p += double(m.weight[j][i]) * (glm::dmat4(m.palette[m.index_u16[j][i]]) *
+                                     glm::dvec4(m.position[0][i], m.position[1][i],
+                                                m.position[2][i], 1.0));
+    return glm::dvec3(p);
+  };
+  for (size_t i = 0; i < other.mesh.vertexCount(); i += 7) {
+    const glm::dvec3 p = skinned(other.mesh, i);
+    double best = 1e30;
+    for (size_t k = 0; k < glb.mesh.vertexCount(); ++k)
+      best = std::min(best, glm::length(skinned(glb.mesh, k) - p));
+    ASSERT_LT(best, 1e-5) << "vertex " << i;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Formats, SkinnedFormats,
+                         ::testing::Values("glb", "gltf", "dae", "fbx", "x"));
+
+TEST(Skinned, KeepsTheFourLargestInfluencesAndReports) {
+  TubeOptions wide;
+  wide.bones = 8;
+  wide.blend_bones = 3.0f;  // up to 6 bones per vertex
+  const std::string path = workDir() + "/wide.dae";
+  ASSERT_TRUE(writeTube(wide, path).ok());
+  const LoadedMesh loaded = loadAt(path, 0.0);
+  expectConsistent(loaded.mesh);
+  EXPECT_EQ(loaded.mesh.influences, 4u);
+  EXPECT_GT(loaded.skinning.vertices_over_limit, 0u);
+  // Tents 3 bones wide: at a bone's middle the 5th largest weight is 1/3 of the largest before
+  // normalisation, i.e. (1/3) / (1 + 2*(2/3) + 2*(1/3)) = 1/9.
+  EXPECT_GT(loaded.skinning.largest_dropped_weight, 0.1f);
+  EXPECT_LT(loaded.skinning.largest_dropped_weight, 0.2f);
+  size_t over = 0;
+  for (size_t k = 5; k < loaded.skinning.influence_histogram.size(); ++k)
+    over += loaded.skinning.influence_histogram[k];
+  EXPECT_EQ(over, loaded.skinning.vertices_over_limit);
+  // Kept weights are sorted, largest first.
+  const meshdata::MeshData& m = loaded.mesh;
+  for (size_t i = 0; i < m.vertexCount(); ++i)
+    for (uint32_t j = 1; j < m.influences; ++j) ASSERT_GE(m.weight[j - 1][i], m.weight[j][i]);
+}
+
+TEST(Skinned, AnimationOutOfRangeIsAnError) {
+  const std::string path = workDir() + "/tube.glb";
+  ASSERT_TRUE(writeTube(TubeOptions{}, path).ok());
+  LoadOptions options;
+  options.animation = 3;
+  LoadedMesh loaded;
+  const Result r = loadMesh(path, options, &loaded);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error.find("animation 3 requested, the file has 1"), std::string::npos) << r.error;
+}
+
+void expectRejected(const std::string& path) {
+  LoadedMesh loaded;
+  const Result r = loadMesh(path, LoadOptions{}, &loaded);
+  ASSERT_FALSE(r.ok()) << path << " was accepted";
+  EXPECT_EQ(r.error.rfind(path + ": ", 0), 0u) << r.error;
+  EXPECT_GT(r.error.size(), path.size() + 4) << "no reason given";
+}
+
+TEST(SkinnedMalformed, GltfWithoutItsBuffer) {
+  const std::string dir = workDir();
+  ASSERT_TRUE(writeTube(TubeOptions{}, dir + "/tube.gltf").ok());
+  std::filesystem::remove(dir + "/tube.bin");
+  expectRejected(dir + "/tube.gltf");
+  // The same document from memory has no way to reach a file next to it.
+  ASSERT_TRUE(writeTube(TubeOptions{}, dir + "/again.gltf").ok());
+  const std::vector<char> bytes = readBytes(dir + "/again.gltf");
+  LoadedMesh loaded;
+  EXPECT_FALSE(loadMeshFromMemory(bytes.data(), bytes.size(), "again.gltf", {}, &loaded).ok());
+}
+
+class SkinnedTruncation : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SkinnedTruncation, TruncatedAndGarbageFilesAreRejected) {
+  const std::string extension = GetParam();
+  const std::string dir = workDir();
+  std::vector<unsigned char> blob;
+  ASSERT_TRUE(tubeBlob(TubeOptions{}, extension, &blob).ok());
+  for (const double fraction : {0.0, 0.05, 0.3, 0.6}) {
+    const std::string path = dir + "/cut" + std::to_string(int(fraction * 100)) + "." + extension;
+    writeBytes(path, blob.data(), static_cast<size_t>(blob.size() * fraction));
+    expectRejected(path);
+  }
+  meshdata::Rng rng(7);
+  std::string garbage(4096, '\0');
+  for (char& c : garbage) c = static_cast<char>(rng.next());
+  writeText(dir + "/garbage." + extension, garbage);
+  expectRejected(dir + "/garbage." + extension);
+  // Flipped bytes: a clean result either way, and nothing read outside.
+  for (int trial = 0; trial < 24; ++trial) {
+    std::vector<unsigned char> corrupt = blob;
+    for (int k = 0; k < 8; ++k)
+      corrupt[rng.below(static_cast<uint32_t>(corrupt.size()))] =
+          static_cast<unsigned char>(rng.next());
+    LoadedMesh loaded;
+    const Result r =
+        loadMeshFromMemory(corrupt.data(), corrupt.size(), "corrupt." + extension, {}, &loaded);
+    if (r.ok()) {
+      for (const uint32_t i : loaded.mesh.triangles) ASSERT_LT(i, loaded.mesh.vertexCount());
+    } else {
+      EXPECT_EQ(r.error.rfind("corrupt." + extension + ": ", 0), 0u) << r.error;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Formats, SkinnedTruncation, ::testing::Values("glb", "dae", "fbx", "x"));
+
+}  // namespace
+}  // namespace vertexpipe::io

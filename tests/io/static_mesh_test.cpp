@@ -1,0 +1,246 @@
+// SPDX-License-Identifier: MIT
+// The OpenMesh formats: round trips of the generated torus, computed normals, and malformed
+// files of each format rejected with a message naming the file and the problem.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "io_test_util.h"
+#include "mesh_io.h"
+#include "meshdata.h"
+
+namespace vertexpipe::io {
+namespace {
+
+using test::expectConsistent;
+using test::readBytes;
+using test::workDir;
+using test::writeBytes;
+using test::writeText;
+
+LoadedMesh loadOk(const std::string& path) {
+  LoadedMesh loaded;
+  const Result r = loadMesh(path, LoadOptions{}, &loaded);
+  EXPECT_TRUE(r.ok()) << r.error;
+  return loaded;
+}
+
+// A load that must fail: the message names the file and contains `problem`.
+void expectRejected(const std::string& path, const std::string& problem) {
+  LoadedMesh loaded;
+  const Result r = loadMesh(path, LoadOptions{}, &loaded);
+  ASSERT_FALSE(r.ok()) << path << " was accepted";
+  EXPECT_EQ(r.error.rfind(path + ": ", 0), 0u) << r.error;
+  EXPECT_NE(r.error.find(problem), std::string::npos) << r.error;
+}
+
+void expectRejectedText(const std::string& dir, const std::string& file, const std::string& text,
+                        const std::string& problem) {
+  const std::string path = dir + "/" + file;
+  writeText(path, text);
+  expectRejected(path, problem);
+}
+
+class StaticRoundTrip : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(StaticRoundTrip, TorusKeepsItsVerticesAndTriangles) {
+  const std::string extension = GetParam();
+  const std::string path = workDir() + "/torus." + extension;
+  const meshdata::MeshData torus = meshdata::makeTorus(1.0f, 0.4f, 24, 12);
+  ASSERT_TRUE(writeStaticMesh(torus, path).ok());
+  const LoadedMesh loaded = loadOk(path);
+  EXPECT_EQ(loaded.loader, "openmesh");
+  expectConsistent(loaded.mesh);
+  EXPECT_EQ(loaded.mesh.triangles.size(), torus.triangles.size());
+  if (extension == "stl") {
+    // STL stores triangle corners; OpenMesh merges equal positions, seams included.
+    EXPECT_FALSE(loaded.normals_from_file);
+    EXPECT_LT(loaded.mesh.vertexCount(), torus.vertexCount());
+    return;
+  }
+  ASSERT_EQ(loaded.mesh.vertexCount(), torus.vertexCount());
+  EXPECT_TRUE(loaded.normals_from_file);
+  for (size_t i = 0; i < torus.vertexCount(); ++i) {
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_NEAR(loaded.mesh.position[c][i], torus.position[c][i], 1e-6f) << i;
+      ASSERT_NEAR(loaded.mesh.normal[c][i], torus.normal[c][i], 1e-5f) << i;
+    }
+  }
+  if (loaded.texcoords_from_file) {
+    for (size_t i = 0; i < torus.vertexCount(); ++i)
+      ASSERT_NEAR(loaded.mesh.texcoord[1][i], torus.texcoord[1][i], 1e-6f) << i;
+  }
+  for (size_t t = 0; t < torus.triangles.size(); ++t)
+    ASSERT_EQ(loaded.mesh.triangles[t], torus.triangles[t]) << t;
+}
+
+INSTANTIATE_TEST_SUITE_P(Formats, StaticRoundTrip,
+                         ::testing::Values("obj", "off", "ply", "stl", "om"));
+
+TEST(StaticMesh, ComputesNormalsWhenTheFileHasNone) {
+  const LoadedMesh cube = loadOk(std::string(VERTEXPIPE_IO_DATA_DIR) + "/cube.obj");
+  EXPECT_FALSE(cube.normals_from_file);
+  EXPECT_EQ(cube.mesh.vertexCount(), 8u);
+  EXPECT_EQ(cube.mesh.triangles.size(), 36u);  // 6 quads, triangulated
+  expectConsistent(cube.mesh);
+  // A cube corner's vertex normal points out along the diagonal.
+  for (size_t i = 0; i < 8; ++i)
+    for (int c = 0; c < 3; ++c)
+      EXPECT_GT(cube.mesh.normal[c][i] * cube.mesh.position[c][i], 0.0f) << i;
+}
+
+TEST(StaticMesh, LoadsFromMemoryLikeFromAFile) {
+  const std::string path = workDir() + "/sphere.ply";
+  ASSERT_TRUE(writeStaticMesh(meshdata::makeSphere(1.0f, 8, 16), path).ok());
+  const std::vector<char> bytes = readBytes(path);
+  LoadedMesh from_memory;
+  ASSERT_TRUE(loadMeshFromMemory(bytes.data(), bytes.size(), "sphere.ply", {}, &from_memory).ok());
+  const LoadedMesh from_file = loadOk(path);
+  EXPECT_EQ(from_memory.mesh.position[1], from_file.mesh.position[1]);
+  EXPECT_EQ(from_memory.mesh.triangles, from_file.mesh.triangles);
+}
+
+TEST(StaticMalformed, Obj) {
+  const std::string dir = workDir();
+  const std::string square = "v 0 0 0\nv 1 0 0\nv 1 1 0\n";
+  expectRejectedText(dir, "index.obj", square + "f 1 2 9\n",
+                     "line 4: face vertex index 9 out of range (3 defined)");
+  expectRejectedText(dir, "negative.obj", square + "f -1 -2 -4\n", "index -4 out of range");
+  expectRejectedText(dir, "zero.obj", square + "f 0 1 2\n", "index 0 out of range");
+  expectRejectedText(dir, "texcoord.obj", square + "vt 0 0\nf 1/1 2/2 3/1\n",
+                     "face texture coordinate index 2 out of range (1 defined)");
+  expectRejectedText(dir, "normal.obj", square + "f 1//1 2//1 3//1\n",
+                     "face normal index 1 out of range (0 defined)");
+  expectRejectedText(dir, "word.obj", square + "f 1 2 x\n", "'x' is not an integer");
+  expectRejectedText(dir, "coordinate.obj", "v 0 zero 0\n", "line 1: vertex coordinate 'zero'");
+  expectRejectedText(dir, "short.obj", "v 0 0\n", "fewer than 3 coordinates");
+  expectRejectedText(dir, "nofaces.obj", square, "no faces");
+  expectRejectedText(dir, "empty.obj", "", "empty");
+}
+
+TEST(StaticMalformed, Off) {
+  const std::string dir = workDir();
+  const std::string vertices = "0 0 0\n1 0 0\n1 1 0\n";
+  expectRejectedText(dir, "count.off", "OFF\n4 1 0\n" + vertices + "3 0 1 2\n",
+                     "vertex has 2 values, expected 3");
+  expectRejectedText(dir, "truncated.off", "OFF\n3 2 0\n" + vertices + "3 0 1 2\n",
+                     "file ends after 1 of 2 faces");
+  expectRejectedText(dir, "index.off", "OFF\n3 1 0\n" + vertices + "3 0 1 3\n",
+                     "face index '3' out of range (3 vertices)");
+  expectRejectedText(dir, "keyword.off", "FOO\n3 1 0\n" + vertices + "3 0 1 2\n",
+                     "missing OFF keyword");
+  expectRejectedText(dir, "huge.off", "OFF\n4000000000 1 0\n", "more than the limit");
+  expectRejectedText(dir, "corners.off", "OFF\n3 1 0\n" + vertices + "5 0 1 2\n",
+                     "bad face vertex count");
+}
+
+TEST(StaticMalformed, Ply) {
+  const std::string dir = workDir();
+  const std::string header =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  const std::string vertices = "0 0 0\n1 0 0\n1 1 0\n";
+  std::string too_many = header;
+  too_many.replace(too_many.find("vertex 3"), 8, "vertex 30");
+  expectRejectedText(dir, "count.ply", too_many + vertices + "3 0 1 2\n",
+                     "file ends in vertex 4 of 30");  // the face is read as vertex 3
+  expectRejectedText(dir, "shortcount.ply", too_many + vertices, "file ends in vertex 3 of 30");
+  expectRejectedText(dir, "index.ply", header + vertices + "3 0 1 7\n",
+                     "face 0: vertex index 7 out of range (3 vertices)");
+  expectRejectedText(dir, "magic.ply", "plx\n", "missing 'ply' magic");
+  expectRejectedText(dir, "noend.ply", "ply\nformat ascii 1.0\nelement vertex 3\n",
+                     "no end_header");
+  expectRejectedText(dir, "type.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty quad x\n",
+                     "bad property line");
+
+  // Binary: truncated data, and an index past the vertices.
+  std::string binary = header;
+  binary.replace(binary.find("ascii"), 5, "binary_little_endian");
+  std::string body;
+  const float xyz[9] = {0, 0, 0, 1, 0, 0, 1, 1, 0};
+  body.append(reinterpret_cast<const char*>(xyz), sizeof(xyz));
+  const std::string face_ok = std::string("\x03", 1) + std::string("\0\0\0\0\1\0\0\0\2\0\0\0", 12);
+  const std::string face_bad = std::string("\x03", 1) + std::string("\0\0\0\0\1\0\0\0\x09\0\0\0", 12);
+  writeText(dir + "/good.ply", binary + body + face_ok);
+  LoadedMesh good;
+  ASSERT_TRUE(loadMesh(dir + "/good.ply", {}, &good).ok());
+  EXPECT_EQ(good.mesh.vertexCount(), 3u);
+  expectRejectedText(dir, "binindex.ply", binary + body + face_bad,
+                     "face 0: vertex index 9 out of range");
+  expectRejectedText(dir, "bintrunc.ply", binary + body.substr(0, 20), "file ends in vertex 1");
+}
+
+TEST(StaticMalformed, Stl) {
+  const std::string dir = workDir();
+  const std::string path = dir + "/torus.stl";
+  ASSERT_TRUE(writeStaticMesh(meshdata::makeTorus(1.0f, 0.4f, 8, 6), path).ok());
+  std::vector<char> bytes = readBytes(path);
+  writeBytes(dir + "/cut.stl", bytes.data(), bytes.size() - 7);
+  expectRejected(dir + "/cut.stl", "binary STL of 96 triangles needs 4884 bytes, the file has 4877");
+  expectRejectedText(dir, "open.stl",
+                     "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"
+                     "endloop\nendfacet\nendsolid\n",
+                     "facet 0 does not have 3 vertices");
+  expectRejectedText(dir, "garbage.stl", "this is not a mesh", "neither ASCII STL");
+}
+
+TEST(StaticMalformed, Om) {
+  const std::string dir = workDir();
+  const std::string path = dir + "/torus.om";
+  ASSERT_TRUE(writeStaticMesh(meshdata::makeTorus(1.0f, 0.4f, 8, 6), path).ok());
+  std::vector<char> bytes = readBytes(path);
+  writeBytes(dir + "/cut.om", bytes.data(), 40);
+  expectRejected(dir + "/cut.om", "file too short");
+  expectRejectedText(dir, "magic.om", std::string(64, 'x'), "missing 'OM' magic");
+}
+
+TEST(StaticMalformed, MissingFileAndUnknownExtension) {
+  const std::string dir = workDir();
+  expectRejected(dir + "/absent.obj", "cannot open");
+  expectRejectedText(dir, "noextension", "v 0 0 0\n", "no file extension");
+}
+
+// Every prefix and some corruptions of valid files either load consistently or fail with the
+// file's name: nothing crashes, nothing reads outside (the sanitizer leg runs this too).
+class StaticTruncation : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(StaticTruncation, PrefixesAndFlippedBytesNeverCrash) {
+  const std::string extension = GetParam();
+  const std::string dir = workDir();
+  const std::string path = dir + "/tiny." + extension;
+  ASSERT_TRUE(writeStaticMesh(meshdata::makeTorus(1.0f, 0.4f, 4, 3), path).ok());
+  const std::vector<char> bytes = readBytes(path);
+  const std::string name = "tiny." + extension;
+  size_t step = std::max<size_t>(1, bytes.size() / 97);
+  for (size_t cut = 0; cut < bytes.size(); cut += step) {
+    LoadedMesh loaded;
+    const Result r = loadMeshFromMemory(bytes.data(), cut, name, {}, &loaded);
+    if (r.ok()) {
+      expectConsistent(loaded.mesh);
+    } else {
+      EXPECT_EQ(r.error.rfind(name + ": ", 0), 0u) << r.error;
+    }
+  }
+  meshdata::Rng rng(42);
+  for (int trial = 0; trial < 64; ++trial) {
+    std::vector<char> corrupt = bytes;
+    for (int k = 0; k < 4; ++k)
+      corrupt[rng.below(static_cast<uint32_t>(corrupt.size()))] = static_cast<char>(rng.next());
+    LoadedMesh loaded;
+    const Result r = loadMeshFromMemory(corrupt.data(), corrupt.size(), name, {}, &loaded);
+    if (r.ok()) {
+      const meshdata::MeshData& m = loaded.mesh;
+      for (const uint32_t i : m.triangles) ASSERT_LT(i, m.vertexCount());
+    } else {
+      EXPECT_EQ(r.error.rfind(name + ": ", 0), 0u) << r.error;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Formats, StaticTruncation,
+                         ::testing::Values("obj", "off", "ply", "stl", "om"));
+
+}  // namespace
+}  // namespace vertexpipe::io
