@@ -53,6 +53,7 @@ struct FusedKernel {
     bool implicit_last;
     uint32_t texcoord_count;
     bool want_position;  // P_c needed: an output or the texgen reads it
+    bool index_u16;
   };
 
   static F madd(F a, F b, F c) { return L::template madd<kFma>(a, b, c); }
@@ -130,9 +131,9 @@ struct FusedKernel {
 
   // One block of kWidth vertices starting at `first`. kTail (masked lane types only): `valid` <
   // kWidth, and the masked loads and stores touch elements [first, first + valid) only.
-  template <bool kTail, class Index>
-  static void block(const FrameData& frame, const KernelArgs& args, const Call& call,
-                    const Index* const* indices, size_t first, size_t valid) {
+  template <bool kTail>
+  static void block(const FrameData& frame, const KernelArgs& args, const Call& call, size_t first,
+                    size_t valid) {
     auto in = [&](const float* p) {
       if constexpr (kTail) {
         return L::loadN(p + first, valid);
@@ -153,7 +154,12 @@ struct FusedKernel {
     if constexpr (kInfluences == 0) {
       for (int c = 0; c < kBlendFloats; ++c) m[c] = L::set1(frame.model_view[c]);
     } else {
-      blend<kTail>(frame, args, call, indices, first, valid, m);
+      // Only the per-lane index reads differ between the widths: the rest of the block is shared.
+      if (call.index_u16) {
+        blend<kTail>(frame, args, call, args.index_u16, first, valid, m);
+      } else {
+        blend<kTail>(frame, args, call, args.index_u8, first, valid, m);
+      }
     }
 
     F pc[3] = {L::zero(), L::zero(), L::zero()};
@@ -298,17 +304,17 @@ struct FusedKernel {
   // into a zeroed lane-sized scratch, the block runs on it as on any full block, and only the
   // valid results are copied out. Lanes past `valid` read index 0 and weight 0 (finite values)
   // and their results are dropped.
-  template <class Index>
   static void tailThroughScratch(const FrameData& frame, const KernelArgs& args, const Call& call,
-                                 const Index* const* indices, size_t first, size_t valid) {
+                                 size_t first, size_t valid) {
     struct Scratch {
       float position[3][kWidth], normal[3][kWidth], texcoord[2][kWidth], weight[4][kWidth];
       float out_position[3][kWidth], out_clip[4][kWidth], out_normal[3][kWidth];
       float out_texcoord[4][kWidth];
-      Index index[4][kWidth];
+      uint16_t index_u16[4][kWidth];
+      uint8_t index_u8[4][kWidth];
     } scratch{};
     KernelArgs local = args;
-    auto copyIn = [&](const float* const* from, const float** to, float (*buffer)[kWidth], int n) {
+    auto copyIn = [&](const float* const* from, const float** to, float(*buffer)[kWidth], int n) {
       for (int c = 0; c < n; ++c) {
         if (from[c] == nullptr) continue;
         for (size_t i = 0; i < valid; ++i) buffer[c][i] = from[c][first + i];
@@ -319,12 +325,16 @@ struct FusedKernel {
     copyIn(args.normal, local.normal, scratch.normal, 3);
     copyIn(args.texcoord, local.texcoord, scratch.texcoord, 2);
     copyIn(args.weight, local.weight, scratch.weight, 4);
-    const Index* local_indices[4] = {};
     for (int j = 0; j < kInfluences; ++j) {
-      for (size_t i = 0; i < valid; ++i) scratch.index[j][i] = indices[j][first + i];
-      local_indices[j] = scratch.index[j];
+      if (call.index_u16) {
+        for (size_t i = 0; i < valid; ++i) scratch.index_u16[j][i] = args.index_u16[j][first + i];
+        local.index_u16[j] = scratch.index_u16[j];
+      } else {
+        for (size_t i = 0; i < valid; ++i) scratch.index_u8[j][i] = args.index_u8[j][first + i];
+        local.index_u8[j] = scratch.index_u8[j];
+      }
     }
-    auto redirect = [&](float* const* to, float** local_to, float (*buffer)[kWidth], int n) {
+    auto redirect = [&](float* const* to, float** local_to, float(*buffer)[kWidth], int n) {
       for (int c = 0; c < n; ++c) {
         if (to[c] != nullptr) local_to[c] = buffer[c];
       }
@@ -333,8 +343,8 @@ struct FusedKernel {
     redirect(args.out_clip, local.out_clip, scratch.out_clip, 4);
     redirect(args.out_normal, local.out_normal, scratch.out_normal, 3);
     redirect(args.out_texcoord, local.out_texcoord, scratch.out_texcoord, 4);
-    block<false>(frame, local, call, local_indices, 0, kWidth);
-    auto copyOut = [&](float* const* to, float (*buffer)[kWidth], int n) {
+    block<false>(frame, local, call, 0, kWidth);
+    auto copyOut = [&](float* const* to, float(*buffer)[kWidth], int n) {
       for (int c = 0; c < n; ++c) {
         if (to[c] == nullptr) continue;
         for (size_t i = 0; i < valid; ++i) to[c][first + i] = buffer[c][i];
@@ -346,35 +356,24 @@ struct FusedKernel {
     copyOut(args.out_texcoord, scratch.out_texcoord, 4);
   }
 
-  template <class Index>
-  static void runIndexed(const FrameData& frame, const KernelArgs& args, const Call& call,
-                         const Index* const* indices) {
-    const size_t full = args.count - args.count % kWidth;
-    for (size_t first = 0; first < full; first += kWidth) {
-      block<false>(frame, args, call, indices, first, kWidth);
-    }
-    if (full == args.count) return;
-    if constexpr (L::kMaskedTail) {
-      block<true>(frame, args, call, indices, full, args.count - full);
-    } else {
-      tailThroughScratch(frame, args, call, indices, full, args.count - full);
-    }
-  }
-
   static void run(const FrameData& frame, const KernelArgs& args) {
     Call call;
     call.right_handed = (args.flags & kFlagRightHanded) != 0;
     call.divide_per_vertex = (args.flags & kFlagDividePerVertex) != 0;
     call.implicit_last = (args.flags & kFlagImplicitLast) != 0;
+    call.index_u16 = (args.flags & kFlagIndexU16) != 0;
     call.texcoord_count = args.texcoord_count;
     call.want_position = args.out_position[0] != nullptr || args.out_clip[0] != nullptr ||
                          texGenNeedsPosition(kTexGen);
-    if constexpr (kInfluences == 0) {
-      runIndexed<uint8_t>(frame, args, call, args.index_u8);
-    } else if ((args.flags & kFlagIndexU16) != 0) {
-      runIndexed<uint16_t>(frame, args, call, args.index_u16);
+    const size_t full = args.count - args.count % kWidth;
+    for (size_t first = 0; first < full; first += kWidth) {
+      block<false>(frame, args, call, first, kWidth);
+    }
+    if (full == args.count) return;
+    if constexpr (L::kMaskedTail) {
+      block<true>(frame, args, call, full, args.count - full);
     } else {
-      runIndexed<uint8_t>(frame, args, call, args.index_u8);
+      tailThroughScratch(frame, args, call, full, args.count - full);
     }
   }
 };

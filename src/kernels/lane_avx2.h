@@ -55,8 +55,8 @@ struct Lane {
   static F exponentScale(F m) {
     const __m256i exponent = _mm256_srli_epi32(
         _mm256_and_si256(_mm256_castps_si256(m.v), _mm256_set1_epi32(0x7F800000)), 23);
-    const __m256i scale_exponent = _mm256_max_epi32(
-        _mm256_sub_epi32(_mm256_set1_epi32(254), exponent), _mm256_set1_epi32(1));
+    const __m256i scale_exponent =
+        _mm256_max_epi32(_mm256_sub_epi32(_mm256_set1_epi32(254), exponent), _mm256_set1_epi32(1));
     return F{_mm256_castsi256_ps(_mm256_slli_epi32(scale_exponent, 23))};
   }
 

@@ -59,8 +59,8 @@ struct Lane {
   static F exponentScale(F m) {
     const __m512i exponent = _mm512_srli_epi32(
         _mm512_and_si512(_mm512_castps_si512(m.v), _mm512_set1_epi32(0x7F800000)), 23);
-    const __m512i scale_exponent = _mm512_max_epi32(
-        _mm512_sub_epi32(_mm512_set1_epi32(254), exponent), _mm512_set1_epi32(1));
+    const __m512i scale_exponent =
+        _mm512_max_epi32(_mm512_sub_epi32(_mm512_set1_epi32(254), exponent), _mm512_set1_epi32(1));
     return F{_mm512_castsi512_ps(_mm512_slli_epi32(scale_exponent, 23))};
   }
 

@@ -45,8 +45,8 @@ struct Lane {
   static F select(Mask m, F a, F b) { return F{_mm_blendv_ps(b.v, a.v, m)}; }
 
   static F exponentScale(F m) {
-    const __m128i exponent = _mm_srli_epi32(
-        _mm_and_si128(_mm_castps_si128(m.v), _mm_set1_epi32(0x7F800000)), 23);
+    const __m128i exponent =
+        _mm_srli_epi32(_mm_and_si128(_mm_castps_si128(m.v), _mm_set1_epi32(0x7F800000)), 23);
     const __m128i scale_exponent =
         _mm_max_epi32(_mm_sub_epi32(_mm_set1_epi32(254), exponent), _mm_set1_epi32(1));
     return F{_mm_castsi128_ps(_mm_slli_epi32(scale_exponent, 23))};

@@ -93,8 +93,9 @@ SceneDesc makeScene(uint32_t influences, NormalKind n, TexGenKind t, Precision p
                      : Viewer::kLocal;
   scene.handedness = s.right_handed ? Handedness::kRight : Handedness::kLeft;
   scene.texcoord_count = s.texcoord_count;
-  scene.projected = s.divide_per_vertex;
-  scene.divide_per_vertex = s.divide_per_vertex;
+  // Projection needs a generated coordinate.
+  scene.projected = s.divide_per_vertex && t != TexGenKind::kNone;
+  scene.divide_per_vertex = scene.projected;
   uint32_t outputs = 0;
   if (s.out_position) outputs |= kOutputPosition;
   if (s.out_clip) outputs |= kOutputClip;
@@ -113,16 +114,14 @@ glm::mat4 smallRigidScaled(meshdata::Rng& rng, float max_angle, float max_transl
                            bool non_uniform) {
   const glm::vec3 axis = glm::normalize(
       glm::vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)) + glm::vec3(0.01f));
-  glm::mat4 m = glm::translate(glm::mat4(1.0f), glm::vec3(rng.uniform(-max_translation,
-                                                                      max_translation),
-                                                          rng.uniform(-max_translation,
-                                                                      max_translation),
-                                                          rng.uniform(-max_translation,
-                                                                      max_translation)));
+  glm::mat4 m =
+      glm::translate(glm::mat4(1.0f), glm::vec3(rng.uniform(-max_translation, max_translation),
+                                                rng.uniform(-max_translation, max_translation),
+                                                rng.uniform(-max_translation, max_translation)));
   m = glm::rotate(m, rng.uniform(-max_angle, max_angle), axis);
   if (non_uniform) {
-    m = glm::scale(m, glm::vec3(rng.uniform(0.8f, 1.2f), rng.uniform(0.8f, 1.2f),
-                                rng.uniform(0.8f, 1.2f)));
+    m = glm::scale(
+        m, glm::vec3(rng.uniform(0.8f, 1.2f), rng.uniform(0.8f, 1.2f), rng.uniform(0.8f, 1.2f)));
   }
   return m;
 }
@@ -134,7 +133,8 @@ TestMesh makeMesh(size_t count, uint32_t bone_count, bool right_handed, uint64_t
   TestMesh mesh;
   mesh.count = count;
   const float facing = right_handed ? 1.0f : -1.0f;  // the sign of Nz of a camera-facing normal
-  for (size_t i = 0; i < count; ++i) {
+  // At least one vertex stored, so that an empty mesh still has non-null streams.
+  for (size_t i = 0; i < (count > 0 ? count : 1); ++i) {
     for (int c = 0; c < 3; ++c) mesh.position[c].push_back(rng.uniform(-1.0f, 1.0f));
     glm::vec3 n(rng.uniform(-0.6f, 0.6f), rng.uniform(-0.6f, 0.6f), facing);
     n = glm::normalize(n);
@@ -149,15 +149,18 @@ TestMesh makeMesh(size_t count, uint32_t bone_count, bool right_handed, uint64_t
       mesh.index_u8[j].push_back(static_cast<uint8_t>(std::min(bone, 255u)));
     }
   }
-  for (uint32_t b = 0; b < bone_count; ++b) mesh.bones.push_back(smallRigidScaled(rng, 0.2f, 0.5f, true));
+  for (uint32_t b = 0; b < bone_count; ++b)
+    mesh.bones.push_back(smallRigidScaled(rng, 0.2f, 0.5f, true));
   mesh.world = smallRigidScaled(rng, 0.2f, 0.5f, true);
   mesh.view = glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 0.0f, right_handed ? -5.0f : 5.0f)) *
               smallRigidScaled(rng, 0.1f, 0.0f, false);
   for (int c = 0; c < 4; ++c) {
-    for (int r = 0; r < 4; ++r) mesh.projection[c][r] = rng.uniform(-1.0f, 1.0f) + (c == r ? 2.0f : 0.0f);
+    for (int r = 0; r < 4; ++r)
+      mesh.projection[c][r] = rng.uniform(-1.0f, 1.0f) + (c == r ? 2.0f : 0.0f);
   }
   for (int c = 0; c < 4; ++c) {
-    for (int r = 0; r < 4; ++r) mesh.texture[c][r] = rng.uniform(-0.2f, 0.2f) + (c == r ? 1.0f : 0.0f);
+    for (int r = 0; r < 4; ++r)
+      mesh.texture[c][r] = rng.uniform(-0.2f, 0.2f) + (c == r ? 1.0f : 0.0f);
   }
   return mesh;
 }
@@ -186,10 +189,12 @@ InputStreams TestMesh::streams(const SceneDesc& scene) const {
   return in;
 }
 
-FrameConstants TestMesh::frame() const {
+FrameConstants TestMesh::frame(const SceneDesc& scene) const {
   FrameConstants f;
-  f.bones = bones.data();
-  f.bone_count = bones.size();
+  if (scene.influences > 0) {
+    f.bones = bones.data();
+    f.bone_count = bones.size();
+  }
   f.world = world;
   f.view = view;
   f.projection = projection;
@@ -197,9 +202,11 @@ FrameConstants TestMesh::frame() const {
   return f;
 }
 
-void Outputs::allocate(const SceneDesc& scene, size_t count) {
-  auto fill = [count](std::vector<float>* v, int n) {
-    for (int c = 0; c < n; ++c) v[c].assign(count, -12345.0f);
+void Outputs::allocate(const SceneDesc& scene, size_t vertex_count) {
+  count = vertex_count;
+  // At least one element, so that even an empty run gets real (non-null) pointers.
+  auto fill = [vertex_count](std::vector<float>* v, int n) {
+    for (int c = 0; c < n; ++c) v[c].assign(vertex_count > 0 ? vertex_count : 1, -12345.0f);
   };
   if (scene.outputs & kOutputPosition) fill(position, 3);
   if (scene.outputs & kOutputClip) fill(clip, 4);
@@ -209,9 +216,9 @@ void Outputs::allocate(const SceneDesc& scene, size_t count) {
 
 OutputStreams Outputs::streams() {
   OutputStreams out;
-  auto bind = [](std::vector<float>* v, Stream<float>* s, int n) {
+  auto bind = [this](std::vector<float>* v, Stream<float>* s, int n) {
     for (int c = 0; c < n; ++c) {
-      if (!v[c].empty()) s[c] = {v[c].data(), v[c].size()};
+      if (!v[c].empty()) s[c] = {v[c].data(), count};
     }
   };
   bind(position, out.position, 3);
@@ -232,17 +239,16 @@ void runPlanStreams(const SceneDesc& scene, Isa isa, const FrameConstants& frame
   s = plan.setFrame(frame);
   ASSERT_TRUE(s.ok()) << "setFrame: " << s.field << ": " << s.message;
   s = plan.run(in, out, count);
-  ASSERT_TRUE(s.ok()) << "run: " << s.field << ": " << s.message << " (" << plan.describe()
-                      << ")";
+  ASSERT_TRUE(s.ok()) << "run: " << s.field << ": " << s.message << " (" << plan.describe() << ")";
 }
 
 void runPlan(const SceneDesc& scene, Isa isa, const TestMesh& mesh, Outputs* out) {
   out->allocate(scene, mesh.count);
-  runPlanStreams(scene, isa, mesh.frame(), mesh.streams(scene), out->streams(), mesh.count);
+  runPlanStreams(scene, isa, mesh.frame(scene), mesh.streams(scene), out->streams(), mesh.count);
 }
 
 OutputTolerance measureErrors(const SceneDesc& scene, const TestMesh& mesh, const Outputs& out) {
-  const reference::Frame<double> frame = reference::prepareFrame<double>(scene, mesh.frame());
+  const reference::Frame<double> frame = reference::prepareFrame<double>(scene, mesh.frame(scene));
   reference::OutputBuffers<double> expected;
   expected.allocate(scene, mesh.count);
   reference::run<double>(scene, frame, mesh.streams(scene), 0, mesh.count, expected.arrays());

@@ -64,13 +64,14 @@ struct TestMesh {
   size_t count = 0;
 
   InputStreams streams(const SceneDesc& scene) const;
-  FrameConstants frame() const;
+  FrameConstants frame(const SceneDesc& scene) const;  // bones only for a skinned scene
 };
 TestMesh makeMesh(size_t count, uint32_t bone_count, bool right_handed, uint64_t seed);
 
 // Output storage in float, every stream the scene asks for, `count` elements each.
 struct Outputs {
   std::vector<float> position[3], clip[4], normal[3], texcoord[4];
+  size_t count = 0;  // the streams' size (the vectors hold at least one element)
   void allocate(const SceneDesc& scene, size_t count);
   OutputStreams streams();
 };

@@ -11,6 +11,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -32,8 +33,8 @@ std::vector<SceneDesc> memoryScenes(Precision p) {
   RuntimeSwitches s;
   s.out_position = true;
   s.out_clip = true;
-  SceneDesc full = makeScene(4, NormalKind::kTransformNormalize, TexGenKind::kReflectLocal, p, s,
-                             kBones);
+  SceneDesc full =
+      makeScene(4, NormalKind::kTransformNormalize, TexGenKind::kReflectLocal, p, s, kBones);
   full.outputs |= kOutputNormal;
   scenes.push_back(full);
   s.index_u16 = true;
@@ -96,7 +97,7 @@ TEST_P(Bounds, EveryCountAtMisalignedBasesWritesExactlyTheRange) {
             if (group[c].data != nullptr) group[c] = {group[c].data + offset, count};
           }
         }
-        runPlanStreams(scene, isa(), mesh.frame(), in, out, count);
+        runPlanStreams(scene, isa(), mesh.frame(scene), in, out, count);
         if (HasFatalFailure()) return;
         // Fences intact; the range copied back for the reference comparison.
         Outputs got;
@@ -107,8 +108,8 @@ TEST_P(Bounds, EveryCountAtMisalignedBasesWritesExactlyTheRange) {
             for (size_t i = 0; i < fence[c].size(); ++i) {
               const bool inside = i >= offset && i < offset + count;
               if (!inside) {
-                ASSERT_EQ(fence[c][i], kFence) << "written outside the range: element " << i
-                                               << " count " << count;
+                ASSERT_EQ(fence[c][i], kFence)
+                    << "written outside the range: element " << i << " count " << count;
               }
             }
             std::copy(fence[c].begin() + offset, fence[c].begin() + offset + count,
@@ -121,8 +122,8 @@ TEST_P(Bounds, EveryCountAtMisalignedBasesWritesExactlyTheRange) {
         check(fenced.texcoord, got.texcoord, static_cast<int>(scene.texcoord_count));
         if (HasFatalFailure()) return;
         expectWithinTolerance(scene, mesh, got,
-                              std::string(isaName(isa())) + " " + precisionName(p) +
-                                  " count " + std::to_string(count));
+                              std::string(isaName(isa())) + " " + precisionName(p) + " count " +
+                                  std::to_string(count));
       }
     }
   }
@@ -165,10 +166,10 @@ TEST_P(Bounds, GuardPagesAfterEveryStream) {
         auto guarded = [&](auto& stream) {
           using T = std::remove_const_t<std::remove_pointer_t<decltype(stream.data)>>;
           if (stream.data == nullptr) return;
-          regions.push_back(std::make_unique<GuardedRegion>(count * sizeof(T)));
+          regions.push_back(std::make_unique<GuardedRegion>(stream.size * sizeof(T)));
           T* copy = static_cast<T*>(regions.back()->data());
           ASSERT_NE(copy, nullptr);
-          if (count > 0) std::memcpy(copy, stream.data, count * sizeof(T));
+          if (stream.size > 0) std::memcpy(copy, stream.data, stream.size * sizeof(T));
           stream.data = copy;
         };
         InputStreams in = mesh.streams(scene);
@@ -186,14 +187,14 @@ TEST_P(Bounds, GuardPagesAfterEveryStream) {
         for (auto& s : out.normal) guarded(s);
         for (auto& s : out.texcoord) guarded(s);
         if (HasFatalFailure()) return;
-        runPlanStreams(scene, isa(), mesh.frame(), in, out, count);
+        runPlanStreams(scene, isa(), mesh.frame(scene), in, out, count);
         if (HasFatalFailure()) return;
         ++runs;
       }
     }
   }
-  std::printf("[ kernels ] %s: %d guarded runs, nothing touched past any stream\n",
-              isaName(isa()), runs);
+  std::printf("[ kernels ] %s: %d guarded runs, nothing touched past any stream\n", isaName(isa()),
+              runs);
 }
 
 TEST_P(Bounds, OutOfRangeBoneIndicesClampToTheLastBone) {
@@ -202,12 +203,12 @@ TEST_P(Bounds, OutOfRangeBoneIndicesClampToTheLastBone) {
     s.index_u16 = u16;
     s.out_position = true;
     const uint32_t bones = u16 ? 300 : kBones;
-    const SceneDesc scene = makeScene(4, NormalKind::kTransformNormalize,
-                                      TexGenKind::kCameraNormal, Precision::kDeterministic, s,
-                                      bones);
+    SceneDesc scene = makeScene(4, NormalKind::kTransformNormalize, TexGenKind::kCameraNormal,
+                                Precision::kDeterministic, s, bones);
+    scene.outputs |= kOutputNormal;
     TestMesh bad = makeMesh(37, bones, false, kSeed + 7);
     TestMesh clamped = bad;
-    const uint16_t out_of_range[] = {static_cast<uint16_t>(bones), 255, 65535, 1000};
+    const uint16_t out_of_range[] = {static_cast<uint16_t>(bones), 301, 65535, 1000};
     for (size_t i = 0; i < bad.count; i += 3) {
       const int j = static_cast<int>(i % 4);
       const uint16_t index = u16 ? out_of_range[i % 4] : static_cast<uint16_t>(i % 2 ? 255 : 64);
@@ -223,8 +224,8 @@ TEST_P(Bounds, OutOfRangeBoneIndicesClampToTheLastBone) {
     for (int c = 0; c < 3; ++c) {
       EXPECT_EQ(0, std::memcmp(got.position[c].data(), want.position[c].data(),
                                bad.count * sizeof(float)));
-      EXPECT_EQ(0, std::memcmp(got.normal[c].data(), want.normal[c].data(),
-                               bad.count * sizeof(float)));
+      EXPECT_EQ(
+          0, std::memcmp(got.normal[c].data(), want.normal[c].data(), bad.count * sizeof(float)));
     }
     expectWithinTolerance(scene, bad, got, u16 ? "u16 out of range" : "u8 out of range");
   }
@@ -301,9 +302,9 @@ TEST_P(Bounds, NormalizationEdgeCases) {
       EXPECT_NEAR(length, 1.0, 1e-6) << precisionName(p) << " scale " << scale;
     }
     // Any Inf or NaN component gives NaN in all three.
-    for (const SingleVertex& bad : {SingleVertex{{0, 0, 5}, {inf, 0, 0}},
-                                    SingleVertex{{0, 0, 5}, {1, -inf, 0}},
-                                    SingleVertex{{0, 0, 5}, {0, 1, nan}}}) {
+    for (const SingleVertex& bad :
+         {SingleVertex{{0, 0, 5}, {inf, 0, 0}}, SingleVertex{{0, 0, 5}, {1, -inf, 0}},
+          SingleVertex{{0, 0, 5}, {0, 1, nan}}}) {
       SingleVertex v = bad;
       runSingle(isa(), scene, &v);
       for (float x : v.out_normal) EXPECT_TRUE(std::isnan(x)) << precisionName(p);

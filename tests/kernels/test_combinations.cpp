@@ -53,8 +53,8 @@ std::string caseName(const Case& c, const SceneDesc& scene) {
                 "outputs=%u",
                 c.influences, static_cast<int>(c.normal), texGenKindName(c.texgen),
                 precisionName(c.precision), c.switches.index_u16, c.switches.implicit_last,
-                c.switches.right_handed, c.switches.texcoord_count,
-                c.switches.divide_per_vertex, scene.outputs);
+                c.switches.right_handed, c.switches.texcoord_count, c.switches.divide_per_vertex,
+                scene.outputs);
   return buffer;
 }
 
