@@ -42,6 +42,11 @@ inline double unitLengthBound(Precision p) {
   }
   return 4.0 * 0x1p-24;  // 2.4e-7
 }
+// R = I - 2 (N.I) N with both I and N normalized in the mode: N's length error e enters twice
+// (N appears squared) and I's once, so |R| is off by up to about 5e and R turns by up to about
+// 4e towards N. The exact modes' e is a few ulps, so their bounds stay tight.
+inline double reflectionLengthBound(Precision p) { return 6.0 * unitLengthBound(p); }
+inline double reflectionDirectionBound(Precision p) { return 1e-6 + 4.0 * unitLengthBound(p); }
 // Normalization scales all three components by one factor, so it barely turns a vector; the
 // direction error is the transform's and the rounding's, the same in every mode.
 inline constexpr double kDirectionBound = 1e-6;  // radians

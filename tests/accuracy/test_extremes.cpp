@@ -63,6 +63,15 @@ void expectUnit(glm::vec3 got, glm::dvec3 direction, Precision p, const char* wh
   EXPECT_LE(angleBetween(g, direction), kDirectionBound) << what;
 }
 
+// A reflection vector: unit and in `direction` within the reflection bounds of the mode.
+void expectReflection(glm::vec3 got, glm::dvec3 direction, Precision p, const char* what) {
+  const glm::dvec3 g(got);
+  EXPECT_LE(std::fabs(glm::length(g) - 1.0), reflectionLengthBound(p))
+      << what << ": length " << glm::length(g) << " (" << got.x << ", " << got.y << ", " << got.z
+      << ")";
+  EXPECT_LE(angleBetween(g, direction), reflectionDirectionBound(p)) << what;
+}
+
 void expectZero(glm::vec3 v, const char* what) {
   EXPECT_TRUE(v.x == 0.0f && v.y == 0.0f && v.z == 0.0f)
       << what << ": (" << v.x << ", " << v.y << ", " << v.z << ")";
@@ -148,21 +157,21 @@ TEST_P(Reflections, EyeGrazingAndWorkedExamples) {
   auto r = [&](size_t i) { return glm::vec3(out.texcoordAt(i)); };
 
   expectZero(r(0), "vertex at the eye: R = 0");
-  expectUnit(r(1), glm::dvec3(0, 0, -1), p, "facing the camera");
-  expectUnit(r(2), glm::dvec3(0.96, 0, -0.28), p, "worked example (0.96, 0, -0.28)");
-  expectUnit(r(3), glm::dvec3(1, 0, 0), p, "exactly grazing: R = I");
+  expectReflection(r(1), glm::dvec3(0, 0, -1), p, "facing the camera");
+  expectReflection(r(2), glm::dvec3(0.96, 0, -0.28), p, "worked example (0.96, 0, -0.28)");
+  expectReflection(r(3), glm::dvec3(1, 0, 0), p, "exactly grazing: R = I");
   {
     // Grazing by 1e-6: R keeps I's x and mirrors its z; the angle with N is preserved.
     const glm::dvec3 i = glm::normalize(glm::dvec3(1, 0, 1e-6f));
-    expectUnit(r(4), glm::dvec3(i.x, 0, -i.z), p, "grazing 1e-6");
-    EXPECT_NEAR(glm::dot(glm::dvec3(r(4)), glm::dvec3(0, 0, -1)), i.z, 4 * unitLengthBound(p));
+    expectReflection(r(4), glm::dvec3(i.x, 0, -i.z), p, "grazing 1e-6");
+    EXPECT_NEAR(glm::dot(glm::dvec3(r(4)), glm::dvec3(0, 0, -1)), i.z, reflectionLengthBound(p));
   }
-  expectUnit(r(8), glm::dvec3(1, 0, 0), p, "|P_c| = 1e-18");
-  expectUnit(r(9), glm::dvec3(1, 0, 0), p, "|P_c| = 1e18");
+  expectReflection(r(8), glm::dvec3(1, 0, 0), p, "|P_c| = 1e-18");
+  expectReflection(r(9), glm::dvec3(1, 0, 0), p, "|P_c| = 1e18");
   if (!fastRange(p)) {
-    expectUnit(r(5), glm::dvec3(1, 0, 0), p, "1e-30 from the eye");
-    expectUnit(r(6), glm::dvec3(1, 1, -1), p, "(1e-30, 1e-30, 1e-30)");
-    expectUnit(r(7), glm::dvec3(1, 0, 0), p, "|P_c| = 1e30");
+    expectReflection(r(5), glm::dvec3(1, 0, 0), p, "1e-30 from the eye");
+    expectReflection(r(6), glm::dvec3(1, 1, -1), p, "(1e-30, 1e-30, 1e-30)");
+    expectReflection(r(7), glm::dvec3(1, 0, 0), p, "|P_c| = 1e30");
   }
   // Positions pass through unchanged (identity view): no root involved, every mode.
   EXPECT_EQ(out.positionAt(7), glm::vec3(1e30f, 0, 0));
@@ -183,13 +192,15 @@ TEST_P(Reflections, OrthogonalViewerBothHandednesses) {
   ASSERT_TRUE(runPlan(reflectionScene(p, Viewer::kOrthogonal, Handedness::kRight), FrameConstants{},
                       mesh, isa(), &right));
   // Left-handed f = (0,0,1): R = (-2NzNx, -2NzNy, 1 - 2Nz^2).
-  expectUnit(glm::vec3(left.texcoordAt(0)), glm::dvec3(0, 0, -1), p, "left, facing");
-  expectUnit(glm::vec3(left.texcoordAt(1)), glm::dvec3(0.96, 0, -0.28), p, "left, 0.6/-0.8");
-  expectUnit(glm::vec3(left.texcoordAt(2)), glm::dvec3(0, 0, 1), p, "left, grazing: R = f");
+  expectReflection(glm::vec3(left.texcoordAt(0)), glm::dvec3(0, 0, -1), p, "left, facing");
+  expectReflection(glm::vec3(left.texcoordAt(1)), glm::dvec3(0.96, 0, -0.28), p, "left, 0.6/-0.8");
+  expectReflection(glm::vec3(left.texcoordAt(2)), glm::dvec3(0, 0, 1), p, "left, grazing: R = f");
   // Right-handed f = (0,0,-1).
-  expectUnit(glm::vec3(right.texcoordAt(0)), glm::dvec3(0, 0, 1), p, "right, N = -f");
-  expectUnit(glm::vec3(right.texcoordAt(1)), glm::dvec3(-0.96, 0, 0.28), p, "right, 0.6/-0.8");
-  expectUnit(glm::vec3(right.texcoordAt(2)), glm::dvec3(0, 0, -1), p, "right, grazing: R = f");
+  expectReflection(glm::vec3(right.texcoordAt(0)), glm::dvec3(0, 0, 1), p, "right, N = -f");
+  expectReflection(glm::vec3(right.texcoordAt(1)), glm::dvec3(-0.96, 0, 0.28), p,
+                   "right, 0.6/-0.8");
+  expectReflection(glm::vec3(right.texcoordAt(2)), glm::dvec3(0, 0, -1), p,
+                   "right, grazing: R = f");
 }
 
 VERTEXPIPE_INSTANTIATE_ISA_PRECISION(Reflections);
@@ -219,7 +230,7 @@ TEST_P(SphereMap, ForwardAxisEyeAndHugeReflections) {
   EXPECT_EQ(ortho.texcoordAt(0), centre) << "orthogonal, R = f (m = 0)";
   EXPECT_EQ(local.texcoordAt(1), centre) << "vertex at the eye: R = 0, m = 2";
   // s = Rx/m + 1/2 with m = 2 sqrt(0.96^2 + 1.28^2) = 3.2: (0.8, 0.5).
-  const double tolerance = 2.0 * unitLengthBound(p) + 1e-7;
+  const double tolerance = reflectionLengthBound(p) + 1e-7;
   EXPECT_NEAR(local.texcoordAt(2).x, 0.8, tolerance);
   EXPECT_NEAR(local.texcoordAt(2).y, 0.5, tolerance);
   EXPECT_NEAR(local.texcoordAt(3).x, 0.5, tolerance);

@@ -102,9 +102,9 @@ TEST_P(Properties, ReflectionPreservesLengthAndAngle) {
   scene.precision = p;
   GuardedOutputs out;
   ASSERT_TRUE(runPlan(scene, FrameConstants{}, mesh, isa(), &out));
-  // R = I - 2 (N.I) N with both I and N carrying the normalization error e: |R| - 1 and
-  // R.N + I.N are both within about 3e.
-  const double bound = 4.0 * unitLengthBound(p);
+  // R = I - 2 (N.I) N with both I and N carrying the normalization error (see
+  // reflectionLengthBound).
+  const double bound = reflectionLengthBound(p);
   double worst_length = 0.0, worst_angle = 0.0;
   for (size_t i = 0; i < n; ++i) {
     const glm::dvec3 r(glm::vec3(out.texcoordAt(i)));
@@ -194,7 +194,8 @@ TEST_P(Properties, OrthogonalReflectionIsTheDistantLocalOne) {
       worst = std::max(worst, angleBetween(a, b));
     }
     // |(x, y)| <= sqrt(2) and the eye distance is at least distance - 1.
-    const double bound = 2.0 * std::sqrt(2.0) / (distance - 1.0) + 8.0 * unitLengthBound(p);
+    const double bound =
+        2.0 * std::sqrt(2.0) / (distance - 1.0) + 2.0 * reflectionDirectionBound(p);
     EXPECT_LE(worst, bound) << "eye at distance " << distance;
     EXPECT_LT(worst, previous) << "the difference must shrink as the eye recedes";
     previous = worst;

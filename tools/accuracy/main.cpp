@@ -49,6 +49,8 @@ std::string endMarker(const std::string& name) {
 std::string commandLine(const Options& o, const std::string& section) {
   std::string c = "vertexpipe-accuracy --section " + section;
   if (o.vertices != 100000) c += " --vertices " + std::to_string(o.vertices);
+  if (o.timing.samples != TimingOptions{}.samples)
+    c += " --samples " + std::to_string(o.timing.samples);
   if (section == "spheremap" && !o.error_map.empty()) c += " --error-map " + o.error_map;
   return c;
 }

@@ -2,9 +2,9 @@
 #include "measure.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 
 namespace vertexpipe::accuracy_tool {
@@ -23,6 +23,14 @@ bool createPlan(const SceneDesc& scene, const FrameConstants& frame, Isa isa, Pl
     return false;
   }
   return true;
+}
+
+// The calling thread's CPU time: the time other processes take the core away does not count,
+// so a loaded machine (a shared build box) still gives usable relative speeds.
+double threadSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 }  // namespace
@@ -75,7 +83,6 @@ double medianNsPerVertex(const SceneDesc& scene, const FrameConstants& frame,
     *error = std::string("bind: ") + s.field + ": " + s.message;
     return -1.0;
   }
-  using Clock = std::chrono::steady_clock;
   const size_t n = mesh.vertexCount();
   // Warm-up: caches, page faults of the outputs, frequency ramp.
   for (int i = 0; i < 3; ++i) s = plan.run(binding, 0, n);
@@ -86,12 +93,12 @@ double medianNsPerVertex(const SceneDesc& scene, const FrameConstants& frame,
   std::vector<double> ns_per_vertex;
   for (int sample = 0; sample < samples; ++sample) {
     size_t runs = 0;
-    const Clock::time_point start = Clock::now();
+    const double start = threadSeconds();
     double elapsed = 0.0;
     do {
       (void)plan.run(binding, 0, n);
       ++runs;
-      elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+      elapsed = threadSeconds() - start;
     } while (elapsed < min_sample_seconds);
     ns_per_vertex.push_back(elapsed * 1e9 / static_cast<double>(runs * n));
   }

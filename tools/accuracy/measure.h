@@ -25,8 +25,9 @@ bool runPlan(const SceneDesc& scene, const FrameConstants& frame, const meshdata
 reference::OutputBuffers<double> runReference(const SceneDesc& scene, const FrameConstants& frame,
                                               const meshdata::MeshData& mesh);
 
-// Median over `samples` timings of plan.run() on the whole mesh, in nanoseconds per vertex;
-// each sample repeats the run until it lasts at least `min_sample_seconds`. Returns a negative
+// Median over `samples` timings of plan.run() on the whole mesh, in nanoseconds per vertex of
+// the thread's CPU time; each sample repeats the run until it lasts at least
+// `min_sample_seconds`. Returns a negative
 // value (and sets `error`) if the plan cannot be built or run.
 double medianNsPerVertex(const SceneDesc& scene, const FrameConstants& frame,
                          const meshdata::MeshData& mesh, Isa isa, int samples,

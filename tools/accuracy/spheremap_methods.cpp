@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "png_image.h"
 
@@ -119,6 +120,12 @@ std::string texelP999(const metrics::ErrorStats& s) {
   return std::isinf(s.p999) ? "inf" : buffer;
 }
 
+std::string texelMean(const metrics::ErrorStats& s) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, s.mean < 0.1 ? "%.2g" : "%.1f", s.mean);
+  return buffer;
+}
+
 }  // namespace
 
 const std::vector<SphereMethod>& sphereMethods() {
@@ -170,9 +177,14 @@ bool compareSphereMethods(Isa isa, Precision precision, size_t timing_vertices,
 }
 
 std::string sphereMethodsTable(const SphereComparison& c) {
-  std::vector<std::string> header = {"method", "orthogonal viewer: max texels@1024",
-                                     "p99.9",  "local viewer: max texels@1024",
-                                     "p99.9",  "local max texels@2048"};
+  std::vector<std::string> header = {"method",
+                                     "orthogonal viewer: max texels@1024",
+                                     "p99.9",
+                                     "mean",
+                                     "local viewer: max texels@1024",
+                                     "p99.9",
+                                     "mean",
+                                     "local max texels@2048"};
   for (Precision p : allPrecisions())
     header.push_back(std::string("ns/vertex ") + precisionName(p));
   MarkdownTable t(header);
@@ -180,8 +192,10 @@ std::string sphereMethodsTable(const SphereComparison& c) {
     const metrics::ErrorStats o = r.orthogonal.errors.texels(metrics::kSmallMapTexels);
     const metrics::ErrorStats l = r.local.errors.texels(metrics::kSmallMapTexels);
     std::vector<std::string> row = {
-        r.method.name, texelCell(o), texelP999(o),
-        texelCell(l),  texelP999(l), texelCell(r.local.errors.texels(metrics::kLargeMapTexels))};
+        r.method.name, texelCell(o),
+        texelP999(o),  texelMean(o),
+        texelCell(l),  texelP999(l),
+        texelMean(l),  texelCell(r.local.errors.texels(metrics::kLargeMapTexels))};
     for (double ns : r.ns_per_vertex) row.push_back(formatFixed(ns, 2));
     t.addRow(row);
   }
