@@ -54,7 +54,7 @@ void runPlan(CaseResult* r, Context& context) {
   options.isa = spec.isa;
   options.honour_environment = false;
   Status s = Plan::create(spec.scene, options, &plan);
-  if (s) s = plan.setFrame(mesh.frame(spec.texture));
+  if (s) s = plan.setFrame(mesh.frame(spec.scene, spec.texture));
   const InputStreams in = mesh.streams(spec.scene);
   BenchOutputs outputs;
   outputs.allocate(spec.scene, r->vertices);
@@ -90,7 +90,7 @@ void runReference(CaseResult* r, Context& context) {
   const CaseSpec& spec = r->spec;
   BenchMesh& mesh = *spec.mesh;
   const reference::Frame<float> frame =
-      reference::prepareFrame<float>(spec.scene, mesh.frame(spec.texture));
+      reference::prepareFrame<float>(spec.scene, mesh.frame(spec.scene, spec.texture));
   const InputStreams in = mesh.streams(spec.scene);
   reference::OutputBuffers<float> buffers;
   buffers.allocate(spec.scene, r->vertices);
@@ -113,7 +113,7 @@ void runNaive(CaseResult* r, Context& context) {
     r->error = "the naive loop does not cover this scene";
     return;
   }
-  NaiveLoop loop(spec.scene, data, mesh.frame(spec.texture));
+  NaiveLoop loop(spec.scene, data, mesh.frame(spec.scene, spec.texture));
   r->stages = "naive AoS GLM loop (mat4 blend, normalize, reflect)";
   r->bytes_per_vertex = loop.bytesPerVertex();
   BenchOutputs soa;

@@ -57,8 +57,8 @@ void cacheSizes(Machine* m) {
   __get_cpuid(0, &eax, &ebx, &ecx, &edx);
   const bool amd = ebx == 0x68747541u;  // "Auth"enticAMD
   const unsigned leaf = amd ? 0x8000001Du : 4u;
-  if (amd && __get_cpuid_max(0x80000000u, nullptr) < leaf) return;
-  if (!amd && eax < leaf) return;
+  const unsigned max_ext = __get_cpuid_max(0x80000000u, nullptr);
+  if ((amd && max_ext < leaf) || (!amd && eax < leaf)) return;
   for (unsigned sub = 0; sub < 16; ++sub) {
     __cpuid_count(leaf, sub, eax, ebx, ecx, edx);
     const unsigned type = eax & 0x1f;  // 0 none, 1 data, 2 instruction, 3 unified
@@ -70,6 +70,13 @@ void cacheSizes(Machine* m) {
     if (level == 1) m->l1d_bytes = bytes;
     if (level == 2) m->l2_bytes = bytes;
     if (level == 3) m->l3_bytes = bytes;
+  }
+  // Hypervisors often zero the deterministic leaves; AMD's legacy leaf 0x80000006 still gives
+  // the L2 size (ECX[31:16] KiB) and the L3 size (EDX[31:18], 512 KiB units).
+  if (m->l2_bytes == 0 && max_ext >= 0x80000006u) {
+    __get_cpuid(0x80000006u, &eax, &ebx, &ecx, &edx);
+    m->l2_bytes = static_cast<size_t>(ecx >> 16) << 10;
+    if (amd) m->l3_bytes = static_cast<size_t>(edx >> 18) << 19;
   }
 #else
   (void)m;

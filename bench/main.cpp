@@ -237,15 +237,18 @@ std::vector<size_t> defaultSizes(const Run& run) {
   const size_t l3 = m.l3_bytes != 0 ? m.l3_bytes : (32u << 20);
   auto round = [](size_t n) { return std::max<size_t>(n / 1024 * 1024, 1024); };
   std::vector<size_t> sizes = {round(l2 / 2 / kBytes), round(l3 / 2 / kBytes),
-                               round(l3 * 8 / kBytes)};
+                               round(l3 * 4 / kBytes)};
   if (run.options.full) sizes.push_back(kFullSize);
   return sizes;
 }
 
-void sizeTable(Run& run, const std::vector<size_t>& sizes) {
+// Keeps the largest mesh in `largest` for the thread table (generating it and its double
+// reference is the slowest part of a run).
+void sizeTable(Run& run, const std::vector<size_t>& sizes, std::unique_ptr<BenchMesh>* largest) {
   const Options& o = run.options;
   for (size_t n : sizes) {
-    BenchMesh mesh(meshdata::skinnedScene(n, o.bones, o.influences));
+    auto owned = std::make_unique<BenchMesh>(meshdata::skinnedScene(n, o.bones, o.influences));
+    BenchMesh& mesh = *owned;
     CaseSpec spec;
     spec.section = "sizes";
     spec.group = "sizes:" + sizeName(n);
@@ -254,6 +257,7 @@ void sizeTable(Run& run, const std::vector<size_t>& sizes) {
     spec.texture = mesh.workload().texture;
     spec.isa = run.bestIsa();
     run.add(spec);
+    if (!*largest || (*largest)->vertexCount() < n) *largest = std::move(owned);
   }
   printSizeTable("sizes: skinned synthetic, " + std::to_string(o.influences) +
                      " influences, full pipeline, " + isaName(run.bestIsa()) + " " +
@@ -262,10 +266,11 @@ void sizeTable(Run& run, const std::vector<size_t>& sizes) {
   std::fflush(stdout);
 }
 
-void threadTable(Run& run, const std::vector<size_t>& sizes) {
+void threadTable(Run& run, const std::vector<BenchMesh*>& meshes) {
   const Options& o = run.options;
-  for (size_t n : sizes) {
-    BenchMesh mesh(meshdata::skinnedScene(n, o.bones, o.influences));
+  for (BenchMesh* m : meshes) {
+    BenchMesh& mesh = *m;
+    const size_t n = mesh.vertexCount();
     for (size_t t = 1; t <= o.threads; ++t) {
       CaseSpec spec;
       spec.section = "threads";
@@ -321,7 +326,7 @@ int benchMain(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(0.001, 60.0));
   app.add_option("--sizes", o.sizes,
-                 "vertex counts of the size sweep (default: fits L2, fits L3, 8x L3)")
+                 "vertex counts of the size sweep (default: fits L2, fits L3, 4x L3)")
       ->delimiter(',')
       ->check(CLI::Range(size_t{1}, size_t{1} << 32));
   app.add_flag("--full", o.full, "add 10,000,000 vertices to the size sweep and thread table");
@@ -424,25 +429,28 @@ int benchMain(int argc, char** argv) {
   }
 #endif
   const std::vector<size_t> sizes = defaultSizes(run);
-  std::vector<size_t> thread_sizes = {o.vertices};
-  if (run.wants("threads") && !sizes.empty() && sizes.back() > o.vertices)
-    thread_sizes.push_back(sizes.back());
+  // Threads: the synthetic mesh, and the largest of the sweep when the sweep runs.
+  const size_t thread_meshes = run.wants("sizes") ? 2 : 1;
 
   size_t total = 0;
   if (run.wants("main"))
     total += main_meshes.size() * (2 + run.isas.size() * run.precisions.size());
   if (run.wants("stages")) total += std::size(kStages) * (1 + run.isas.size());
   if (run.wants("sizes")) total += sizes.size();
-  if (run.wants("threads")) total += thread_sizes.size() * run.options.threads;
+  if (run.wants("threads")) total += thread_meshes * run.options.threads;
   run.progress = std::make_unique<Progress>(total);
 
   const double start = steadySeconds();
   if (run.wants("main"))
     for (auto& mesh : main_meshes) mainTable(run, *mesh);
-  main_meshes.clear();
   if (run.wants("stages")) stageTable(run);
-  if (run.wants("sizes")) sizeTable(run, sizes);
-  if (run.wants("threads")) threadTable(run, thread_sizes);
+  std::unique_ptr<BenchMesh> largest;
+  if (run.wants("sizes")) sizeTable(run, sizes, &largest);
+  if (run.wants("threads")) {
+    std::vector<BenchMesh*> meshes = {main_meshes[1].get()};
+    if (largest) meshes.push_back(largest.get());
+    threadTable(run, meshes);
+  }
   run.progress->finish();
 
   // Files, then the verdict.

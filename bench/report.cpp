@@ -103,8 +103,13 @@ void printStageTable(const std::string& title, const std::vector<const CaseResul
     std::string check = "ok", texels = "-";
     for (const std::string& c : columns) {
       const auto it = cell.find({l, c});
-      if (it == cell.end() || !it->second->ran) {
+      if (it == cell.end()) {
         std::printf(" %17s", "-");
+        continue;
+      }
+      if (!it->second->ran) {
+        std::printf(" %17s", "n/a");
+        if (it->second->spec.kernel == Kernel::kPlan) check = "n/a: " + it->second->error;
         continue;
       }
       const CaseResult& r = *it->second;
@@ -343,6 +348,7 @@ std::string writePlot(const std::string& path, const Context& c,
       "vertexpipe: throughput vs. accuracy, one core, " + c.machine.cpu_model + " (" +
       c.machine.date_utc.substr(0, 10) + ")'");
   add("set logscale xy");
+  add("set format x '%g'");
   add("set grid xtics ytics mxtics mytics lc rgb '#dddddd'");
   add("set xlabel 'max texture-coordinate error vs. double reference (texels of a 1024 map)'");
   add("set ylabel 'million vertices per second'");

@@ -72,8 +72,12 @@ InputStreams BenchMesh::streams(const SceneDesc& scene) const {
   return in;
 }
 
-FrameConstants BenchMesh::frame(const glm::mat4& texture) const {
+FrameConstants BenchMesh::frame(const SceneDesc& scene, const glm::mat4& texture) const {
   FrameConstants f = workload_.frame();
+  if (scene.influences == 0) {
+    f.bones = nullptr;
+    f.bone_count = 0;
+  }
   f.texture = texture;
   return f;
 }
@@ -85,7 +89,8 @@ const reference::OutputBuffers<double>& BenchMesh::referenceOutputs(const SceneD
     slot = std::make_unique<reference::OutputBuffers<double>>();
     const size_t n = vertexCount();
     slot->allocate(scene, n);
-    const reference::Frame<double> f = reference::prepareFrame<double>(scene, frame(texture));
+    const reference::Frame<double> f =
+        reference::prepareFrame<double>(scene, frame(scene, texture));
     reference::run<double>(scene, f, streams(scene), 0, n, slot->arrays());
   }
   return *slot;

@@ -29,8 +29,9 @@ class BenchMesh {
   // The streams `scene` reads (as meshdata's MeshData::streams picks them), pointing into the
   // aligned copies.
   InputStreams streams(const SceneDesc& scene) const;
-  // The workload's frame with `texture` as the texture matrix (the stage-cost table varies it).
-  FrameConstants frame(const glm::mat4& texture) const;
+  // The workload's frame for `scene` (no palette without skinning) with `texture` as the
+  // texture matrix (the stage-cost table varies both).
+  FrameConstants frame(const SceneDesc& scene, const glm::mat4& texture) const;
 
   // The double reference of `scene` (precision ignored) with frame(texture); computed once per
   // distinct scene and texture matrix, and kept.
