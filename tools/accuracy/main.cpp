@@ -64,13 +64,15 @@ class Generator {
     if (name == "spheremap") {
       if (!spheremap(&body, error)) return false;
     } else if (name == "trade-summary") {
-      if (!trade(error)) return false;
-      body = tradeSummaryTable({torus_, skinned_, sweep_}, skinned_);
+      const std::vector<TradeRow>* torus = trade("torus", error);
+      const std::vector<TradeRow>* skinned = torus ? trade("skinned", error) : nullptr;
+      const std::vector<TradeRow>* sweep = skinned ? trade("sweep", error) : nullptr;
+      if (sweep == nullptr) return false;
+      body = tradeSummaryTable({*torus, *skinned, *sweep}, *skinned);
     } else {
-      if (!trade(error)) return false;
-      body = tradeTable(name == "trade-torus"     ? torus_
-                        : name == "trade-skinned" ? skinned_
-                                                  : sweep_);
+      const std::vector<TradeRow>* rows = trade(name.substr(std::string("trade-").size()), error);
+      if (rows == nullptr) return false;
+      body = tradeTable(*rows);
     }
     *markdown = "Command: `" + commandLine(options_, name) + "`  \nMachine: " + machineLine() +
                 "\n\n" + body;
@@ -78,22 +80,18 @@ class Generator {
   }
 
  private:
-  bool trade(std::string* error) {
-    if (measured_) return true;
-    const meshdata::Workload torus = meshdata::defaultTorusScene();
-    const meshdata::Workload skinned = meshdata::skinnedScene(options_.vertices);
-    const meshdata::Workload sweep = sweepWorkload(options_.vertices);
-    std::fprintf(stderr, "vertexpipe-accuracy: measuring the torus (%zu vertices)\n",
-                 torus.mesh.vertexCount());
-    if (!measureTrade(torus, options_.timing, &torus_, error)) return false;
-    std::fprintf(stderr, "vertexpipe-accuracy: measuring the skinned mesh (%zu vertices)\n",
-                 skinned.mesh.vertexCount());
-    if (!measureTrade(skinned, options_.timing, &skinned_, error)) return false;
-    std::fprintf(stderr, "vertexpipe-accuracy: measuring the sweep (%zu vertices)\n",
-                 sweep.mesh.vertexCount());
-    if (!measureTrade(sweep, options_.timing, &sweep_, error)) return false;
-    measured_ = true;
-    return true;
+  // Measures one workload ("torus", "skinned" or "sweep") once; later calls reuse the rows.
+  const std::vector<TradeRow>* trade(const std::string& workload, std::string* error) {
+    auto found = rows_.find(workload);
+    if (found != rows_.end()) return &found->second;
+    const meshdata::Workload w = workload == "torus"     ? meshdata::defaultTorusScene()
+                                 : workload == "skinned" ? meshdata::skinnedScene(options_.vertices)
+                                                         : sweepWorkload(options_.vertices);
+    std::fprintf(stderr, "vertexpipe-accuracy: measuring %s (%zu vertices)\n", w.name.c_str(),
+                 w.mesh.vertexCount());
+    std::vector<TradeRow> rows;
+    if (!measureTrade(w, options_.timing, &rows, error)) return nullptr;
+    return &rows_.emplace(workload, std::move(rows)).first->second;
   }
 
   bool spheremap(std::string* body, std::string* error) {
@@ -118,8 +116,7 @@ class Generator {
   }
 
   const Options& options_;
-  bool measured_ = false;
-  std::vector<TradeRow> torus_, skinned_, sweep_;
+  std::map<std::string, std::vector<TradeRow>> rows_;
 };
 
 bool replaceSections(const std::string& path, const std::map<std::string, std::string>& tables,
