@@ -71,7 +71,7 @@ function(vertexpipe_add_fuzzer name)
     set(test ${target})
     add_test(NAME ${test} COMMAND ${target} ${inputs})
     # A regression that once hung must fail, not stall the test command.
-    set_tests_properties(${test} PROPERTIES LABELS fuzz-replay TIMEOUT 120)
+    set_tests_properties(${test} PROPERTIES LABELS fuzz-replay TIMEOUT 60)
   endif()
   set_tests_properties(${test} PROPERTIES ENVIRONMENT
                        "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
