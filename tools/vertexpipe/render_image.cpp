@@ -259,8 +259,13 @@ Image sideBySide(const std::vector<Image>& panels, const std::vector<std::string
   int left = gap;
   for (size_t k = 0; k < panels.size(); ++k) {
     const Image& p = panels[k];
-    if (k < labels.size())
-      drawText(&out, left, kLabelPadding, labels[k], kLabelScale, 0xf0f0f0ffu);
+    if (k < labels.size()) {
+      // Narrow panels get the small font rather than labels running into each other.
+      const int fitting = static_cast<int>(labels[k].size()) * 6 * kLabelScale <= p.width
+                              ? kLabelScale
+                              : 1;
+      drawText(&out, left, kLabelPadding, labels[k], fitting, 0xf0f0f0ffu);
+    }
     for (int y = 0; y < p.height; ++y) {
       uint8_t* dst = out.pixel(left, label_height + y);
       std::memcpy(dst, p.pixel(0, y), static_cast<size_t>(p.width) * 4);
