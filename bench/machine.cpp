@@ -72,11 +72,11 @@ void cacheSizes(Machine* m) {
     if (level == 3) m->l3_bytes = bytes;
   }
   // Hypervisors often zero the deterministic leaves; AMD's legacy leaf 0x80000006 still gives
-  // the L2 size (ECX[31:16] KiB) and the L3 size (EDX[31:18], 512 KiB units).
+  // the L2 size (ECX[31:16] KiB). Its L3 field is the whole package's (508 MiB on this EPYC),
+  // not what one core can use, so the L3 stays unknown and callers assume 32 MiB.
   if (m->l2_bytes == 0 && max_ext >= 0x80000006u) {
     __get_cpuid(0x80000006u, &eax, &ebx, &ecx, &edx);
     m->l2_bytes = static_cast<size_t>(ecx >> 16) << 10;
-    if (amd) m->l3_bytes = static_cast<size_t>(edx >> 18) << 19;
   }
 #else
   (void)m;

@@ -46,7 +46,8 @@ void printMachine(const Context& c) {
   for (const std::string& i : m.isas) isas += (isas.empty() ? "" : " ") + i;
   std::printf("machine : %s, %d CPUs, L2 %s, L3 %s (per instance), %s\n", m.cpu_model.c_str(),
               m.online_cpus, mib(static_cast<double>(m.l2_bytes)).c_str(),
-              mib(static_cast<double>(m.l3_bytes)).c_str(), m.os.c_str());
+              m.l3_bytes != 0 ? mib(static_cast<double>(m.l3_bytes)).c_str() : "? (assumed 32 MiB)",
+              m.os.c_str());
   std::printf("build   : %s, %s\n", m.compiler.c_str(), m.flags.c_str());
   std::printf("isas    : %s; clock %s; %s; %s\n", isas.c_str(), m.clock.c_str(), m.pinning.c_str(),
               m.date_utc.c_str());
