@@ -137,8 +137,8 @@ TEST(Render, TorusCoversWhatItsClipPositionsCover) {
   EXPECT_GT(fraction, 0.12);
   EXPECT_LT(fraction, 0.30);
   // Only pixel centres lying exactly on an edge may go either way.
-  EXPECT_LE(mismatched, 2 + expected_covered / 500) << "GL " << covered << " CPU "
-                                                    << expected_covered;
+  EXPECT_LE(mismatched, 2 + expected_covered / 500)
+      << "GL " << covered << " CPU " << expected_covered;
   // The scene is symmetric about the camera's vertical plane (the torus turns about x, the
   // eye sits above the z axis): so is the silhouette, up to pixel centres on an edge.
   size_t asymmetric = 0;
@@ -181,12 +181,12 @@ TEST(Render, ExactSphereMapMatchesGlSphereMap) {
   settings.height = kHeight;
   Comparison cmp;
   std::string error;
-  ASSERT_TRUE(renderComparison(meshdata::defaultTorusScene(), {}, sphereMap(), settings, &cmp,
-                               &error))
+  ASSERT_TRUE(
+      renderComparison(meshdata::defaultTorusScene(), {}, sphereMap(), settings, &cmp, &error))
       << error;
   const DifferenceStats& s = cmp.stats;
-  std::printf("exact vs GL_SPHERE_MAP at %dx%d: max %d, mean %.4f over %zu pixels (%s)\n",
-              kWidth, kHeight, s.max, s.mean, s.covered_pixels, cmp.renderer.c_str());
+  std::printf("exact vs GL_SPHERE_MAP at %dx%d: max %d, mean %.4f over %zu pixels (%s)\n", kWidth,
+              kHeight, s.max, s.mean, s.covered_pixels, cmp.renderer.c_str());
   EXPECT_GT(s.covered_pixels, static_cast<size_t>(kWidth * kHeight / 10));
   EXPECT_EQ(coveredPixels(cmp.exact), coveredPixels(cmp.opengl));
   // Float rounding of (s, t) moves a bilinear sample by a fraction of a level, no more.

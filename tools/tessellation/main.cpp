@@ -135,8 +135,8 @@ bool run(const meshdata::Workload& w, const meshdata::MeshData& mesh, meshdata::
     s = plan.run(mesh.streams(w.scene), out->streams(), mesh.vertexCount());
   }
   if (!s)
-    std::fprintf(stderr, "vertexpipe-tessellation: %s (%s): %s\n", errorCodeName(s.code),
-                 s.field, s.message);
+    std::fprintf(stderr, "vertexpipe-tessellation: %s (%s): %s\n", errorCodeName(s.code), s.field,
+                 s.message);
   return static_cast<bool>(s);
 }
 
@@ -163,7 +163,8 @@ bool measure(const meshdata::Workload& scene, const meshdata::MeshData& mesh, fl
     double d2 = 0.0;
     for (int c = 0; c < 2; ++c) {
       double interpolated = 0.0;
-      for (int k = 0; k < 3; ++k) interpolated += at_vertices.texcoord[c][mesh.triangles[3 * t + k]];
+      for (int k = 0; k < 3; ++k)
+        interpolated += at_vertices.texcoord[c][mesh.triangles[3 * t + k]];
       const double d = interpolated / 3.0 - at_centres.texcoord[c][t];
       d2 += d * d;
     }
@@ -202,18 +203,21 @@ int runTool(const Options& opt) {
   linear.texture =
       sphereMapTexture(SphereMapSource::kLinear, linear.scene.handedness, opt.linear_scale);
 
-  std::printf("Interpolated vs evaluated sphere-map coordinate at front-facing triangle centres, "
-              "in texels of a %g-texel map.\n",
-              opt.texels);
-  std::printf("Torus %ux%u (R = %g, r = %g), %s subdivision, %s; default scene (left-handed, "
-              "local viewer, camera 4 units away), exact precision; linear method: reflection "
-              "through the s = %g matrix.\n\n",
-              opt.rings, opt.sides, kMajor, kMinor, opt.subdivider.c_str(),
-              opt.surface == "torus" ? "vertices projected onto the exact torus with exact normals"
-                                     : "OpenMesh's subdivided surface and vertex normals",
-              opt.linear_scale);
-  std::printf("| level | triangles | front-facing | exact max | exact p99 | exact mean | "
-              "linear max | linear p99 | linear mean |\n");
+  std::printf(
+      "Interpolated vs evaluated sphere-map coordinate at front-facing triangle centres, "
+      "in texels of a %g-texel map.\n",
+      opt.texels);
+  std::printf(
+      "Torus %ux%u (R = %g, r = %g), %s subdivision, %s; default scene (left-handed, "
+      "local viewer, camera 4 units away), exact precision; linear method: reflection "
+      "through the s = %g matrix.\n\n",
+      opt.rings, opt.sides, kMajor, kMinor, opt.subdivider.c_str(),
+      opt.surface == "torus" ? "vertices projected onto the exact torus with exact normals"
+                             : "OpenMesh's subdivided surface and vertex normals",
+      opt.linear_scale);
+  std::printf(
+      "| level | triangles | front-facing | exact max | exact p99 | exact mean | "
+      "linear max | linear p99 | linear mean |\n");
   std::printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   TriMesh mesh = coarseTorus(opt.rings, opt.sides);
   for (int level = 0; level <= opt.levels; ++level) {
@@ -238,8 +242,9 @@ int runTool(const Options& opt) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Sphere-map distortion at low tessellation: interpolated vs exact texture "
-               "coordinates at triangle centres of a subdivided torus"};
+  CLI::App app{
+      "Sphere-map distortion at low tessellation: interpolated vs exact texture "
+      "coordinates at triangle centres of a subdivided torus"};
   Options opt;
   app.add_option("--rings", opt.rings, "Coarse torus: segments around the ring")
       ->check(CLI::Range(3u, 4096u))

@@ -48,8 +48,7 @@ void pickSize(const vertexpipe::meshdata::Workload& w, int default_height, Rende
     args->height = static_cast<int>(std::lround(args->width / aspect));
   if (args->height <= 0) args->height = default_height;
   if (args->width <= 0) args->width = static_cast<int>(std::lround(args->height * aspect));
-  if (args->width > 8192 || args->height > 8192 || args->supersample < 1 ||
-      args->supersample > 8)
+  if (args->width > 8192 || args->height > 8192 || args->supersample < 1 || args->supersample > 8)
     fail("image size at most 8192 x 8192 and --supersample 1..8");
 }
 
@@ -87,11 +86,11 @@ void renderScene(const vertexpipe::meshdata::Workload& w, const vertexpipe::Plan
                                                 w.scene.handedness));
   if (ss > 1) picture = downsample(picture, ss);
   if (!writePng(args.out_path, picture, &error)) fail(error);
-  std::printf("renderer: %s\nplan: %s\n%s: %dx%d (supersampled %dx), mesh covers %zu pixels "
-              "(%.1f%%)\n",
-              renderer->description().c_str(), describe.c_str(), args.out_path.c_str(),
-              args.width, args.height, ss, covered,
-              100.0 * covered / (static_cast<double>(args.width) * args.height));
+  std::printf(
+      "renderer: %s\nplan: %s\n%s: %dx%d (supersampled %dx), mesh covers %zu pixels "
+      "(%.1f%%)\n",
+      renderer->description().c_str(), describe.c_str(), args.out_path.c_str(), args.width,
+      args.height, ss, covered, 100.0 * covered / (static_cast<double>(args.width) * args.height));
 }
 
 void renderCompare(const vertexpipe::meshdata::Workload& w, const vertexpipe::PlanOptions& options,
@@ -111,15 +110,14 @@ void renderCompare(const vertexpipe::meshdata::Workload& w, const vertexpipe::Pl
   if (!renderComparison(w, options, sphereMap(args), settings, &cmp, &error)) fail(error);
   if (!writePng(args.out_path, comparisonPicture(cmp, settings), &error)) fail(error);
   const DifferenceStats& s = cmp.stats;
-  std::printf("renderer: %s\n%s: panels %dx%d (supersampled %dx): linear (s = %g) | exact sphere "
-              "map | GL_SPHERE_MAP | |exact - GL| x%d\n"
-              "exact sphere map vs GL_SPHERE_MAP: max %d, mean %.4f (levels of 255, RGB, over %zu "
-              "covered pixels); %zu pixels (%.3f%%) differ by more than %d\n",
-              cmp.renderer.c_str(), args.out_path.c_str(), args.width, args.height,
-              args.supersample, args.linear_scale, settings.amplify, s.max, s.mean,
-              s.covered_pixels, s.differing_pixels,
-              s.covered_pixels ? 100.0 * s.differing_pixels / s.covered_pixels : 0.0,
-              s.tolerance);
+  std::printf(
+      "renderer: %s\n%s: panels %dx%d (supersampled %dx): linear (s = %g) | exact sphere "
+      "map | GL_SPHERE_MAP | |exact - GL| x%d\n"
+      "exact sphere map vs GL_SPHERE_MAP: max %d, mean %.4f (levels of 255, RGB, over %zu "
+      "covered pixels); %zu pixels (%.3f%%) differ by more than %d\n",
+      cmp.renderer.c_str(), args.out_path.c_str(), args.width, args.height, args.supersample,
+      args.linear_scale, settings.amplify, s.max, s.mean, s.covered_pixels, s.differing_pixels,
+      s.covered_pixels ? 100.0 * s.differing_pixels / s.covered_pixels : 0.0, s.tolerance);
 }
 
 }  // namespace

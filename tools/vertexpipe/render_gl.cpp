@@ -71,8 +71,7 @@ std::string OffscreenRenderer::description() const {
   return text(GL_RENDERER) + ", OpenGL " + text(GL_VERSION);
 }
 
-bool OffscreenRenderer::setTexture(const Image& map, TexcoordOrigin origin,
-                                   std::string* error) {
+bool OffscreenRenderer::setTexture(const Image& map, TexcoordOrigin origin, std::string* error) {
   // GL's first texel row is t = 0. A picture is stored top row first, so it goes up as it is
   // when t = 0 is its top, and bottom row first when t grows upwards.
   std::vector<uint8_t> rows(map.rgba.size());
@@ -94,8 +93,7 @@ bool OffscreenRenderer::setTexture(const Image& map, TexcoordOrigin origin,
   return checkGl("glTexImage2D (sphere map upload)", error);
 }
 
-bool OffscreenRenderer::drawClipSpace(const ClipSpaceMesh& mesh, Image* out,
-                                      std::string* error) {
+bool OffscreenRenderer::drawClipSpace(const ClipSpaceMesh& mesh, Image* out, std::string* error) {
   beginDraw(width_, height_);
   // The library already produced clip coordinates: GL's transform must be the identity.
   glMatrixMode(GL_PROJECTION);

@@ -31,7 +31,7 @@ struct ObjectSpaceMesh {
   std::vector<float> position;  // x, y, z per vertex
   std::vector<float> normal;    // x, y, z per vertex
   std::vector<uint32_t> triangles;
-  glm::mat4 modelview{1.0f};   // right-handed: GL's eye space looks down -z
+  glm::mat4 modelview{1.0f};  // right-handed: GL's eye space looks down -z
   glm::mat4 projection{1.0f};
 };
 

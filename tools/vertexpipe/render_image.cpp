@@ -69,8 +69,8 @@ glm::vec3 environment(glm::vec3 d) {
     // The floor plane y = -1: unit squares, fading into haze with distance.
     const float distance = 1.0f / -d.y;
     const glm::vec3 p = d * distance;
-    const bool odd = ((static_cast<int>(std::floor(p.x)) + static_cast<int>(std::floor(p.z))) &
-                      1) != 0;
+    const bool odd =
+        ((static_cast<int>(std::floor(p.x)) + static_cast<int>(std::floor(p.z))) & 1) != 0;
     const glm::vec3 tile = odd ? glm::vec3(0.78f, 0.10f, 0.07f) : glm::vec3(0.93f, 0.92f, 0.88f);
     const float haze = 1.0f - std::exp(-distance / 14.0f);
     colour = glm::mix(tile, horizon * 0.9f, haze);
@@ -149,7 +149,8 @@ DifferenceStats difference(const Image& a, const Image& b, int tolerance, Image*
       pd[0] = pd[1] = pd[2] = level;
     }
   }
-  if (stats.covered_pixels > 0) stats.mean = static_cast<double>(sum) / (3.0 * stats.covered_pixels);
+  if (stats.covered_pixels > 0)
+    stats.mean = static_cast<double>(sum) / (3.0 * stats.covered_pixels);
   return stats;
 }
 
@@ -261,9 +262,8 @@ Image sideBySide(const std::vector<Image>& panels, const std::vector<std::string
     const Image& p = panels[k];
     if (k < labels.size()) {
       // Narrow panels get the small font rather than labels running into each other.
-      const int fitting = static_cast<int>(labels[k].size()) * 6 * kLabelScale <= p.width
-                              ? kLabelScale
-                              : 1;
+      const int fitting =
+          static_cast<int>(labels[k].size()) * 6 * kLabelScale <= p.width ? kLabelScale : 1;
       drawText(&out, left, kLabelPadding, labels[k], fitting, 0xf0f0f0ffu);
     }
     for (int y = 0; y < p.height; ++y) {

@@ -55,16 +55,14 @@ struct DifferenceStats {
   size_t differing_pixels = 0;  // covered pixels with any channel difference > tolerance
   int tolerance = 0;
 };
-DifferenceStats difference(const Image& a, const Image& b, int tolerance, Image* diff,
-                           int amplify);
+DifferenceStats difference(const Image& a, const Image& b, int tolerance, Image* diff, int amplify);
 
 // Number of pixels with alpha > 0.
 size_t coveredPixels(const Image& image);
 
 // Places `panels` left to right with a `gap` pixel gutter and a label strip above each one.
 // Labels use a built-in 5x7 font: upper-case letters, digits, space and _ - / | = . ( ) x.
-Image sideBySide(const std::vector<Image>& panels, const std::vector<std::string>& labels,
-                 int gap);
+Image sideBySide(const std::vector<Image>& panels, const std::vector<std::string>& labels, int gap);
 
 // Writes `text` at (x, y) (top-left) in `rgba`, each font pixel drawn as scale x scale.
 void drawText(Image* image, int x, int y, const std::string& text, int scale, uint32_t rgba);

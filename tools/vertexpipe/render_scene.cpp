@@ -19,9 +19,8 @@ bool failed(const Status& s, const char* call, std::string* error) {
 }
 
 // Runs `scene` (its outputs already chosen) over the workload's mesh.
-bool runPlan(const meshdata::Workload& workload, const SceneDesc& scene,
-             const PlanOptions& options, meshdata::OutputData* out, std::string* describe,
-             std::string* error) {
+bool runPlan(const meshdata::Workload& workload, const SceneDesc& scene, const PlanOptions& options,
+             meshdata::OutputData* out, std::string* describe, std::string* error) {
   Plan plan;
   if (failed(Plan::create(scene, options, &plan), "Plan::create", error)) return false;
   if (failed(plan.setFrame(workload.frame()), "Plan::setFrame", error)) return false;
@@ -179,8 +178,8 @@ void compositeOver(Image* picture, const Image& background) {
 }
 
 bool renderComparison(const meshdata::Workload& workload, const PlanOptions& options,
-                      const Image& sphere_map, const ComparisonSettings& settings,
-                      Comparison* out, std::string* error) {
+                      const Image& sphere_map, const ComparisonSettings& settings, Comparison* out,
+                      std::string* error) {
   meshdata::Workload twin = rightHandedTwin(workload);
   twin.scene.viewer = Viewer::kLocal;  // GL_SPHERE_MAP always uses the local viewer
   twin.scene.normalize = true;         // as GL_NORMALIZE does for the GL draw
@@ -206,8 +205,7 @@ bool renderComparison(const meshdata::Workload& workload, const PlanOptions& opt
   const int ss = settings.supersample;
   std::unique_ptr<OffscreenRenderer> renderer =
       OffscreenRenderer::create(settings.width * ss, settings.height * ss, error);
-  if (!renderer || !renderer->setTexture(sphere_map, TexcoordOrigin::kBottom, error))
-    return false;
+  if (!renderer || !renderer->setTexture(sphere_map, TexcoordOrigin::kBottom, error)) return false;
   out->renderer = renderer->description();
   if (!renderer->drawClipSpace(linear_mesh, &out->linear, error) ||
       !renderer->drawClipSpace(exact_mesh, &out->exact, error) ||
@@ -218,8 +216,8 @@ bool renderComparison(const meshdata::Workload& workload, const PlanOptions& opt
     out->exact = downsample(out->exact, ss);
     out->opengl = downsample(out->opengl, ss);
   }
-  out->stats = difference(out->exact, out->opengl, settings.tolerance, &out->difference,
-                          settings.amplify);
+  out->stats =
+      difference(out->exact, out->opengl, settings.tolerance, &out->difference, settings.amplify);
   return true;
 }
 

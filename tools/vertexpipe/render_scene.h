@@ -37,19 +37,19 @@ Image environmentBackground(int width, int height, const glm::mat4& projection,
 void compositeOver(Image* picture, const Image& background);
 
 struct ComparisonSettings {
-  int width = 400;          // of each panel
+  int width = 400;  // of each panel
   int height = 300;
-  int supersample = 1;      // render at this multiple and box-filter down
+  int supersample = 1;         // render at this multiple and box-filter down
   float linear_scale = 0.25f;  // the linear method's s (1/4: first-order match of the centre)
-  int tolerance = 2;        // channel difference counted as "differing" in the statistics
-  int amplify = 8;          // the difference panel shows 40 + amplify * difference
+  int tolerance = 2;           // channel difference counted as "differing" in the statistics
+  int amplify = 8;             // the difference panel shows 40 + amplify * difference
   Precision precision = Precision::kExact;  // of the library's two renders
 };
 
 struct Comparison {
-  Image linear;   // reflection vector through the linear sphere-map texture matrix
-  Image exact;    // the library's exact sphere map (TexGen::kSphereMap)
-  Image opengl;   // OpenGL's own glTexGen(GL_SPHERE_MAP) on the object-space mesh
+  Image linear;      // reflection vector through the linear sphere-map texture matrix
+  Image exact;       // the library's exact sphere map (TexGen::kSphereMap)
+  Image opengl;      // OpenGL's own glTexGen(GL_SPHERE_MAP) on the object-space mesh
   Image difference;  // |exact - opengl|
   DifferenceStats stats;
   std::string renderer;  // GL_RENDERER and GL_VERSION
@@ -58,8 +58,8 @@ struct Comparison {
 // Renders the three methods on the right-handed twin of `workload` (its mesh, world, camera and
 // projection; local viewer, normals normalized) with `sphere_map`, and their difference.
 bool renderComparison(const meshdata::Workload& workload, const PlanOptions& options,
-                      const Image& sphere_map, const ComparisonSettings& settings,
-                      Comparison* out, std::string* error);
+                      const Image& sphere_map, const ComparisonSettings& settings, Comparison* out,
+                      std::string* error);
 
 // The four panels side by side with their labels.
 Image comparisonPicture(const Comparison& comparison, const ComparisonSettings& settings);
