@@ -129,7 +129,9 @@ void mainTable(Run& run, BenchMesh& mesh) {
   fillSpeedups(run.results);
   std::string stages;
   for (const CaseResult* r : run.section("main", group))
-    if (r->spec.kernel == Kernel::kPlan && r->ran) stages = r->stages;
+    if (r->spec.kernel == Kernel::kPlan && r->ran &&
+        (stages.empty() || r->spec.scene.precision == Precision::kRefined))
+      stages = r->stages;
   printMainTable(mesh.name() + ", " + sizeName(mesh.vertexCount()) + " vertices; " + stages,
                  run.section("main", group));
   std::fflush(stdout);
