@@ -4,6 +4,9 @@
 #include <sstream>
 #include <string>
 
+// GCC 12 at -O2 reports -Wmaybe-uninitialized inside OpenMesh's handle and property templates
+// (a false positive in library headers, instantiated in this file); it stays on elsewhere.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/System/omstream.hh>
