@@ -8,7 +8,7 @@ set(_vp_io_work ${CMAKE_CURRENT_BINARY_DIR}/work)
 file(MAKE_DIRECTORY ${_vp_io_work})
 vertexpipe_add_test(io_tests
   SOURCES static_mesh_test.cpp skinned_mesh_test.cpp scene_test.cpp outputs_test.cpp
-  LIBS vertexpipe_io vertexpipe_meshdata vertexpipe::vertexpipe
+  LIBS vertexpipe_io vertexpipe_meshdata vertexpipe::reference vertexpipe::vertexpipe
   LABELS io)
 target_compile_definitions(io_tests PRIVATE
   VERTEXPIPE_IO_WORK_DIR="${_vp_io_work}"
