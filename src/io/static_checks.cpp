@@ -3,9 +3,12 @@
 // the indices in a face on trust: a face naming vertex 1000 of an 8-vertex file, or a header
 // promising more data than the file holds, reads out of bounds or yields silent garbage. These
 // checks walk the bytes once, bounded by the buffer, and name the first problem.
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <locale>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -69,14 +72,19 @@ bool parseInteger(std::string_view word, long long* out) {
   return end == buffer + word.size();
 }
 
+// Accepts a number exactly when OpenMesh's text readers will: they read coordinates with
+// `istream >> float`, which rejects nan, inf and hex floats and fails on values beyond the float
+// range, and a reader that fails mid-file leaves its properties half filled (the OBJ reader then
+// writes normals through an empty property). So the word must parse as a float, be consumed
+// whole, and be finite; strtod would accept all of those.
 bool parseNumber(std::string_view word) {
   if (word.empty() || word.size() > 64) return false;
-  char buffer[72];
-  std::memcpy(buffer, word.data(), word.size());
-  buffer[word.size()] = '\0';
-  char* end = nullptr;
-  std::strtod(buffer, &end);
-  return end == buffer + word.size();
+  std::istringstream stream{std::string(word)};
+  stream.imbue(std::locale::classic());
+  float value = 0.0f;
+  stream >> value;
+  if (stream.fail() || !std::isfinite(value)) return false;
+  return stream.peek() == std::char_traits<char>::eof();
 }
 
 std::string lineMessage(size_t line, const std::string& what) {
@@ -107,10 +115,16 @@ std::string checkObj(const char* data, size_t size, size_t max_vertices) {
                                                  "' is not a number");
       if (++positions > max_vertices)
         return "more than " + std::to_string(max_vertices) + " vertices";
-    } else if (words[0] == "vt") {
-      ++texcoords;
-    } else if (words[0] == "vn") {
-      ++normals;
+    } else if (words[0] == "vt" || words[0] == "vn") {
+      const bool is_normal = words[0] == "vn";
+      if (words.size() < (is_normal ? 4u : 2u))
+        return lineMessage(lines.number(), is_normal ? "normal with fewer than 3 components"
+                                                     : "texture coordinate with no components");
+      for (size_t i = 1; i < words.size(); ++i)
+        if (!parseNumber(words[i]))
+          return lineMessage(lines.number(), std::string(words[0]) + " component '" +
+                                                 std::string(words[i]) + "' is not a number");
+      ++(is_normal ? normals : texcoords);
     } else if (words[0] == "f") {
       if (words.size() < 4) return lineMessage(lines.number(), "face with fewer than 3 vertices");
       for (size_t i = 1; i < words.size(); ++i) {
@@ -287,7 +301,12 @@ std::string checkPly(const char* data, size_t size, size_t max_vertices) {
     }
     if (words[0] == "comment" || words[0] == "obj_info") continue;
     if (words[0] == "format") {
-      if (words.size() < 2) return lineMessage(lines.number(), "bad format line");
+      // OpenMesh's PLYReader::can_u_read loops forever on a version it cannot read as a number;
+      // 1.0 is the only version the format has.
+      if (words.size() != 3) return lineMessage(lines.number(), "bad format line");
+      if (words[2] != "1.0")
+        return lineMessage(lines.number(),
+                           "unsupported PLY version '" + std::string(words[2]) + "'");
       if (words[1] == "ascii") {
         format = kAscii;
       } else if (words[1] == "binary_little_endian") {
@@ -448,20 +467,116 @@ std::string checkStl(const char* data, size_t size, size_t max_vertices, bool* b
   return {};
 }
 
+namespace {
+
+// The OM chunk header, a little-endian uint16 of bit fields (OpenMesh's OMFormat.hh).
+struct OmChunk {
+  bool named = false;
+  unsigned entity = 0, type = 0, dim = 0, bits = 0;
+  bool is_float = false, is_signed = false;
+};
+
+OmChunk decodeOmChunk(uint16_t header) {
+  OmChunk c;
+  c.named = ((header >> 1) & 1) != 0;
+  c.entity = (header >> 2) & 7;
+  c.type = (header >> 5) & 15;
+  c.is_signed = ((header >> 9) & 1) != 0;
+  c.is_float = ((header >> 10) & 1) != 0;
+  c.dim = ((header >> 11) & 7) + 1;
+  c.bits = (header >> 14) & 3;
+  return c;
+}
+
+constexpr unsigned kOmEntityVertex = 0, kOmEntityMesh = 1, kOmEntityFace = 2, kOmEntityEdge = 4,
+                   kOmEntityHalfedge = 6, kOmEntitySentinel = 7;
+constexpr unsigned kOmTypeCustom = 6, kOmTypeTopology = 7;
+
+}  // namespace
+
 std::string checkOm(const char* data, size_t size, size_t max_vertices) {
   // OpenMesh's own binary format: 'O' 'M', the mesh kind, a version byte, then the vertex, face
-  // and edge counts as uint32. The chunks that follow are walked by OpenMesh itself; the counts
-  // bound what it allocates.
+  // and edge counts as uint32, then chunks up to a sentinel. OpenMesh indexes its arrays with
+  // the handles of the topology chunks unchecked, so every handle is checked against its count.
   if (size < 16 || data[0] != 'O' || data[1] != 'M') return "missing 'OM' magic";
+  const unsigned version = static_cast<unsigned char>(data[3]);
+  // Version 2.x stores the halfedge topology walked below; 1.x stored faces as vertex lists.
+  if ((version >> 5) != 2)
+    return "unsupported OM version " + std::to_string(version >> 5) + "." +
+           std::to_string(version & 31);
   uint32_t counts[3];
   std::memcpy(counts, data + 4, sizeof(counts));
-  if (counts[0] == 0 || counts[1] == 0) return "no vertices or no faces";
-  if (counts[0] > max_vertices) return "too many vertices";
+  const uint64_t vertices = counts[0], faces = counts[1], edges = counts[2];
+  if (vertices == 0 || faces == 0) return "no vertices or no faces";
+  if (vertices > max_vertices) return "too many vertices";
   // Each vertex needs at least its 12-byte position; each face 3 indices of at least 1 byte.
-  if ((uint64_t{12} * counts[0] + uint64_t{3} * counts[1]) > size)
-    return "file too short for " + std::to_string(counts[0]) + " vertices and " +
-           std::to_string(counts[1]) + " faces";
-  return {};
+  if ((uint64_t{12} * vertices + uint64_t{3} * faces) > size)
+    return "file too short for " + std::to_string(vertices) + " vertices and " +
+           std::to_string(faces) + " faces";
+
+  const auto* bytes = reinterpret_cast<const unsigned char*>(data);
+  size_t pos = 16;
+  while (true) {
+    if (size - pos < 2) return "chunk list ends without its sentinel";
+    const OmChunk chunk =
+        decodeOmChunk(static_cast<uint16_t>(bytes[pos] | (unsigned{bytes[pos + 1]} << 8)));
+    const std::string where = "chunk at byte " + std::to_string(pos);
+    pos += 2;
+    if (chunk.entity == kOmEntitySentinel) return {};
+    // Named and custom chunks carry sizes of their own and nothing vertexpipe reads.
+    if (chunk.named || chunk.type == kOmTypeCustom)
+      return where + ": named or custom properties are not supported";
+    uint64_t elements = 0;
+    switch (chunk.entity) {
+      case kOmEntityVertex: elements = vertices; break;
+      case kOmEntityFace: elements = faces; break;
+      case kOmEntityEdge: elements = edges; break;
+      case kOmEntityHalfedge: elements = 2 * edges; break;
+      case kOmEntityMesh: elements = 1; break;
+      default: return where + ": unknown entity " + std::to_string(chunk.entity);
+    }
+    // Topology chunks store integer handles whatever the float bit says.
+    const bool topology = chunk.type == kOmTypeTopology;
+    const uint64_t scalar = (chunk.is_float && !topology) ? (uint64_t{4} << chunk.bits)
+                                                          : (uint64_t{1} << chunk.bits);
+    const uint64_t chunk_bytes = elements * chunk.dim * scalar;
+    if (chunk_bytes > size - pos) return where + ": file too short for its data";
+    if (topology) {
+      // Per halfedge: next halfedge, target vertex, face (-1 on the boundary); per vertex: an
+      // outgoing halfedge (-1 if isolated); per face: one of its halfedges.
+      struct Limit {
+        uint64_t count;
+        bool may_be_invalid;
+        const char* what;
+      };
+      std::vector<Limit> limits;
+      if (chunk.entity == kOmEntityHalfedge && chunk.dim == 3) {
+        limits = {{2 * edges, false, "next halfedge"},
+                  {vertices, false, "target vertex"},
+                  {faces, true, "face"}};
+      } else if (chunk.entity == kOmEntityVertex && chunk.dim == 1) {
+        limits = {{2 * edges, true, "vertex halfedge"}};
+      } else if (chunk.entity == kOmEntityFace && chunk.dim == 1) {
+        limits = {{2 * edges, false, "face halfedge"}};
+      } else {
+        return where + ": unexpected topology chunk";
+      }
+      const int width = static_cast<int>(scalar);
+      for (uint64_t e = 0; e < elements; ++e) {
+        for (size_t k = 0; k < limits.size(); ++k) {
+          const int64_t handle = readBinaryInteger(
+              bytes + pos + (e * limits.size() + k) * scalar, width, chunk.is_signed, false);
+          const bool valid = (handle >= 0 && static_cast<uint64_t>(handle) < limits[k].count) ||
+                             (handle == -1 && limits[k].may_be_invalid);
+          if (!valid)
+            return where + ": " + limits[k].what + " handle " + std::to_string(handle) +
+                   " of element " + std::to_string(e) + " out of range (" +
+                   std::to_string(limits[k].count) + ")";
+        }
+      }
+    }
+    pos += static_cast<size_t>(chunk_bytes);
+  }
 }
 
 }  // namespace vertexpipe::io::detail
