@@ -549,23 +549,25 @@ std::string checkOm(const char* data, size_t size, size_t max_vertices) {
         bool may_be_invalid;
         const char* what;
       };
-      std::vector<Limit> limits;
+      Limit limits[3] = {};
+      size_t limit_count = 1;
       if (chunk.entity == kOmEntityHalfedge && chunk.dim == 3) {
-        limits = {{2 * edges, false, "next halfedge"},
-                  {vertices, false, "target vertex"},
-                  {faces, true, "face"}};
+        limits[0] = {2 * edges, false, "next halfedge"};
+        limits[1] = {vertices, false, "target vertex"};
+        limits[2] = {faces, true, "face"};
+        limit_count = 3;
       } else if (chunk.entity == kOmEntityVertex && chunk.dim == 1) {
-        limits = {{2 * edges, true, "vertex halfedge"}};
+        limits[0] = {2 * edges, true, "vertex halfedge"};
       } else if (chunk.entity == kOmEntityFace && chunk.dim == 1) {
-        limits = {{2 * edges, false, "face halfedge"}};
+        limits[0] = {2 * edges, false, "face halfedge"};
       } else {
         return where + ": unexpected topology chunk";
       }
       const int width = static_cast<int>(scalar);
       for (uint64_t e = 0; e < elements; ++e) {
-        for (size_t k = 0; k < limits.size(); ++k) {
+        for (size_t k = 0; k < limit_count; ++k) {
           const int64_t handle = readBinaryInteger(
-              bytes + pos + (e * limits.size() + k) * scalar, width, chunk.is_signed, false);
+              bytes + pos + (e * limit_count + k) * scalar, width, chunk.is_signed, false);
           const bool valid = (handle >= 0 && static_cast<uint64_t>(handle) < limits[k].count) ||
                              (handle == -1 && limits[k].may_be_invalid);
           if (!valid)
@@ -577,6 +579,32 @@ std::string checkOm(const char* data, size_t size, size_t max_vertices) {
     }
     pos += static_cast<size_t>(chunk_bytes);
   }
+}
+
+std::string checkGlb(const char* data, size_t size) {
+  // Binary glTF: magic "glTF", version, total length, then chunks of (uint32 length, uint32
+  // type, data). Assimp allocates a chunk's length before reading it, so a length field of 4 GB
+  // in a 6 kB file is an out-of-memory abort; every length is bounded by the bytes present.
+  if (size < 12 || std::memcmp(data, "glTF", 4) != 0) return "missing 'glTF' magic";
+  uint32_t version = 0, total = 0;
+  std::memcpy(&version, data + 4, 4);  // little-endian by the format; so is x86
+  std::memcpy(&total, data + 8, 4);
+  if (version != 2) return "unsupported binary glTF version " + std::to_string(version);
+  if (total > size)
+    return "header gives a length of " + std::to_string(total) + " bytes, the file has " +
+           std::to_string(size);
+  size_t pos = 12;
+  for (int chunk = 0; total - pos >= 8; ++chunk) {
+    uint32_t length = 0;
+    std::memcpy(&length, data + pos, 4);
+    pos += 8;
+    if (length > total - pos)
+      return "chunk " + std::to_string(chunk) + " gives a length of " + std::to_string(length) +
+             " bytes, " + std::to_string(total - pos) + " remain";
+    pos += length;
+  }
+  if (pos == 12) return "no JSON chunk";
+  return {};
 }
 
 }  // namespace vertexpipe::io::detail
