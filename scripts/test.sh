@@ -1,34 +1,48 @@
 #!/usr/bin/env bash
-# The whole test suite: installs what is missing, then builds and runs the tests in three
+# The whole test suite: installs what is missing, then builds and runs the tests in four
 # configurations: the normal build (warnings as errors, every ISA this CPU has), AddressSanitizer
-# plus UndefinedBehaviorSanitizer, and the scalar-only build. .ci/run calls exactly this.
-# A fourth leg builds the libFuzzer targets with clang and runs each for a bounded time.
+# plus UndefinedBehaviorSanitizer, the scalar-only build, and the libFuzzer targets (clang) each
+# run for a bounded time. .ci/run calls exactly this.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/bootstrap.sh
 
 jobs=$(nproc)
+# run_leg NAME "CTEST ARGS" CMAKE ARGS...: configure, build and test one configuration.
 run_leg() {
-  local name=$1; shift
+  local name=$1 ctest_args=$2; shift 2
   echo "=== test leg: ${name} ==="
+  local start=$SECONDS
   cmake -S . -B "build/${name}" -G Ninja -DVERTEXPIPE_WERROR=ON "$@" >/dev/null
   cmake --build "build/${name}" -j "${jobs}"
-  ctest --test-dir "build/${name}" --output-on-failure -j "${jobs}"
+  # shellcheck disable=SC2086 # ctest_args is a list of words
+  ctest --test-dir "build/${name}" --output-on-failure -j "${jobs}" ${ctest_args}
+  echo "=== test leg ${name}: $((SECONDS - start)) s ==="
 }
 
-run_leg test -DCMAKE_BUILD_TYPE=RelWithDebInfo
-run_leg sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DVERTEXPIPE_SANITIZE=address;undefined" \
+# Line tables only (-g1) and assertions on (no NDEBUG): full debug info for ~1200 kernel
+# instantiations costs minutes of build time and buys nothing a failing test needs.
+run_leg test "" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1"
+# Every ISA and the mesh loaders under ASan+UBSan. -O1 halves the build; the consumer projects
+# (packaging, checked in the leg above) are not built again.
+run_leg sanitize "-LE consumer" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" "-DVERTEXPIPE_SANITIZE=address;undefined" \
   -DVERTEXPIPE_BUILD_BENCH=OFF
-run_leg scalar -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVERTEXPIPE_SCALAR_ONLY=ON \
-  -DVERTEXPIPE_BUILD_BENCH=OFF
+# The portable kernel alone, as a machine without SSE4.1 would run it: kernels, plan, reference
+# and accuracy suites (the loaders do not depend on the ISA and ran above).
+run_leg scalar "-LE consumer" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1" -DVERTEXPIPE_SCALAR_ONLY=ON \
+  -DVERTEXPIPE_BUILD_BENCH=OFF -DVERTEXPIPE_BUILD_TOOLS=OFF
 
 # Fuzz leg (docs/fuzzing.md): clang + libFuzzer + ASan/UBSan. Only the fuzz targets and what
 # they link are built, and each runs for VERTEXPIPE_FUZZ_SECONDS from its seed corpus and its
 # regressions. Scalar kernels only: clang's ASan makes each SIMD kernel file minutes to build,
 # and the sanitizer leg above already runs the SIMD kernels under ASan.
 echo "=== test leg: fuzz ==="
+fuzz_start=$SECONDS
 cmake -S . -B build/fuzz -G Ninja -DVERTEXPIPE_WERROR=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_COMPILER=clang++ -DVERTEXPIPE_BUILD_FUZZERS=ON -DVERTEXPIPE_SCALAR_ONLY=ON \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DCMAKE_CXX_COMPILER=clang++ -DVERTEXPIPE_BUILD_FUZZERS=ON -DVERTEXPIPE_SCALAR_ONLY=ON \
   -DVERTEXPIPE_BUILD_BENCH=OFF -DVERTEXPIPE_BUILD_TOOLS=OFF >/dev/null
 cmake --build build/fuzz --target vertexpipe_fuzzers -j "${jobs}"
 ctest --test-dir build/fuzz -L '^fuzz$' --output-on-failure -j "${jobs}"
+echo "=== test leg fuzz: $((SECONDS - fuzz_start)) s ==="
