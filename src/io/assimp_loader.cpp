@@ -362,6 +362,10 @@ namespace detail {
 Result loadWithAssimp(const char* data, size_t size, const std::string& path,
                       const std::string& name, const std::string& extension,
                       const LoadOptions& options, LoadedMesh* out) {
+  if (extension == "glb") {
+    if (std::string problem = checkGlb(data, size); !problem.empty())
+      return Result::failure(name + ": " + problem);
+  }
   try {
     // Assimp logs nothing unless a logger is created (DefaultLogger stays the null logger).
     Assimp::Importer importer;

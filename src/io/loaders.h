@@ -17,6 +17,8 @@ std::string checkOff(const char* data, size_t size, size_t max_vertices);
 std::string checkPly(const char* data, size_t size, size_t max_vertices);
 std::string checkStl(const char* data, size_t size, size_t max_vertices, bool* binary);
 std::string checkOm(const char* data, size_t size, size_t max_vertices);
+// Run before Assimp sees a .glb.
+std::string checkGlb(const char* data, size_t size);
 
 Result loadWithOpenMesh(const char* data, size_t size, const std::string& name,
                         const std::string& extension, const LoadOptions& options,

@@ -59,7 +59,12 @@ struct LoadedMesh {
   meshdata::MeshData mesh;  // mesh.palette holds the frame at LoadOptions::time_seconds
   Skinning skinning;        // empty for static meshes
   std::string loader;       // "openmesh" or "assimp"
-  bool normals_from_file = false;  // false: computed by OpenMesh or Assimp
+  // false: computed by OpenMesh or Assimp. OpenMesh formats: a file's normals are used only if
+  // every vertex has a unit one (within 1e-3); otherwise (a vertex left without a normal, a zero
+  // or unnormalised or non-finite one) all normals are computed from the faces, since the
+  // pipeline's inputs are unit normals, and a vertex that then still has none (in no face, or
+  // only in degenerate ones) fails the load, naming the vertex.
+  bool normals_from_file = false;
   bool texcoords_from_file = false;
 };
 

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Static meshes through OpenMesh: OBJ, OFF, PLY, STL, OM.
+#include <cmath>
 #include <exception>
 #include <sstream>
 #include <string>
@@ -23,6 +24,19 @@ void silenceOpenMesh() {
   omerr().disable();
   omlog().disable();
   omout().disable();
+}
+
+// The first vertex whose normal is not unit (within 1e-3), or -1. An OBJ whose faces name no
+// normal for some vertex, or a cut-off `vn` line, leaves normals that are zero or not unit; a
+// vertex in no face (or only in degenerate ones) gets a zero computed normal.
+long long firstNonUnitNormal(const OmMesh& mesh) {
+  for (const auto vh : mesh.vertices()) {
+    const auto nrm = mesh.normal(vh);
+    const double length = std::sqrt(double(nrm[0]) * nrm[0] + double(nrm[1]) * nrm[1] +
+                                    double(nrm[2]) * nrm[2]);
+    if (!(std::fabs(length - 1.0) <= 1e-3)) return vh.idx();
+  }
+  return -1;
 }
 
 std::string check(const std::string& extension, const char* data, size_t size,
@@ -67,10 +81,14 @@ Result loadWithOpenMesh(const char* data, size_t size, const std::string& name,
   if (mesh.n_vertices() == 0 || mesh.n_faces() == 0)
     return Result::failure(name + ": no usable triangles (degenerate or non-manifold faces)");
 
-  const bool has_normals = read_options.check(OpenMesh::IO::Options::VertexNormal);
+  const bool has_normals =
+      read_options.check(OpenMesh::IO::Options::VertexNormal) && firstNonUnitNormal(mesh) < 0;
   if (!has_normals) {
     mesh.update_face_normals();
     mesh.update_vertex_normals();
+    if (const long long bad = firstNonUnitNormal(mesh); bad >= 0)
+      return Result::failure(name + ": vertex " + std::to_string(bad) +
+                             " has no normal: it is in no face, or only in degenerate ones");
   }
   const bool has_texcoords = read_options.check(OpenMesh::IO::Options::VertexTexCoord);
 

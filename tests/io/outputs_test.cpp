@@ -43,10 +43,12 @@ TEST(Outputs, CsvHasTheHeaderAndNineSignificantDigits) {
   const meshdata::OutputData out = sample(scene);
   std::ostringstream text;
   ASSERT_TRUE(writeOutputs(scene, out, 2, OutputFormat::kCsv, text).ok());
+  // Nine significant digits print the float itself: 5e-10f is 4.99999986e-10, 0.1f is
+  // 0.100000001.
   EXPECT_EQ(text.str(),
             "index,px,py,pz,s,t\n"
             "0,0.100000001,0.333333343,300000000,0.25,0.25\n"
-            "1,-2,5.00000014e-10,0,0.75,0.75\n");
+            "1,-2,4.99999986e-10,0,0.75,0.75\n");
 }
 
 TEST(Outputs, PlyIsBinaryLittleEndianFloats) {

@@ -55,9 +55,16 @@ TEST_P(StaticRoundTrip, TorusKeepsItsVerticesAndTriangles) {
   expectConsistent(loaded.mesh);
   EXPECT_EQ(loaded.mesh.triangles.size(), torus.triangles.size());
   if (extension == "stl") {
-    // STL stores triangle corners; OpenMesh merges equal positions, seams included.
+    // STL stores each triangle's three corners and a facet normal, no vertex normals: OpenMesh
+    // joins corners of bit-identical positions (the seam's duplicates differ in the last bits and
+    // stay apart), and the vertex normals are computed from the faces.
     EXPECT_FALSE(loaded.normals_from_file);
-    EXPECT_LT(loaded.mesh.vertexCount(), torus.vertexCount());
+    ASSERT_LE(loaded.mesh.vertexCount(), torus.vertexCount());
+    for (size_t t = 0; t < torus.triangles.size(); ++t)
+      for (int c = 0; c < 3; ++c)
+        ASSERT_NEAR(loaded.mesh.position[c][loaded.mesh.triangles[t]],
+                    torus.position[c][torus.triangles[t]], 1e-6f)
+            << t;
     return;
   }
   ASSERT_EQ(loaded.mesh.vertexCount(), torus.vertexCount());
@@ -116,6 +123,15 @@ TEST(StaticMalformed, Obj) {
   expectRejectedText(dir, "word.obj", square + "f 1 2 x\n", "'x' is not an integer");
   expectRejectedText(dir, "coordinate.obj", "v 0 zero 0\n", "line 1: vertex coordinate 'zero'");
   expectRejectedText(dir, "short.obj", "v 0 0\n", "fewer than 3 coordinates");
+  // OpenMesh reads numbers with `istream >> float`: what that cannot read is refused up front.
+  for (const char* number : {"nan", "inf", "1e39", "0x1p3", "1.5x"}) {
+    expectRejectedText(dir, "number.obj", "v " + std::string(number) + " 0 0\n" + square,
+                       "vertex coordinate '" + std::string(number) + "' is not a number");
+  }
+  expectRejectedText(dir, "normal_nan.obj", square + "vn 0 nan 1\nf 1//1 2//1 3//1\n",
+                     "line 4: vn component 'nan' is not a number");
+  expectRejectedText(dir, "normal_short.obj", square + "vn 0 1\n",
+                     "normal with fewer than 3 components");
   expectRejectedText(dir, "nofaces.obj", square, "no faces");
   expectRejectedText(dir, "empty.obj", "", "empty");
 }
@@ -124,7 +140,9 @@ TEST(StaticMalformed, Off) {
   const std::string dir = workDir();
   const std::string vertices = "0 0 0\n1 0 0\n1 1 0\n";
   expectRejectedText(dir, "count.off", "OFF\n4 1 0\n" + vertices + "3 0 1 2\n",
-                     "vertex has 2 values, expected 3");
+                     "file ends after 0 of 1 faces");  // the face is read as vertex 3
+  expectRejectedText(dir, "short.off", "OFF\n3 1 0\n0 0\n1 0 0\n1 1 0\n3 0 1 2\n",
+                     "line 3: vertex has 2 values, expected 3");
   expectRejectedText(dir, "truncated.off", "OFF\n3 2 0\n" + vertices + "3 0 1 2\n",
                      "file ends after 1 of 2 faces");
   expectRejectedText(dir, "index.off", "OFF\n3 1 0\n" + vertices + "3 0 1 3\n",
@@ -132,6 +150,8 @@ TEST(StaticMalformed, Off) {
   expectRejectedText(dir, "keyword.off", "FOO\n3 1 0\n" + vertices + "3 0 1 2\n",
                      "missing OFF keyword");
   expectRejectedText(dir, "huge.off", "OFF\n4000000000 1 0\n", "more than the limit");
+  expectRejectedText(dir, "nan.off", "OFF\n3 1 0\n0 0 0\n1 nan 0\n1 1 0\n3 0 1 2\n",
+                     "line 4: 'nan' is not a number");
   expectRejectedText(dir, "corners.off", "OFF\n3 1 0\n" + vertices + "5 0 1 2\n",
                      "bad face vertex count");
 }
@@ -152,6 +172,13 @@ TEST(StaticMalformed, Ply) {
   expectRejectedText(dir, "magic.ply", "plx\n", "missing 'ply' magic");
   expectRejectedText(dir, "noend.ply", "ply\nformat ascii 1.0\nelement vertex 3\n",
                      "no end_header");
+  std::string version = header;
+  version.replace(version.find("1.0"), 3, "1.O");
+  expectRejectedText(dir, "version.ply", version + vertices + "3 0 1 2\n",
+                     "line 2: unsupported PLY version '1.O'");
+  std::string infinite = header + vertices + "3 0 1 2\n";
+  infinite.replace(infinite.find("1 1 0"), 1, "1e39");
+  expectRejectedText(dir, "infinite.ply", infinite, "vertex 2: '1e39' is not a number");
   expectRejectedText(dir, "type.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty quad x\n",
                      "bad property line");
 
@@ -194,6 +221,23 @@ TEST(StaticMalformed, Om) {
   writeBytes(dir + "/cut.om", bytes.data(), 40);
   expectRejected(dir + "/cut.om", "file too short");
   expectRejectedText(dir, "magic.om", std::string(64, 'x'), "missing 'OM' magic");
+  // A fuzz-found file whose halfedge topology names face -106: OpenMesh indexes with it unchecked.
+  expectRejected(std::string(VERTEXPIPE_IO_DATA_DIR) + "/om_halfedge_handle_out_of_range.om",
+                 "chunk at byte 662: face handle -106 of element 35 out of range (24)");
+  bytes[3] = 0x20;  // version 1.0
+  writeBytes(dir + "/version.om", bytes.data(), bytes.size());
+  expectRejected(dir + "/version.om", "unsupported OM version 1.0");
+}
+
+// A fuzz-found .glb whose JSON chunk claims 4 GB: Assimp would allocate that before reading.
+TEST(AssimpMalformed, GlbChunkLongerThanTheFileIsRefusedBeforeAssimp) {
+  const std::string path = std::string(VERTEXPIPE_IO_DATA_DIR) + "/glb_chunk_length_4gb.glb";
+  expectRejected(path, "chunk 0 gives a length of 4160754344 bytes, 6136 remain");
+  const std::string dir = workDir();
+  const std::string glb_header("glTF\2\0\0\0\x40\0\0\0", 12);
+  expectRejectedText(dir, "long.glb", glb_header, "length of 64 bytes, the file has 12");
+  expectRejectedText(dir, "version.glb", "glTF\1\0\0\0" + std::string(8, '\0'),
+                     "unsupported binary glTF version 1");
 }
 
 TEST(StaticMalformed, MissingFileAndUnknownExtension) {
