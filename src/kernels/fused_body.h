@@ -23,6 +23,7 @@
 
 #include "kernels/kernel_slices.h"
 #include "kernels/kernel_table.h"
+#include "kernels/static_for.h"
 
 namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 
@@ -150,24 +151,48 @@ struct FusedKernel {
     };
 
     // Record components, SoA: m[0..11] the 3x4 rows, m[12..23] the normal rows (3 used of 4).
+    // Indexed by compile-time constants only, so each m[c] is a register. A row of the output
+    // is computed as soon as the chunk that completes its components is transposed, which lets
+    // the registers of the consumed components be reused by the next chunk.
     F m[kRecordFloats];
+    F pc[3] = {L::zero(), L::zero(), L::zero()};
+    F nc[3] = {L::zero(), L::zero(), L::zero()};
+    auto finishRows = [&](auto done) __attribute__((always_inline)) {
+      staticFor<3>([&](auto r) __attribute__((always_inline)) {
+        if constexpr (completedNow(4 * r + 3, done)) {
+          if (call.want_position) {
+            const F px = in(args.position[0]), py = in(args.position[1]);
+            const F pz = in(args.position[2]);
+            pc[r] =
+                madd(m[4 * r + 2], pz, madd(m[4 * r + 1], py, madd(m[4 * r], px, m[4 * r + 3])));
+          }
+        }
+        if constexpr (kHasNormal && completedNow(14 + 4 * r, done)) {
+          const F nx = in(args.normal[0]), ny = in(args.normal[1]), nz = in(args.normal[2]);
+          nc[r] = dot3(m[12 + 4 * r], m[13 + 4 * r], m[14 + 4 * r], nx, ny, nz);
+        }
+      });
+    };
     if constexpr (kInfluences == 0) {
-      for (int c = 0; c < kBlendFloats; ++c) m[c] = L::set1(frame.model_view[c]);
+      staticFor<kBlendFloats>([&](auto c) { m[c] = L::set1(frame.model_view[c]); });
+      staticFor<kChunks>([&](auto chunk) __attribute__((always_inline)) {
+        finishRows(std::integral_constant<int, chunk + 1>{});
+      });
     } else {
       // Only the per-lane index reads differ between the widths: the rest of the block is shared.
+      Influence influences[kWidth][kInfluences];
       if (call.index_u16) {
-        blend<kTail>(frame, args, call, args.index_u16, first, valid, m);
+        stage<kTail>(frame, args, call, args.index_u16, first, valid, influences);
       } else {
-        blend<kTail>(frame, args, call, args.index_u8, first, valid, m);
+        stage<kTail>(frame, args, call, args.index_u8, first, valid, influences);
       }
+      staticFor<kChunks>([&](auto chunk) __attribute__((always_inline)) {
+        blendChunk<chunk>(influences, m);
+        finishRows(std::integral_constant<int, chunk + 1>{});
+      });
     }
 
-    F pc[3] = {L::zero(), L::zero(), L::zero()};
     if (call.want_position) {
-      const F px = in(args.position[0]), py = in(args.position[1]), pz = in(args.position[2]);
-      for (int r = 0; r < 3; ++r) {
-        pc[r] = madd(m[4 * r + 2], pz, madd(m[4 * r + 1], py, madd(m[4 * r], px, m[4 * r + 3])));
-      }
       if (args.out_position[0]) {
         for (int r = 0; r < 3; ++r) out(args.out_position[r], pc[r]);
       }
@@ -181,12 +206,7 @@ struct FusedKernel {
       }
     }
 
-    F nc[3] = {L::zero(), L::zero(), L::zero()};
     if constexpr (kHasNormal) {
-      const F nx = in(args.normal[0]), ny = in(args.normal[1]), nz = in(args.normal[2]);
-      for (int r = 0; r < 3; ++r) {
-        nc[r] = dot3(m[12 + 4 * r], m[13 + 4 * r], m[14 + 4 * r], nx, ny, nz);
-      }
       if constexpr (kNormal == NormalStage::kTransformNormalize) normalize(nc[0], nc[1], nc[2]);
       if (args.out_normal[0]) {
         for (int r = 0; r < 3; ++r) out(args.out_normal[r], nc[r]);
@@ -253,16 +273,23 @@ struct FusedKernel {
     for (uint32_t r = 0; r < count; ++r) out(args.out_texcoord[r], t[r]);
   }
 
-  // Blended records of the block's lanes, transposed into m[0..kBlendFloats).
+  // One lane's influence: its (clamped) bone's record and its weight.
+  struct Influence {
+    const float* record;
+    float weight;
+  };
+
+  // The influences of the block's lanes, read once per block (the chunks reuse them). Lanes past
+  // `valid` (masked tails) take bone 0 with weight 0: their results are never stored.
   template <bool kTail, class Index>
-  static void blend(const FrameData& frame, const KernelArgs& args, const Call& call,
-                    const Index* const* indices, size_t first, size_t valid, F* m) {
+  static void stage(const FrameData& frame, const KernelArgs& args, const Call& call,
+                    const Index* const* indices, size_t first, size_t valid,
+                    Influence (&influences)[kWidth][kInfluences]) {
     constexpr int kStored = kInfluences;  // weight streams present in explicit mode
     const uint32_t last_bone = frame.bone_count - 1;
-    F chunks[kChunks][kWidth];
     for (int lane = 0; lane < kWidth; ++lane) {
       if (kTail && static_cast<size_t>(lane) >= valid) {
-        for (int c = 0; c < kChunks; ++c) chunks[c][lane] = L::zero();
+        for (int j = 0; j < kInfluences; ++j) influences[lane][j] = {frame.palette, 0.0f};
         continue;
       }
       const size_t vertex = first + static_cast<size_t>(lane);
@@ -280,24 +307,46 @@ struct FusedKernel {
       for (int j = 0; j < kInfluences; ++j) {
         uint32_t bone = indices[j][vertex];
         bone = bone < last_bone ? bone : last_bone;
-        const float* record = frame.palette + static_cast<size_t>(bone) * kRecordFloats;
-        const F w = L::set1(weight[j]);
-        for (int c = 0; c < kChunks; ++c) {
-          const F value = L::load(record + chunkStart(c));
-          chunks[c][lane] = j == 0 ? L::mul(w, value) : madd(w, value, chunks[c][lane]);
-        }
+        influences[lane][j] = {frame.palette + static_cast<size_t>(bone) * kRecordFloats,
+                               weight[j]};
       }
     }
-    for (int c = 0; c < kChunks; ++c) {
-      L::transposeSquare(chunks[c]);
-      for (int k = 0; k < kWidth; ++k) {
-        const int component = chunkStart(c) + k;
-        // Overlapping chunks (AVX-512) rewrite components with the same values; keep the first.
-        if (component < kBlendFloats && (c == 0 || component >= chunkStart(c - 1) + kWidth)) {
-          m[component] = chunks[c][k];
-        }
-      }
-    }
+  }
+
+  // Whether component `component` is known once chunks [0, done) are blended.
+  static constexpr bool completedBy(int component, int done) {
+    return done > 0 && component < chunkStart(done - 1) + kWidth;
+  }
+  // Whether chunk done - 1 is the one that completes `component`.
+  static constexpr bool completedNow(int component, int done) {
+    return completedBy(component, done) && !completedBy(component, done - 1);
+  }
+  // Whether chunk `chunk` is the first to hold `component` (overlapping AVX-512 chunks).
+  static constexpr bool firstHolder(int chunk, int component) {
+    return component < kBlendFloats && component >= chunkStart(chunk) &&
+           component < chunkStart(chunk) + kWidth && !completedBy(component, chunk);
+  }
+
+  // Chunk `kChunk` of every lane's blended record (weights broadcast, one multiply-add per
+  // influence, from the first influence up), transposed into the components it adds to m.
+  template <int kChunk>
+  [[gnu::always_inline]] static inline void blendChunk(
+      const Influence (&influences)[kWidth][kInfluences], F* m) {
+    constexpr int kStart = chunkStart(kChunk);
+    F rows[kWidth];
+    staticFor<kWidth>([&](auto lane) __attribute__((always_inline)) {
+      const Influence* lane_influences = influences[lane];
+      F sum = L::mul(L::set1(lane_influences[0].weight), L::load(lane_influences[0].record + kStart));
+      staticFor<kInfluences - 1>([&](auto j) __attribute__((always_inline)) {
+        const Influence& influence = lane_influences[j + 1];
+        sum = madd(L::set1(influence.weight), L::load(influence.record + kStart), sum);
+      });
+      rows[lane] = sum;
+    });
+    L::transposeSquare(rows);
+    staticFor<kWidth>([&](auto k) __attribute__((always_inline)) {
+      if constexpr (firstHolder(kChunk, kStart + k)) m[kStart + k] = rows[k];
+    });
   }
 
   // The tail of a lane type without masked memory operations: the valid elements are copied

@@ -8,6 +8,8 @@
 
 #include <immintrin.h>
 
+#include "kernels/static_for.h"
+
 namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 
 struct Lane {
@@ -61,24 +63,24 @@ struct Lane {
   }
 
   // 8x8 transpose: rows[l] = 8 floats of lane l -> rows[c] = component c of the 8 lanes.
-  // Always inlined: out of line, the rows would go through memory twice per block.
+  // Always inlined and unrolled at compile time: otherwise the rows go through memory.
   [[gnu::always_inline]] static inline void transposeSquare(F* rows) {
     __m256 t[8], u[8];
-    for (int k = 0; k < 4; ++k) {
+    staticFor<4>([&](auto k) __attribute__((always_inline)) {
       t[2 * k] = _mm256_unpacklo_ps(rows[2 * k].v, rows[2 * k + 1].v);
       t[2 * k + 1] = _mm256_unpackhi_ps(rows[2 * k].v, rows[2 * k + 1].v);
-    }
-    for (int k = 0; k < 2; ++k) {
+    });
+    staticFor<2>([&](auto k) __attribute__((always_inline)) {
       u[4 * k] = _mm256_shuffle_ps(t[4 * k], t[4 * k + 2], 0x44);
       u[4 * k + 1] = _mm256_shuffle_ps(t[4 * k], t[4 * k + 2], 0xEE);
       u[4 * k + 2] = _mm256_shuffle_ps(t[4 * k + 1], t[4 * k + 3], 0x44);
       u[4 * k + 3] = _mm256_shuffle_ps(t[4 * k + 1], t[4 * k + 3], 0xEE);
-    }
+    });
     // u[4k + q]: component q (low 128 bits) and q + 4 (high) of lanes 4k..4k+3.
-    for (int q = 0; q < 4; ++q) {
+    staticFor<4>([&](auto q) __attribute__((always_inline)) {
       rows[q].v = _mm256_permute2f128_ps(u[q], u[4 + q], 0x20);
       rows[4 + q].v = _mm256_permute2f128_ps(u[q], u[4 + q], 0x31);
-    }
+    });
   }
 };
 

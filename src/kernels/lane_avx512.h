@@ -8,6 +8,8 @@
 
 #include <immintrin.h>
 
+#include "kernels/static_for.h"
+
 namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 
 struct Lane {
@@ -65,23 +67,23 @@ struct Lane {
   }
 
   // 16x16 transpose: rows[l] = 16 floats of lane l -> rows[c] = component c of the 16 lanes.
-  // Always inlined: out of line, the rows would go through memory twice per block.
+  // Always inlined and unrolled at compile time: otherwise the rows go through memory.
   [[gnu::always_inline]] static inline void transposeSquare(F* rows) {
     __m512 t[16], u[16];
-    for (int k = 0; k < 8; ++k) {
+    staticFor<8>([&](auto k) __attribute__((always_inline)) {
       t[2 * k] = _mm512_unpacklo_ps(rows[2 * k].v, rows[2 * k + 1].v);
       t[2 * k + 1] = _mm512_unpackhi_ps(rows[2 * k].v, rows[2 * k + 1].v);
-    }
-    for (int k = 0; k < 4; ++k) {
+    });
+    staticFor<4>([&](auto k) __attribute__((always_inline)) {
       const __m512d a = _mm512_castps_pd(t[4 * k]), b = _mm512_castps_pd(t[4 * k + 1]);
       const __m512d c = _mm512_castps_pd(t[4 * k + 2]), d = _mm512_castps_pd(t[4 * k + 3]);
       u[4 * k] = _mm512_castpd_ps(_mm512_unpacklo_pd(a, c));
       u[4 * k + 1] = _mm512_castpd_ps(_mm512_unpackhi_pd(a, c));
       u[4 * k + 2] = _mm512_castpd_ps(_mm512_unpacklo_pd(b, d));
       u[4 * k + 3] = _mm512_castpd_ps(_mm512_unpackhi_pd(b, d));
-    }
+    });
     // u[4g + q]: components q, q+4, q+8, q+12 (one per 128-bit lane) of lanes 4g..4g+3.
-    for (int q = 0; q < 4; ++q) {
+    staticFor<4>([&](auto q) __attribute__((always_inline)) {
       const __m512 v1 = _mm512_shuffle_f32x4(u[q], u[4 + q], 0x44);
       const __m512 v2 = _mm512_shuffle_f32x4(u[q], u[4 + q], 0xEE);
       const __m512 v3 = _mm512_shuffle_f32x4(u[8 + q], u[12 + q], 0x44);
@@ -90,7 +92,7 @@ struct Lane {
       rows[4 + q].v = _mm512_shuffle_f32x4(v1, v3, 0xDD);
       rows[8 + q].v = _mm512_shuffle_f32x4(v2, v4, 0x88);
       rows[12 + q].v = _mm512_shuffle_f32x4(v2, v4, 0xDD);
-    }
+    });
   }
 };
 
