@@ -509,6 +509,10 @@ std::string checkOm(const char* data, size_t size, size_t max_vertices) {
   const uint64_t vertices = counts[0], faces = counts[1], edges = counts[2];
   if (vertices == 0 || faces == 0) return "no vertices or no faces";
   if (vertices > max_vertices) return "too many vertices";
+  // OpenMesh reserves the edges up front: every edge borders a face, so a count beyond 3 per
+  // face is corrupt (and a 4-billion count would be allocated before any chunk is read).
+  if (edges > 3 * faces)
+    return std::to_string(edges) + " edges for " + std::to_string(faces) + " faces";
   // Each vertex needs at least its 12-byte position; each face 3 indices of at least 1 byte.
   if ((uint64_t{12} * vertices + uint64_t{3} * faces) > size)
     return "file too short for " + std::to_string(vertices) + " vertices and " +
