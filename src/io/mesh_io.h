@@ -63,7 +63,9 @@ struct LoadedMesh {
   // every vertex has a unit one (within 1e-3); otherwise (a vertex left without a normal, a zero
   // or unnormalised or non-finite one) all normals are computed from the faces, since the
   // pipeline's inputs are unit normals, and a vertex that then still has none (in no face, or
-  // only in degenerate ones) fails the load, naming the vertex.
+  // only in degenerate ones) fails the load, naming the vertex. OFF: the normals of an NOFF
+  // file are not read (OpenMesh's stream reader does not parse the OFF header's prefix, and
+  // every load goes through memory), so they are always computed from the faces.
   bool normals_from_file = false;
   bool texcoords_from_file = false;
 };

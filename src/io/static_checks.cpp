@@ -568,6 +568,10 @@ std::string checkOm(const char* data, size_t size, size_t max_vertices) {
         return where + ": unexpected topology chunk";
       }
       const int width = static_cast<int>(scalar);
+      // OpenMesh's circulators walk `next` (and next of opposite) until they come back to where
+      // they started; that ends only if `next` is a permutation of the halfedges, so a handle in
+      // range but pointed at twice would hang the loader. Count how often each is pointed at.
+      std::vector<uint8_t> pointed_at(chunk.entity == kOmEntityHalfedge ? elements : 0, 0);
       for (uint64_t e = 0; e < elements; ++e) {
         for (size_t k = 0; k < limit_count; ++k) {
           const int64_t handle = readBinaryInteger(
@@ -578,6 +582,9 @@ std::string checkOm(const char* data, size_t size, size_t max_vertices) {
             return where + ": " + limits[k].what + " handle " + std::to_string(handle) +
                    " of element " + std::to_string(e) + " out of range (" +
                    std::to_string(limits[k].count) + ")";
+          if (k == 0 && !pointed_at.empty() && pointed_at[static_cast<size_t>(handle)]++ != 0)
+            return where + ": halfedge " + std::to_string(handle) +
+                   " is the next of two halfedges (element " + std::to_string(e) + ")";
         }
       }
     }

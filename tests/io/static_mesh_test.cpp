@@ -3,6 +3,7 @@
 // files of each format rejected with a message naming the file and the problem.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -68,11 +69,22 @@ TEST_P(StaticRoundTrip, TorusKeepsItsVerticesAndTriangles) {
     return;
   }
   ASSERT_EQ(loaded.mesh.vertexCount(), torus.vertexCount());
-  EXPECT_TRUE(loaded.normals_from_file);
+  // OFF normals are computed from the faces (see LoadedMesh::normals_from_file); their sign
+  // follows the triangles' winding, so only the axis is compared, and loosely at the seam,
+  // whose duplicated vertices see the faces of one side only.
+  const bool normals_kept = extension != "off";
+  EXPECT_EQ(loaded.normals_from_file, normals_kept);
   for (size_t i = 0; i < torus.vertexCount(); ++i) {
+    float agreement = 0.0f;
     for (int c = 0; c < 3; ++c) {
       ASSERT_NEAR(loaded.mesh.position[c][i], torus.position[c][i], 1e-6f) << i;
-      ASSERT_NEAR(loaded.mesh.normal[c][i], torus.normal[c][i], 1e-5f) << i;
+      if (normals_kept) {
+        ASSERT_NEAR(loaded.mesh.normal[c][i], torus.normal[c][i], 1e-5f) << i;
+      }
+      agreement += loaded.mesh.normal[c][i] * torus.normal[c][i];
+    }
+    if (!normals_kept) {
+      ASSERT_GT(std::fabs(agreement), 0.9f) << i;
     }
   }
   if (loaded.texcoords_from_file) {
