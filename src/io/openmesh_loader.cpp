@@ -7,7 +7,9 @@
 
 // GCC 12 at -O2 reports -Wmaybe-uninitialized inside OpenMesh's handle and property templates
 // (a false positive in library headers, instantiated in this file); it stays on elsewhere.
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/System/omstream.hh>

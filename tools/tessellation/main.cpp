@@ -10,7 +10,9 @@
 // GCC 12 reports -Wmaybe-uninitialized inside OpenMesh's property code once it is inlined here
 // (a temporary default-constructed VectorT passed by reference), although it is a system header.
 #pragma GCC diagnostic push
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
 #include <OpenMesh/Tools/Subdivider/Uniform/Sqrt3T.hh>
