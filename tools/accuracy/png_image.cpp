@@ -1,4 +1,10 @@
 // SPDX-License-Identifier: MIT
+// libpng reports errors by longjmp back to a setjmp in this file; GCC 12 at -O1 then warns
+// (-Wclobbered) about std::string internals inlined from <string>, which are not live across
+// the jump. The pragma precedes the includes because the warning points into them.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wclobbered"
+#endif
 #include "png_image.h"
 
 #include <algorithm>
