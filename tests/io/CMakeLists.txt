@@ -10,6 +10,10 @@ vertexpipe_add_test(io_tests
   SOURCES static_mesh_test.cpp skinned_mesh_test.cpp scene_test.cpp outputs_test.cpp
   LIBS vertexpipe_io vertexpipe_meshdata vertexpipe::reference vertexpipe::vertexpipe
   LABELS io)
+# Assimp 5.2 leaks inside its importers when they throw on the malformed files these tests feed
+# it; the suppressions cover allocations made by libassimp only (tests/fuzz/lsan.supp).
+set_tests_properties(io_tests PROPERTIES ENVIRONMENT
+  "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/fuzz/lsan.supp")
 target_compile_definitions(io_tests PRIVATE
   VERTEXPIPE_IO_WORK_DIR="${_vp_io_work}"
   VERTEXPIPE_IO_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"

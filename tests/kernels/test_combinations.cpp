@@ -94,7 +94,8 @@ TEST_P(Combinations, DeterministicIsBitIdenticalToTheScalarLane) {
     runPlan(scene, isa(), mesh, &simd);
     if (HasFatalFailure()) return;
     auto same = [](const std::vector<float>& a, const std::vector<float>& b) {
-      return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+      return a.size() == b.size() &&
+             (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0);
     };
     bool identical = true;
     for (int i = 0; i < 3; ++i) identical &= same(scalar.position[i], simd.position[i]);
