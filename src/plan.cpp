@@ -642,7 +642,7 @@ Status Plan::create(const SceneDesc& scene, const PlanOptions& options, Plan* ou
   Impl* impl = new (std::nothrow) Impl;
   if (impl == nullptr) return fail(ErrorCode::kOutOfMemory, "plan", "cannot allocate the plan");
   if (scene.influences > 0) {
-    const size_t bytes = size_t{scene.bone_count} * kernels::kRecordFloats * sizeof(float);
+    const size_t bytes = size_t{scene.bone_count} * kernels::kRecordStride * sizeof(float);
     impl->palette =
         static_cast<float*>(::operator new(bytes, std::align_val_t{64}, std::nothrow));
     if (impl->palette == nullptr) {
@@ -650,6 +650,8 @@ Status Plan::create(const SceneDesc& scene, const PlanOptions& options, Plan* ou
       return fail(ErrorCode::kOutOfMemory, "scene.bone_count",
                   "cannot allocate the palette storage", scene.bone_count);
     }
+    // The records' padding is loaded by the wide lanes (and discarded): keep it defined.
+    std::memset(impl->palette, 0, bytes);
   }
   impl->scene = scene;
   impl->isa = isa;
@@ -700,7 +702,7 @@ Status Plan::setFrame(const FrameConstants& frame) {
   kernels::FrameData& data = impl_->frame;
   for (size_t i = 0; i < frame.bone_count; ++i) {
     writeRecord(multiply(view, affineOf(frame.bones[i])), scene.normal_matrix,
-                impl_->palette + i * kernels::kRecordFloats);
+                impl_->palette + i * kernels::kRecordStride);
   }
   writeRecord(multiply(view, affineOf(frame.world)), scene.normal_matrix, data.model_view);
   writeRows(frame.projection, data.projection);

@@ -51,9 +51,11 @@ if(NOT VERTEXPIPE_SCALAR_ONLY)
   set(_vp_flags_avx2 -mavx2 -mfma)
   if(VERTEXPIPE_ENABLE_AVX512)
     list(APPEND _vp_isas avx512)
+    # -mfma: the half-vector (256-bit) multiply-adds of the AVX-512 blend. Every AVX-512F CPU
+    # has FMA, and the plan picks AVX-512 only where AVX2 and FMA are present too (cpu.cpp).
     # GCC 12's own _mm512_undefined_ps() trips -W(maybe-)uninitialized once inlined (GCC bug
     # 105593), which -Werror turns into a build failure; the warning says nothing about our code.
-    set(_vp_flags_avx512 -mavx512f
+    set(_vp_flags_avx512 -mavx512f -mfma
         $<$<CXX_COMPILER_ID:GNU>:-Wno-uninitialized$<SEMICOLON>-Wno-maybe-uninitialized>)
   endif()
   foreach(isa IN LISTS _vp_isas)

@@ -7,11 +7,18 @@
 // Include after the lane header, with VERTEXPIPE_KERNEL_NAMESPACE defined: everything here
 // lives in vertexpipe::kernels::<isa>, so the copies built with different ISA flags never meet.
 //
-// Skinning without gathers: for each vertex (lane) the weighted bone records are summed in
-// their stored (AoS) layout, one full-width load and one multiply-add per block of kWidth
-// floats, with the weight broadcast and the (clamped) bone index read as a scalar. The kWidth
+// Skinning without gathers: the block's bone indices are turned into record offsets and its
+// weights staged with a few vector operations; then for each vertex (lane) the weighted bone
+// records are summed in their stored (AoS) layout, one full-width load and one multiply-add per
+// kWidth floats of record, with the weight broadcast and the offset read as a scalar. The kWidth
 // blended records are then transposed once per block into per-component vectors, so the cost
 // of the transpose does not grow with the influence count. The rest is plain SoA math.
+// How the 24 floats of a record are cut depends on the register file: in passes of
+// L::kChunksPerPass chunks (SSE4.1: three 4-float chunks per pass), or, where the lane type
+// has half vectors and the record is one and a half vectors (AVX-512), in one pass of a full
+// and a half vector per lane. Measured on this project's Zen 5 (docs/benchmark.md): 96-byte
+// records crossing cache lines, weights kept live across chunks, and a per-lane scalar staging
+// loop each cost between a fifth and a half of the skinned throughput.
 //
 // Order of operations is fixed and written out below (madd chains from the constant term up),
 // so deterministic mode, which only turns fusing off, is bit-identical on every lane type.
@@ -40,13 +47,22 @@ struct FusedKernel {
   static constexpr bool kHasNormal = kNormal != NormalStage::kNone;
   // Positions-only scenes blend only the 3x4 half of each record.
   static constexpr int kBlendFloats = kHasNormal ? kRecordFloats : kRecordPositionFloats;
-  // The record is blended in full-width chunks; the last chunk is moved back so that it ends at
-  // the record's end (AVX-512: floats 0..15 and 8..23), never reading past the record.
+  // The record is blended in full-width chunks from its start; the last one may run into the
+  // record's padding (AVX-512: floats 0..15 and 16..31), never past the record.
   static constexpr int kChunks = (kBlendFloats + kWidth - 1) / kWidth;
-  static_assert(kRecordFloats % kWidth == 0 || kWidth == 16, "record chunking");
-  static constexpr int chunkStart(int chunk) {
-    return chunk * kWidth + kWidth <= kRecordFloats ? chunk * kWidth : kRecordFloats - kWidth;
-  }
+  static_assert(kRecordStride % kWidth == 0, "chunks tile the record");
+  static constexpr int chunkStart(int chunk) { return chunk * kWidth; }
+  static constexpr int kChunksPerPass =
+      L::kChunksPerPass < kChunks ? L::kChunksPerPass : kChunks;
+  static constexpr int kPasses = (kChunks + kChunksPerPass - 1) / kChunksPerPass;
+  template <int kValue>
+  using Int = std::integral_constant<int, kValue>;
+  // A record of one and a half vectors (AVX-512 and normals: 16 + 8 floats) is blended in one
+  // pass per lane instead of two chunks: each lane's offsets and broadcast weights are read
+  // once for both parts, and the second part is done in half vectors, which pair lanes l and
+  // l + 8 into one full vector for the transpose.
+  static constexpr bool kOneAndHalf =
+      L::kHalfVectors && kBlendFloats == kWidth + kWidth / 2 && kInfluences > 0;
 
   struct Call {
     bool right_handed;
@@ -152,14 +168,18 @@ struct FusedKernel {
 
     // Record components, SoA: m[0..11] the 3x4 rows, m[12..23] the normal rows (3 used of 4).
     // Indexed by compile-time constants only, so each m[c] is a register. A row of the output
-    // is computed as soon as the chunk that completes its components is transposed, which lets
-    // the registers of the consumed components be reused by the next chunk.
+    // is computed as soon as the pass that completes its components is transposed, which lets
+    // the registers of the consumed components be reused by the next pass.
     F m[kRecordFloats];
     F pc[3] = {L::zero(), L::zero(), L::zero()};
     F nc[3] = {L::zero(), L::zero(), L::zero()};
-    auto finishRows = [&](auto done) __attribute__((always_inline)) {
+    // The rows whose last component is among chunks [before, after).
+    auto finishRows = [&](auto before, auto after) __attribute__((always_inline)) {
+      constexpr auto completed = [](int component, int chunks_before, int chunks_after) {
+        return component >= chunkStart(chunks_before) && component < chunkStart(chunks_after);
+      };
       staticFor<3>([&](auto r) __attribute__((always_inline)) {
-        if constexpr (completedNow(4 * r + 3, done)) {
+        if constexpr (completed(4 * r + 3, before, after)) {
           if (call.want_position) {
             const F px = in(args.position[0]), py = in(args.position[1]);
             const F pz = in(args.position[2]);
@@ -167,7 +187,7 @@ struct FusedKernel {
                 madd(m[4 * r + 2], pz, madd(m[4 * r + 1], py, madd(m[4 * r], px, m[4 * r + 3])));
           }
         }
-        if constexpr (kHasNormal && completedNow(14 + 4 * r, done)) {
+        if constexpr (kHasNormal && completed(14 + 4 * r, before, after)) {
           const F nx = in(args.normal[0]), ny = in(args.normal[1]), nz = in(args.normal[2]);
           nc[r] = dot3(m[12 + 4 * r], m[13 + 4 * r], m[14 + 4 * r], nx, ny, nz);
         }
@@ -175,21 +195,33 @@ struct FusedKernel {
     };
     if constexpr (kInfluences == 0) {
       staticFor<kBlendFloats>([&](auto c) { m[c] = L::set1(frame.model_view[c]); });
-      staticFor<kChunks>([&](auto chunk) __attribute__((always_inline)) {
-        finishRows(std::integral_constant<int, chunk + 1>{});
-      });
+      finishRows(Int<0>{}, Int<kChunks>{});
     } else {
-      // Only the per-lane index reads differ between the widths: the rest of the block is shared.
-      Influence influences[kWidth][kInfluences];
+      Influences staged;
       if (call.index_u16) {
-        stage<kTail>(frame, args, call, args.index_u16, first, valid, influences);
+        stage<kTail>(frame, args, call, args.index_u16, first, valid, in, staged);
       } else {
-        stage<kTail>(frame, args, call, args.index_u8, first, valid, influences);
+        stage<kTail>(frame, args, call, args.index_u8, first, valid, in, staged);
       }
-      staticFor<kChunks>([&](auto chunk) __attribute__((always_inline)) {
-        blendChunk<chunk>(influences, m);
-        finishRows(std::integral_constant<int, chunk + 1>{});
-      });
+      if constexpr (kOneAndHalf) {
+        F full[kWidth], halves[kWidth / 2];
+        blendOneAndHalf(frame.palette, staged, full, halves);
+        L::transposeSquare(full);
+        staticFor<kWidth>([&](auto k) __attribute__((always_inline)) { m[k] = full[k]; });
+        finishRows(Int<0>{}, Int<1>{});
+        L::transposeHalves(halves);
+        staticFor<kWidth / 2>([&](auto k) __attribute__((always_inline)) {
+          m[kWidth + k] = halves[k];
+        });
+        finishRows(Int<1>{}, Int<2>{});
+      } else {
+        staticFor<kPasses>([&](auto pass) __attribute__((always_inline)) {
+          constexpr int kFirst = pass * kChunksPerPass;
+          constexpr int kEnd = kFirst + kChunksPerPass < kChunks ? kFirst + kChunksPerPass : kChunks;
+          blendPass<kFirst, kEnd>(frame.palette, staged, m);
+          finishRows(Int<kFirst>{}, Int<kEnd>{});
+        });
+      }
     }
 
     if (call.want_position) {
@@ -273,79 +305,114 @@ struct FusedKernel {
     for (uint32_t r = 0; r < count; ++r) out(args.out_texcoord[r], t[r]);
   }
 
-  // One lane's influence: its (clamped) bone's record and its weight.
-  struct Influence {
-    const float* record;
-    float weight;
+  // The block's influences, staged once per block with vector loads (the chunks reuse them):
+  // for influence j and lane l, the offset of the lane's clamped bone record in the palette and
+  // its weight. Lanes past `valid` (masked tails) read index 0 and weight 0 (bone 0; an implicit
+  // weight of 1): finite values whose results are never stored.
+  struct Influences {
+    alignas(64) uint32_t offset[kInfluences][kWidth];
+    alignas(64) float weight[kInfluences][kWidth];
   };
 
-  // The influences of the block's lanes, read once per block (the chunks reuse them). Lanes past
-  // `valid` (masked tails) take bone 0 with weight 0: their results are never stored.
-  template <bool kTail, class Index>
+  template <bool kTail, class Index, class In>
   static void stage(const FrameData& frame, const KernelArgs& args, const Call& call,
-                    const Index* const* indices, size_t first, size_t valid,
-                    Influence (&influences)[kWidth][kInfluences]) {
-    constexpr int kStored = kInfluences;  // weight streams present in explicit mode
+                    const Index* const* indices, size_t first, size_t valid, const In& in,
+                    Influences& staged) {
     const uint32_t last_bone = frame.bone_count - 1;
-    for (int lane = 0; lane < kWidth; ++lane) {
-      if (kTail && static_cast<size_t>(lane) >= valid) {
-        for (int j = 0; j < kInfluences; ++j) influences[lane][j] = {frame.palette, 0.0f};
-        continue;
-      }
-      const size_t vertex = first + static_cast<size_t>(lane);
-      float weight[kInfluences];
-      if (call.implicit_last) {
-        float sum = 0.0f;
-        for (int j = 0; j + 1 < kInfluences; ++j) {
-          weight[j] = args.weight[j][vertex];
-          sum = j == 0 ? weight[j] : sum + weight[j];
-        }
-        weight[kInfluences - 1] = 1.0f - sum;
+    staticFor<kInfluences>([&](auto j) __attribute__((always_inline)) {
+      if constexpr (kTail) {
+        // Index loads are not masked (AVX-512F has no byte or word masking): copy the valid ones.
+        Index padded[kWidth] = {};
+        for (size_t lane = 0; lane < valid; ++lane) padded[lane] = indices[j][first + lane];
+        L::template recordOffsets<kRecordStride>(padded, last_bone, staged.offset[j]);
       } else {
-        for (int j = 0; j < kStored; ++j) weight[j] = args.weight[j][vertex];
+        L::template recordOffsets<kRecordStride>(indices[j] + first, last_bone, staged.offset[j]);
       }
-      for (int j = 0; j < kInfluences; ++j) {
-        uint32_t bone = indices[j][vertex];
-        bone = bone < last_bone ? bone : last_bone;
-        influences[lane][j] = {frame.palette + static_cast<size_t>(bone) * kRecordFloats,
-                               weight[j]};
-      }
+    });
+    if (call.implicit_last) {
+      // The last weight is 1 - (w0 + w1 + ...), summed in stream order.
+      F sum = L::zero();
+      staticFor<kInfluences - 1>([&](auto j) __attribute__((always_inline)) {
+        const F weight = in(args.weight[j]);
+        L::store(staged.weight[j], weight);
+        sum = j == 0 ? weight : L::add(sum, weight);
+      });
+      L::store(staged.weight[kInfluences - 1], L::sub(L::set1(1.0f), sum));
+    } else {
+      staticFor<kInfluences>([&](auto j) __attribute__((always_inline)) {
+        L::store(staged.weight[j], in(args.weight[j]));
+      });
     }
   }
 
-  // Whether component `component` is known once chunks [0, done) are blended.
-  static constexpr bool completedBy(int component, int done) {
-    return done > 0 && component < chunkStart(done - 1) + kWidth;
-  }
-  // Whether chunk done - 1 is the one that completes `component`.
-  static constexpr bool completedNow(int component, int done) {
-    return completedBy(component, done) && !completedBy(component, done - 1);
-  }
-  // Whether chunk `chunk` is the first to hold `component` (overlapping AVX-512 chunks).
-  static constexpr bool firstHolder(int chunk, int component) {
-    return component < kBlendFloats && component >= chunkStart(chunk) &&
-           component < chunkStart(chunk) + kWidth && !completedBy(component, chunk);
+  // A compiler barrier between passes: every offset and weight is then read again from
+  // `staged`, one scalar load or broadcast each. Left alone, the compiler keeps those of one
+  // pass alive for the next: kWidth x kInfluences vectors, far more than the register file, so
+  // they spill, which costs more than the L1 loads (they run on the load ports, beside the
+  // multiply-adds).
+  [[gnu::always_inline]] static inline void rereadStaged(const Influences& staged) {
+    asm volatile("" : : "r"(&staged) : "memory");
   }
 
-  // Chunk `kChunk` of every lane's blended record (weights broadcast, one multiply-add per
-  // influence, from the first influence up), transposed into the components it adds to m.
-  template <int kChunk>
-  [[gnu::always_inline]] static inline void blendChunk(
-      const Influence (&influences)[kWidth][kInfluences], F* m) {
-    constexpr int kStart = chunkStart(kChunk);
-    F rows[kWidth];
+  // Chunks [kFirst, kEnd) of every lane's blended record (weights broadcast, one multiply-add
+  // per influence, from the first influence up), transposed into the components they add to m.
+  // One pass reads each lane's offsets and weights once for all its chunks: as many chunks as
+  // the lane type's registers hold accumulators for (L::kChunksPerPass).
+  template <int kFirst, int kEnd>
+  [[gnu::always_inline]] static inline void blendPass(const float* palette,
+                                                      const Influences& staged, F* m) {
+    constexpr int kCount = kEnd - kFirst;
+    if constexpr (kWidth > 1 && kFirst > 0) rereadStaged(staged);
+    F rows[kCount][kWidth];
     staticFor<kWidth>([&](auto lane) __attribute__((always_inline)) {
-      const Influence* lane_influences = influences[lane];
-      F sum = L::mul(L::set1(lane_influences[0].weight), L::load(lane_influences[0].record + kStart));
-      staticFor<kInfluences - 1>([&](auto j) __attribute__((always_inline)) {
-        const Influence& influence = lane_influences[j + 1];
-        sum = madd(L::set1(influence.weight), L::load(influence.record + kStart), sum);
+      const float* record = palette + staged.offset[0][lane];
+      const F weight = L::set1(staged.weight[0][lane]);
+      staticFor<kCount>([&](auto c) __attribute__((always_inline)) {
+        rows[c][lane] = L::mul(weight, L::load(record + chunkStart(kFirst + c)));
       });
-      rows[lane] = sum;
+      staticFor<kInfluences - 1>([&](auto j) __attribute__((always_inline)) {
+        const float* next = palette + staged.offset[j + 1][lane];
+        const F next_weight = L::set1(staged.weight[j + 1][lane]);
+        staticFor<kCount>([&](auto c) __attribute__((always_inline)) {
+          rows[c][lane] = madd(next_weight, L::load(next + chunkStart(kFirst + c)), rows[c][lane]);
+        });
+      });
     });
-    L::transposeSquare(rows);
-    staticFor<kWidth>([&](auto k) __attribute__((always_inline)) {
-      if constexpr (firstHolder(kChunk, kStart + k)) m[kStart + k] = rows[k];
+    staticFor<kCount>([&](auto c) __attribute__((always_inline)) {
+      L::transposeSquare(rows[c]);
+      constexpr int kStart = chunkStart(kFirst + c);
+      staticFor<kWidth>([&](auto k) __attribute__((always_inline)) {
+        if constexpr (kStart + k < kBlendFloats) m[kStart + k] = rows[c][k];
+      });
+    });
+  }
+
+  // The blend of kOneAndHalf records: full[l] = lane l's floats [0, kWidth); halves[l] = the
+  // floats [kWidth, kRecordFloats) of lane l (low half) and of lane l + kWidth / 2 (high half).
+  // Same operations, in the same order, as blendPass: deterministic mode stays bit-identical.
+  [[gnu::always_inline]] static inline void blendOneAndHalf(const float* palette,
+                                                            const Influences& staged, F* full,
+                                                            F* halves) {
+    using H = typename L::H;
+    auto blendLane = [&](auto lane, H& half) __attribute__((always_inline)) {
+      const float* record = palette + staged.offset[0][lane];
+      const F weight = L::set1(staged.weight[0][lane]);
+      F sum = L::mul(weight, L::load(record));
+      half = L::mulHalf(L::lowHalf(weight), L::loadHalf(record + kWidth));
+      staticFor<kInfluences - 1>([&](auto j) __attribute__((always_inline)) {
+        const float* next = palette + staged.offset[j + 1][lane];
+        const F next_weight = L::set1(staged.weight[j + 1][lane]);
+        sum = madd(next_weight, L::load(next), sum);
+        half = L::template maddHalf<kFma>(L::lowHalf(next_weight), L::loadHalf(next + kWidth),
+                                          half);
+      });
+      full[lane] = sum;
+    };
+    staticFor<kWidth / 2>([&](auto lane) __attribute__((always_inline)) {
+      H low, high;
+      blendLane(lane, low);
+      blendLane(std::integral_constant<int, lane + kWidth / 2>{}, high);
+      halves[lane] = L::joinHalves(low, high);
     });
   }
 

@@ -62,12 +62,17 @@ constexpr PrecisionStage canonicalPrecision(NormalStage n, TexGenStage t, Precis
 }
 
 // Per-bone record in the prepared palette, in floats. Rows are row-major, so one influence's
-// whole record is two contiguous loads that the kernels transpose in registers instead of
+// whole record is a few contiguous loads that the kernels transpose in registers instead of
 // gathering component by component.
 //   [0..11]  rows 0..2 of the 3x4 matrix view * bone:  m00 m01 m02 m03  m10 ... m23
 //   [12..23] rows 0..2 of the 3x3 normal matrix, each padded with a 0: n00 n01 n02 0  n10 ...
+//   [24..31] padding, never used in the math
+// Records are kRecordStride floats (128 bytes, two cache lines) apart in a 64-byte aligned
+// palette, so that every record load of every lane width is aligned: with 96-byte records half
+// of the AVX-512 loads crossed a cache line, which cost a fifth of the skinned throughput.
 inline constexpr int kRecordFloats = 24;
 inline constexpr int kRecordPositionFloats = 12;
+inline constexpr int kRecordStride = 32;
 
 // Prepared by Plan::setFrame(); read-only during run().
 struct FrameData {

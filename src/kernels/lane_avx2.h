@@ -16,6 +16,9 @@ struct Lane {
   static constexpr int kWidth = 8;
   static constexpr bool kMaskedTail = false;  // tails go through a scratch (fused_body.h)
   static constexpr bool kHasFma = true;
+  // Record chunks blended per pass (fused_body.h): 8 accumulators per chunk: two chunks would take all 16 YMM registers.
+  static constexpr int kChunksPerPass = 1;
+  static constexpr bool kHalfVectors = false;  // no half-width type (fused_body.h)
 
   struct F {
     __m256 v;
@@ -60,6 +63,23 @@ struct Lane {
     const __m256i scale_exponent =
         _mm256_max_epi32(_mm256_sub_epi32(_mm256_set1_epi32(254), exponent), _mm256_set1_epi32(1));
     return F{_mm256_castsi256_ps(_mm256_slli_epi32(scale_exponent, 23))};
+  }
+
+  template <uint32_t kStride>
+  static void recordOffsets(const uint8_t* indices, uint32_t last, uint32_t* out) {
+    const __m128i packed = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(indices));
+    storeOffsets<kStride>(_mm256_cvtepu8_epi32(packed), last, out);
+  }
+  template <uint32_t kStride>
+  static void recordOffsets(const uint16_t* indices, uint32_t last, uint32_t* out) {
+    const __m128i packed = _mm_loadu_si128(reinterpret_cast<const __m128i*>(indices));
+    storeOffsets<kStride>(_mm256_cvtepu16_epi32(packed), last, out);
+  }
+  template <uint32_t kStride>
+  static void storeOffsets(__m256i index, uint32_t last, uint32_t* out) {
+    const __m256i clamped = _mm256_min_epu32(index, _mm256_set1_epi32(static_cast<int>(last)));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out),
+                        _mm256_mullo_epi32(clamped, _mm256_set1_epi32(static_cast<int>(kStride))));
   }
 
   // 8x8 transpose: rows[l] = 8 floats of lane l -> rows[c] = component c of the 8 lanes.

@@ -16,11 +16,18 @@ struct Lane {
   static constexpr int kWidth = 16;
   static constexpr bool kMaskedTail = true;  // loadN/storeN: masked, fault-suppressing
   static constexpr bool kHasFma = true;
+  // Record chunks blended per pass (fused_body.h): 16 accumulators per chunk: two would take all 32 ZMM registers (records with normals use the half vectors instead).
+  static constexpr int kChunksPerPass = 1;
+  // Half vectors (8 floats): a 24-float record is one full and one half vector (fused_body.h).
+  static constexpr bool kHalfVectors = true;
 
   struct F {
     __m512 v;
   };
   using Mask = __mmask16;
+  struct H {
+    __m256 v;
+  };
 
   static __mmask16 firstN(size_t n) { return static_cast<__mmask16>((1u << n) - 1u); }
 
@@ -30,6 +37,23 @@ struct Lane {
   static F loadN(const float* p, size_t n) { return F{_mm512_maskz_loadu_ps(firstN(n), p)}; }
   static void store(float* p, F x) { _mm512_storeu_ps(p, x.v); }
   static void storeN(float* p, F x, size_t n) { _mm512_mask_storeu_ps(p, firstN(n), x.v); }
+
+  static H loadHalf(const float* p) { return H{_mm256_loadu_ps(p)}; }
+  static H lowHalf(F a) { return H{_mm512_castps512_ps256(a.v)}; }
+  static H mulHalf(H a, H b) { return H{_mm256_mul_ps(a.v, b.v)}; }
+  template <bool kFused>
+  static H maddHalf(H a, H b, H c) {
+    if constexpr (kFused) {
+      return H{_mm256_fmadd_ps(a.v, b.v, c.v)};
+    } else {
+      return H{_mm256_add_ps(_mm256_mul_ps(a.v, b.v), c.v)};
+    }
+  }
+  // [low | high] (AVX-512F has no 32x8 insert; the 64x4 one moves the same bits).
+  static F joinHalves(H low, H high) {
+    return F{_mm512_castpd_ps(_mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_castps_pd(low.v)),
+                                                 _mm256_castps_pd(high.v), 1))};
+  }
 
   static F add(F a, F b) { return F{_mm512_add_ps(a.v, b.v)}; }
   static F sub(F a, F b) { return F{_mm512_sub_ps(a.v, b.v)}; }
@@ -64,6 +88,49 @@ struct Lane {
     const __m512i scale_exponent =
         _mm512_max_epi32(_mm512_sub_epi32(_mm512_set1_epi32(254), exponent), _mm512_set1_epi32(1));
     return F{_mm512_castsi512_ps(_mm512_slli_epi32(scale_exponent, 23))};
+  }
+
+  template <uint32_t kStride>
+  static void recordOffsets(const uint8_t* indices, uint32_t last, uint32_t* out) {
+    const __m128i packed = _mm_loadu_si128(reinterpret_cast<const __m128i*>(indices));
+    storeOffsets<kStride>(_mm512_cvtepu8_epi32(packed), last, out);
+  }
+  template <uint32_t kStride>
+  static void recordOffsets(const uint16_t* indices, uint32_t last, uint32_t* out) {
+    const __m256i packed = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(indices));
+    storeOffsets<kStride>(_mm512_cvtepu16_epi32(packed), last, out);
+  }
+  template <uint32_t kStride>
+  static void storeOffsets(__m512i index, uint32_t last, uint32_t* out) {
+    const __m512i clamped = _mm512_min_epu32(index, _mm512_set1_epi32(static_cast<int>(last)));
+    _mm512_storeu_si512(out,
+                        _mm512_mullo_epi32(clamped, _mm512_set1_epi32(static_cast<int>(kStride))));
+  }
+
+  // Two 8x8 transposes side by side: rows[l] = [8 floats of lane l | 8 floats of lane l + 8]
+  // for l < 8 -> rows[c] = component c of lanes 0..15, in lane order.
+  [[gnu::always_inline]] static inline void transposeHalves(F* rows) {
+    __m512 t[8], u[8];
+    staticFor<4>([&](auto k) __attribute__((always_inline)) {
+      t[2 * k] = _mm512_unpacklo_ps(rows[2 * k].v, rows[2 * k + 1].v);
+      t[2 * k + 1] = _mm512_unpackhi_ps(rows[2 * k].v, rows[2 * k + 1].v);
+    });
+    staticFor<2>([&](auto k) __attribute__((always_inline)) {
+      u[4 * k] = _mm512_shuffle_ps(t[4 * k], t[4 * k + 2], 0x44);
+      u[4 * k + 1] = _mm512_shuffle_ps(t[4 * k], t[4 * k + 2], 0xEE);
+      u[4 * k + 2] = _mm512_shuffle_ps(t[4 * k + 1], t[4 * k + 3], 0x44);
+      u[4 * k + 3] = _mm512_shuffle_ps(t[4 * k + 1], t[4 * k + 3], 0xEE);
+    });
+    // u[4k + q], 128-bit blocks: component q then q + 4 of lanes 4k..4k+3, then the same for
+    // lanes 8 + 4k... Interleave the blocks of u[q] (lanes 0..3) and u[4 + q] (lanes 4..7).
+    const __m512i even_blocks =
+        _mm512_setr_epi32(0, 1, 2, 3, 16, 17, 18, 19, 8, 9, 10, 11, 24, 25, 26, 27);
+    const __m512i odd_blocks =
+        _mm512_setr_epi32(4, 5, 6, 7, 20, 21, 22, 23, 12, 13, 14, 15, 28, 29, 30, 31);
+    staticFor<4>([&](auto q) __attribute__((always_inline)) {
+      rows[q].v = _mm512_permutex2var_ps(u[q], even_blocks, u[4 + q]);
+      rows[4 + q].v = _mm512_permutex2var_ps(u[q], odd_blocks, u[4 + q]);
+    });
   }
 
   // 16x16 transpose: rows[l] = 16 floats of lane l -> rows[c] = component c of the 16 lanes.

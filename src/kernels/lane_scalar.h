@@ -23,6 +23,9 @@ struct Lane {
   static constexpr int kWidth = 1;
   static constexpr bool kMaskedTail = false;  // tails go through a scratch (fused_body.h)
   static constexpr bool kHasFma = false;
+  // Record chunks blended per pass (fused_body.h): every chunk in one pass: the compiler keeps one lane's offsets and weights in registers.
+  static constexpr int kChunksPerPass = 32;
+  static constexpr bool kHalfVectors = false;  // no half-width type (fused_body.h)
 
   struct F {
     float v;
@@ -62,6 +65,14 @@ struct Lane {
     float scale;
     std::memcpy(&scale, &scale_bits, sizeof scale);
     return F{scale};
+  }
+
+  // Bone indices -> record offsets: out[l] = min(indices[l], last) * kStride for the kWidth
+  // lanes. The blend then reads each lane's record at palette + out[l] (fused_body.h).
+  template <uint32_t kStride, class Index>
+  static void recordOffsets(const Index* indices, uint32_t last, uint32_t* out) {
+    const uint32_t index = indices[0];
+    out[0] = (index < last ? index : last) * kStride;
   }
 
   // rows[l] holds kWidth consecutive floats of lane l's record; afterwards rows[c] holds

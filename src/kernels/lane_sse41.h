@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 #include <smmintrin.h>
 
@@ -14,6 +15,9 @@ struct Lane {
   static constexpr int kWidth = 4;
   static constexpr bool kMaskedTail = false;  // tails go through a scratch (fused_body.h)
   static constexpr bool kHasFma = false;
+  // Record chunks blended per pass (fused_body.h): 3 chunks x 4 lanes = 12 of the 16 XMM registers accumulate, the rest hold weights and temporaries.
+  static constexpr int kChunksPerPass = 3;
+  static constexpr bool kHalfVectors = false;  // no half-width type (fused_body.h)
 
   struct F {
     __m128 v;
@@ -50,6 +54,24 @@ struct Lane {
     const __m128i scale_exponent =
         _mm_max_epi32(_mm_sub_epi32(_mm_set1_epi32(254), exponent), _mm_set1_epi32(1));
     return F{_mm_castsi128_ps(_mm_slli_epi32(scale_exponent, 23))};
+  }
+
+  template <uint32_t kStride>
+  static void recordOffsets(const uint8_t* indices, uint32_t last, uint32_t* out) {
+    int32_t packed;
+    std::memcpy(&packed, indices, sizeof packed);
+    storeOffsets<kStride>(_mm_cvtepu8_epi32(_mm_cvtsi32_si128(packed)), last, out);
+  }
+  template <uint32_t kStride>
+  static void recordOffsets(const uint16_t* indices, uint32_t last, uint32_t* out) {
+    const __m128i packed = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(indices));
+    storeOffsets<kStride>(_mm_cvtepu16_epi32(packed), last, out);
+  }
+  template <uint32_t kStride>
+  static void storeOffsets(__m128i index, uint32_t last, uint32_t* out) {
+    const __m128i clamped = _mm_min_epu32(index, _mm_set1_epi32(static_cast<int>(last)));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out),
+                     _mm_mullo_epi32(clamped, _mm_set1_epi32(static_cast<int>(kStride))));
   }
 
   // Always inlined: out of line, the rows would go through memory twice per block.
