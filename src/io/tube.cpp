@@ -3,13 +3,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <fstream>
-#include <sstream>
+#include <iterator>
 #include <memory>
+#include <sstream>
 
 #include <assimp/Exporter.hpp>
 #include <assimp/scene.h>
+#include <nlohmann/json.hpp>
 
 #include "mesh_io.h"
 
@@ -291,6 +294,94 @@ class XWriter {
   std::ostream& out_;
 };
 
+// Assimp 5.2's glTF 2.0 exporter writes the joint indices as floats, then converts them to
+// uint16 through a scratch array as long as the floats, fills only its first half and copies
+// all of it back over the floats: the buffer keeps a hole, referenced by no buffer view, of
+// uninitialised heap bytes, so the same tube gave files differing there from run to run. Every
+// byte of buffer `buffer` that no view of `gltf` covers is zeroed (the glTF padding value).
+void zeroUnviewedBytes(const nlohmann::json& gltf, size_t buffer, unsigned char* data,
+                       size_t size) {
+  std::vector<bool> viewed(size, false);
+  for (const nlohmann::json& view : gltf.value("bufferViews", nlohmann::json::array())) {
+    if (view.value("buffer", size_t{0}) != buffer) continue;
+    const size_t offset = view.value("byteOffset", size_t{0});
+    const size_t length = view.value("byteLength", size_t{0});
+    for (size_t i = offset; i < size && i - offset < length; ++i) viewed[i] = true;
+  }
+  for (size_t i = 0; i < size; ++i)
+    if (!viewed[i]) data[i] = 0;
+}
+
+uint32_t readU32(const unsigned char* p) {
+  uint32_t v;
+  std::memcpy(&v, p, 4);  // little-endian by the format; so is x86
+  return v;
+}
+
+// The .glb container: 12-byte header, a JSON chunk, then the BIN chunk (buffer 0).
+Result zeroUnviewedGlbBytes(std::vector<unsigned char>* glb) {
+  const size_t size = glb->size();
+  unsigned char* bytes = glb->data();
+  if (size < 20 || std::memcmp(bytes, "glTF", 4) != 0)
+    return Result::failure("the glb exporter wrote no glTF header");
+  const size_t json_length = readU32(bytes + 12);
+  const size_t bin_header = 20 + json_length;
+  if (std::memcmp(bytes + 16, "JSON", 4) != 0 || bin_header + 8 > size ||
+      std::memcmp(bytes + bin_header + 4, "BIN", 4) != 0)
+    return Result::failure("the glb exporter wrote no JSON and BIN chunks");
+  const size_t bin_length = std::min<size_t>(readU32(bytes + bin_header), size - bin_header - 8);
+  const auto gltf = nlohmann::json::parse(bytes + 20, bytes + bin_header);
+  zeroUnviewedBytes(gltf, 0, bytes + bin_header + 8, bin_length);
+  return Result::success();
+}
+
+// A .gltf file and the .bin files its buffers name, next to it.
+Result zeroUnviewedGltfBytes(const std::string& path) {
+  std::ifstream text(path, std::ios::binary);
+  if (!text) return Result::failure("cannot read back what the exporter wrote");
+  const auto gltf = nlohmann::json::parse(text);
+  const std::string directory = path.substr(0, path.find_last_of('/') + 1);
+  const nlohmann::json buffers = gltf.value("buffers", nlohmann::json::array());
+  for (size_t b = 0; b < buffers.size(); ++b) {
+    const std::string uri = buffers[b].value("uri", std::string());
+    if (uri.empty() || uri.rfind("data:", 0) == 0) continue;
+    const std::string bin_path = directory + uri;
+    std::vector<unsigned char> bin;
+    {
+      std::ifstream in(bin_path, std::ios::binary);
+      bin.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      if (!in.good() && !in.eof()) return Result::failure(bin_path + ": read error");
+    }
+    zeroUnviewedBytes(gltf, b, bin.data(), bin.size());
+    std::ofstream out(bin_path, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(bin.data()), static_cast<std::streamsize>(bin.size()));
+    out.close();
+    if (!out) return Result::failure(bin_path + ": write error");
+  }
+  return Result::success();
+}
+
+// The tube's bytes for exporter `id` ("x": XWriter; any Assimp exporter but "gltf2", whose
+// .bin would be a second blob that the JSON names after a file that does not exist). Failures
+// name the problem only: the callers say where.
+Result tubeBytes(const TubeOptions& options, const char* id, std::vector<unsigned char>* out) {
+  const std::unique_ptr<aiScene> scene = buildScene(options);
+  if (std::string(id) == "x") {
+    std::ostringstream text;
+    XWriter(text).write(*scene);
+    const std::string bytes = text.str();
+    out->assign(bytes.begin(), bytes.end());
+    return Result::success();
+  }
+  Assimp::Exporter exporter;
+  const aiExportDataBlob* blob = exporter.ExportToBlob(scene.get(), id);
+  if (blob == nullptr) return Result::failure(exporter.GetErrorString());
+  const auto* bytes = static_cast<const unsigned char*>(blob->data);
+  out->assign(bytes, bytes + blob->size);
+  if (std::string(id) == "glb2") return zeroUnviewedGlbBytes(out);
+  return Result::success();
+}
+
 Result checkOptions(const TubeOptions& o) {
   if (o.bones < 1 || o.bones > 64) return Result::failure("tube: bones must be 1..64");
   if (o.segments_per_bone < 1 || o.segments_per_bone > 64)
@@ -312,21 +403,30 @@ double tubeBendRadians(const TubeOptions& options, double key_seconds) {
 
 Result writeTube(const TubeOptions& options, const std::string& path) {
   if (Result r = checkOptions(options); !r) return r;
-  const char* id = exporterId(extensionOf(path));
+  const std::string extension = extensionOf(path);
+  const char* id = exporterId(extension);
   if (id == nullptr)
     return Result::failure(path + ": the tube is written as glb, gltf, dae, x or fbx");
   try {
-    const std::unique_ptr<aiScene> scene = buildScene(options);
-    if (std::string(id) == "x") {
-      std::ofstream file(path, std::ios::binary);
-      XWriter(file).write(*scene);
+    // The files of meshes/ are made in memory and written unchanged, so a test can compare.
+    if (extension == "x" || extension == "glb") {
+      std::vector<unsigned char> bytes;
+      if (Result r = tubeBytes(options, id, &bytes); !r)
+        return Result::failure(path + ": " + r.error);
+      std::ofstream file(path, std::ios::binary | std::ios::trunc);
+      file.write(reinterpret_cast<const char*>(bytes.data()),
+                 static_cast<std::streamsize>(bytes.size()));
       file.close();
       if (!file) return Result::failure(path + ": write error");
       return Result::success();
     }
+    const std::unique_ptr<aiScene> scene = buildScene(options);
     Assimp::Exporter exporter;
     if (exporter.Export(scene.get(), id, path) != aiReturn_SUCCESS)
       return Result::failure(path + ": " + exporter.GetErrorString());
+    if (std::string(id) == "gltf2") {
+      if (Result r = zeroUnviewedGltfBytes(path); !r) return Result::failure(path + ": " + r.error);
+    }
   } catch (const std::exception& e) {
     return Result::failure(path + ": " + e.what());
   }
@@ -340,19 +440,7 @@ Result tubeBlob(const TubeOptions& options, const std::string& extension,
   if (id == nullptr || extension == "gltf")
     return Result::failure("tube: in memory the tube is written as glb, dae, x or fbx");
   try {
-    const std::unique_ptr<aiScene> scene = buildScene(options);
-    if (std::string(id) == "x") {
-      std::ostringstream text;
-      XWriter(text).write(*scene);
-      const std::string bytes = text.str();
-      out->assign(bytes.begin(), bytes.end());
-      return Result::success();
-    }
-    Assimp::Exporter exporter;
-    const aiExportDataBlob* blob = exporter.ExportToBlob(scene.get(), id);
-    if (blob == nullptr) return Result::failure(std::string("tube: ") + exporter.GetErrorString());
-    const auto* bytes = static_cast<const unsigned char*>(blob->data);
-    out->assign(bytes, bytes + blob->size);
+    if (Result r = tubeBytes(options, id, out); !r) return Result::failure("tube: " + r.error);
   } catch (const std::exception& e) {
     return Result::failure(std::string("tube: ") + e.what());
   }
