@@ -30,13 +30,15 @@ void pushVertex(MeshData& m, glm::vec3 p, glm::vec3 n, float u, float v) {
   m.texcoord[1].push_back(v);
 }
 
-// Triangles of a (rows + 1) x (columns + 1) vertex grid, row-major.
+// Triangles of a (rows + 1) x (columns + 1) vertex grid, row-major. Each is counter-clockwise
+// seen from the side that (step to the next column) x (step to the next row) points to, which
+// the torus and the sphere make their outside.
 void gridTriangles(MeshData& m, uint32_t rows, uint32_t columns) {
   const uint32_t stride = columns + 1;
   for (uint32_t r = 0; r < rows; ++r) {
     for (uint32_t c = 0; c < columns; ++c) {
       const uint32_t a = r * stride + c, b = a + 1, d = a + stride, e = d + 1;
-      m.triangles.insert(m.triangles.end(), {a, d, b, b, d, e});
+      m.triangles.insert(m.triangles.end(), {a, b, d, b, e, d});
     }
   }
 }

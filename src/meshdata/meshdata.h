@@ -27,7 +27,11 @@ struct MeshData {
   std::vector<uint8_t> index_u8[4];
   std::vector<uint16_t> index_u16[4];
   std::vector<float> weight[4];      // all `influences` weights stored (explicit)
-  std::vector<uint32_t> triangles;   // 3 indices per triangle; may be empty (point clouds)
+  // 3 indices per triangle; may be empty (point clouds). The procedural meshes wind them
+  // counter-clockwise seen from outside, (b - a) x (c - a) pointing out, as OpenGL, OBJ, PLY
+  // and glTF take front faces (Direct3D's left-handed camera space then sees them clockwise,
+  // its own front-face default).
+  std::vector<uint32_t> triangles;
   std::vector<glm::mat4> palette;    // object-to-world bone matrices for the mesh's frame
 
   size_t vertexCount() const { return position[0].size(); }
@@ -57,10 +61,12 @@ class Rng {
 };
 
 // The article's torus: ring radius `major` around the y axis, tube radius `minor`, `rings`
-// segments around the ring and `sides` around the tube. Unit normals, (u, v) in [0,1].
+// segments around the ring and `sides` around the tube. Unit normals pointing out, (u, v) in
+// [0,1], triangles counter-clockwise seen from outside.
 MeshData makeTorus(float major = 1.0f, float minor = 0.4f, uint32_t rings = 96,
                    uint32_t sides = 48);
-// A UV sphere of `radius` with `stacks` x `slices` segments.
+// A UV sphere of `radius` with `stacks` x `slices` segments, wound and with normals as the
+// torus. The triangles touching a pole are degenerate (two corners on the pole).
 MeshData makeSphere(float radius = 1.0f, uint32_t stacks = 32, uint32_t slices = 64);
 // `vertices` random points in [-1,1]^3 with random unit normals, `influences` random distinct
 // bones out of `bones` each, random positive weights that sum to one, and a random palette of

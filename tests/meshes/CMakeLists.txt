@@ -1,11 +1,18 @@
 # SPDX-License-Identifier: MIT
-# The generated meshes (label "meshes"): that the tube's glTF files hold no stray bytes, and
-# that the committed files of meshes/ are exactly what meshes/regenerate.cmake makes with the
-# vertexpipe tool.
+# The generated meshes (label "meshes"): which way the procedural torus and sphere and the
+# skinned tube face, that the tube's glTF files hold no stray bytes, and that the committed
+# files of meshes/ are exactly what meshes/regenerate.cmake makes with the vertexpipe tool.
+set(_vp_meshes_sources winding_test.cpp)
+set(_vp_meshes_libs vertexpipe_meshdata)
 if(TARGET vertexpipe_io)
   find_package(nlohmann_json 3 REQUIRED)
-  vertexpipe_add_test(meshes_tests SOURCES tube_bytes_test.cpp
-                      LIBS vertexpipe_io nlohmann_json::nlohmann_json LABELS meshes)
+  list(APPEND _vp_meshes_sources tube_bytes_test.cpp)
+  list(APPEND _vp_meshes_libs vertexpipe_io nlohmann_json::nlohmann_json)
+endif()
+vertexpipe_add_test(meshes_tests SOURCES ${_vp_meshes_sources} LIBS ${_vp_meshes_libs}
+                    LABELS meshes)
+if(TARGET vertexpipe_io)
+  target_compile_definitions(meshes_tests PRIVATE VERTEXPIPE_MESHES_TEST_IO=1)
   # Assimp 5.2's own leaks (tests/fuzz/lsan.supp covers allocations inside libassimp only).
   set_tests_properties(meshes_tests PROPERTIES ENVIRONMENT
     "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/fuzz/lsan.supp")

@@ -5,7 +5,9 @@
 //  - the sphere map lands the right way up in both handednesses (sky on top of the torus);
 //  - the library's exact sphere map and OpenGL's own GL_SPHERE_MAP give the same picture, while
 //    the linear texture-matrix method visibly does not;
-//  - PNG files round-trip.
+//  - PNG files round-trip;
+//  - the torus's triangles that face the camera wind clockwise on screen in a left-handed scene
+//    (Direct3D's default front faces) and counter-clockwise in a right-handed one (OpenGL's).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -15,6 +17,12 @@
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <glm/ext/matrix_clip_space.hpp>
+#include <glm/ext/matrix_transform.hpp>
+#include <glm/geometric.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/matrix.hpp>
 
 #include "meshdata.h"
 #include "render_gl.h"
@@ -211,6 +219,61 @@ TEST(Render, CompareRejectsAMeshWithoutTriangles) {
   w.mesh.triangles[7] = static_cast<uint32_t>(w.mesh.vertexCount());
   EXPECT_FALSE(runThroughLibrary(w, {}, &mesh, nullptr, &error));
   EXPECT_NE(error.find("triangle index"), std::string::npos) << error;
+}
+
+struct ScreenWinding {
+  size_t facing = 0;     // triangles whose corners all face the camera clearly
+  size_t clockwise = 0;  // of those, clockwise on screen (x right, y up)
+};
+
+// Camera-facing triangles of the workload's (unskinned) mesh and how they wind on screen. The
+// normals come from GLM here; the screen positions from the library's clip output.
+ScreenWinding screenWinding(const meshdata::Workload& w) {
+  ClipSpaceMesh mesh;
+  std::string error;
+  EXPECT_TRUE(runThroughLibrary(w, {}, &mesh, nullptr, &error)) << error;
+  const glm::mat4 model_view = w.view * w.world;
+  const glm::mat3 normal_matrix = glm::transpose(glm::inverse(glm::mat3(model_view)));
+  const meshdata::MeshData& m = w.mesh;
+  // A corner faces the camera when its normal and the eye direction are clearly apart from
+  // perpendicular: a face's own normal is then on the same side, however the mesh is cut.
+  auto faces_camera = [&](uint32_t v) {
+    const glm::vec3 p(model_view *
+                      glm::vec4(m.position[0][v], m.position[1][v], m.position[2][v], 1));
+    const glm::vec3 n = normal_matrix * glm::vec3(m.normal[0][v], m.normal[1][v], m.normal[2][v]);
+    return glm::dot(glm::normalize(n), glm::normalize(p)) < -0.2f;
+  };
+  auto screen = [&](uint32_t v) {
+    const float* c = &mesh.clip[4 * v];
+    return glm::vec2(c[0] / c[3], c[1] / c[3]);
+  };
+  ScreenWinding result;
+  for (size_t t = 0; t + 2 < m.triangles.size(); t += 3) {
+    const uint32_t* corner = &m.triangles[t];
+    if (!faces_camera(corner[0]) || !faces_camera(corner[1]) || !faces_camera(corner[2])) continue;
+    const glm::vec2 a = screen(corner[0]), b = screen(corner[1]), c = screen(corner[2]);
+    const float area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+    ++result.facing;
+    result.clockwise += area < 0.0f;
+  }
+  return result;
+}
+
+TEST(Render, FrontFacesWindAsEachApiExpects) {
+  const meshdata::Workload left = meshdata::defaultTorusScene();
+  const ScreenWinding d3d = screenWinding(left);
+  EXPECT_GT(d3d.facing, left.mesh.triangles.size() / 3 / 5);
+  EXPECT_EQ(d3d.clockwise, d3d.facing) << "left-handed: front faces are clockwise";
+
+  // meshes/torus-gl-sphere-map.json: the same view, right-handed, as OpenGL sets it up.
+  meshdata::Workload right = left;
+  right.scene.handedness = Handedness::kRight;
+  right.world = glm::rotate(glm::mat4(1.0f), -0.6f, glm::vec3(1, 0, 0));
+  right.view = glm::lookAtRH(glm::vec3(0, 0.8f, 4.0f), glm::vec3(0), glm::vec3(0, 1, 0));
+  right.projection = glm::perspectiveRH_NO(0.9f, 4.0f / 3.0f, 0.1f, 100.0f);
+  const ScreenWinding gl = screenWinding(right);
+  EXPECT_GT(gl.facing, right.mesh.triangles.size() / 3 / 5);
+  EXPECT_EQ(gl.clockwise, 0u) << "right-handed: front faces are counter-clockwise";
 }
 
 TEST(RenderImage, PngRoundTrips) {

@@ -21,7 +21,10 @@ bool checkGl(const char* what, std::string* error) {
 }
 
 // State shared by both draws: depth-tested, unlit, textured with the sphere map replacing the
-// fragment colour, no culling (scenes of either handedness wind their triangles either way).
+// fragment colour, no culling. The procedural meshes face out counter-clockwise, which a
+// left-handed scene's clip positions show clockwise (Direct3D's front faces) and a right-handed
+// one counter-clockwise (OpenGL's); the depth test alone hides the back of a closed mesh, and
+// so a mesh file wound the other way, or not consistently, is still drawn whole.
 void beginDraw(int width, int height) {
   glViewport(0, 0, width, height);
   glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
