@@ -148,9 +148,11 @@ struct FusedKernel {
 
   // One block of kWidth vertices starting at `first`. kTail (masked lane types only): `valid` <
   // kWidth, and the masked loads and stores touch elements [first, first + valid) only.
-  template <bool kTail>
+  // Skinned: `staged` holds this block's influences when the previous block staged them (else
+  // the block stages its own), and `stage_next`, when not null, receives the next full block's.
+  template <bool kTail, class Staged>
   static void block(const FrameData& frame, const KernelArgs& args, const Call& call, size_t first,
-                    size_t valid) {
+                    size_t valid, const Staged* staged, Staged* stage_next) {
     auto in = [&](const float* p) {
       if constexpr (kTail) {
         return L::loadN(p + first, valid);
@@ -197,15 +199,15 @@ struct FusedKernel {
       staticFor<kBlendFloats>([&](auto c) { m[c] = L::set1(frame.model_view[c]); });
       finishRows(Int<0>{}, Int<kChunks>{});
     } else {
-      Influences staged;
-      if (call.index_u16) {
-        stage<kTail>(frame, args, call, args.index_u16, first, valid, in, staged);
-      } else {
-        stage<kTail>(frame, args, call, args.index_u8, first, valid, in, staged);
+      Influences own;
+      if (staged == nullptr) {
+        stageBlock<kTail>(frame, args, call, first, valid, own);
+        staged = &own;
       }
+      if (stage_next != nullptr) stageBlock<false>(frame, args, call, first + kWidth, kWidth, *stage_next);
       if constexpr (kOneAndHalf) {
         F full[kWidth], halves[kWidth / 2];
-        blendOneAndHalf(frame.palette, staged, full, halves);
+        blendOneAndHalf(frame.palette, *staged, full, halves);
         L::transposeSquare(full);
         staticFor<kWidth>([&](auto k) __attribute__((always_inline)) { m[k] = full[k]; });
         finishRows(Int<0>{}, Int<1>{});
@@ -218,7 +220,7 @@ struct FusedKernel {
         staticFor<kPasses>([&](auto pass) __attribute__((always_inline)) {
           constexpr int kFirst = pass * kChunksPerPass;
           constexpr int kEnd = kFirst + kChunksPerPass < kChunks ? kFirst + kChunksPerPass : kChunks;
-          blendPass<kFirst, kEnd>(frame.palette, staged, m);
+          blendPass<kFirst, kEnd>(frame.palette, *staged, m);
           finishRows(Int<kFirst>{}, Int<kEnd>{});
         });
       }
@@ -313,6 +315,30 @@ struct FusedKernel {
     alignas(64) uint32_t offset[kInfluences][kWidth];
     alignas(64) float weight[kInfluences][kWidth];
   };
+  struct Unstaged {};  // what block() is given when the kernel does not skin
+  using Staging = std::conditional_t<(kInfluences > 0), Influences, Unstaged>;
+
+  // Stages block [first, first + valid): the read of the influences is then far ahead of their
+  // use. Read back right after they are stored, the vector stores of the offsets and weights
+  // cannot be forwarded to the scalar loads and broadcasts of the blend, which then wait for
+  // the stores to reach the cache: staging one block ahead measured 12 to 20 per cent faster on
+  // AVX2 and AVX-512 (docs/benchmark.md).
+  template <bool kTail>
+  static void stageBlock(const FrameData& frame, const KernelArgs& args, const Call& call,
+                         size_t first, size_t valid, Influences& staged) {
+    auto in = [&](const float* p) {
+      if constexpr (kTail) {
+        return L::loadN(p + first, valid);
+      } else {
+        return L::load(p + first);
+      }
+    };
+    if (call.index_u16) {
+      stage<kTail>(frame, args, call, args.index_u16, first, valid, in, staged);
+    } else {
+      stage<kTail>(frame, args, call, args.index_u8, first, valid, in, staged);
+    }
+  }
 
   template <bool kTail, class Index, class In>
   static void stage(const FrameData& frame, const KernelArgs& args, const Call& call,
@@ -459,7 +485,7 @@ struct FusedKernel {
     redirect(args.out_clip, local.out_clip, scratch.out_clip, 4);
     redirect(args.out_normal, local.out_normal, scratch.out_normal, 3);
     redirect(args.out_texcoord, local.out_texcoord, scratch.out_texcoord, 4);
-    block<false>(frame, local, call, 0, kWidth);
+    block<false, Staging>(frame, local, call, 0, kWidth, nullptr, nullptr);
     auto copyOut = [&](float* const* to, float(*buffer)[kWidth], int n) {
       for (int c = 0; c < n; ++c) {
         if (to[c] == nullptr) continue;
@@ -482,12 +508,24 @@ struct FusedKernel {
     call.want_position = args.out_position[0] != nullptr || args.out_clip[0] != nullptr ||
                          texGenNeedsPosition(kTexGen);
     const size_t full = args.count - args.count % kWidth;
-    for (size_t first = 0; first < full; first += kWidth) {
-      block<false>(frame, args, call, first, kWidth);
+    if constexpr (kInfluences > 0) {
+      // Each full block stages the next one's influences (stageBlock says why).
+      Influences staged[2];
+      if (full > 0) stageBlock<false>(frame, args, call, 0, kWidth, staged[0]);
+      int current = 0;
+      for (size_t first = 0; first < full; first += kWidth) {
+        Influences* next = first + kWidth < full ? &staged[current ^ 1] : nullptr;
+        block<false>(frame, args, call, first, kWidth, &staged[current], next);
+        current ^= 1;
+      }
+    } else {
+      for (size_t first = 0; first < full; first += kWidth) {
+        block<false, Staging>(frame, args, call, first, kWidth, nullptr, nullptr);
+      }
     }
     if (full == args.count) return;
     if constexpr (L::kMaskedTail) {
-      block<true>(frame, args, call, full, args.count - full);
+      block<true, Staging>(frame, args, call, full, args.count - full, nullptr, nullptr);
     } else {
       tailThroughScratch(frame, args, call, full, args.count - full);
     }
