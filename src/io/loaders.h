@@ -4,7 +4,9 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "mesh_io.h"
 
@@ -13,10 +15,25 @@ namespace vertexpipe::io::detail {
 // Each returns an empty string when the bytes are acceptable, otherwise the problem (without
 // the file name, which the caller prefixes).
 std::string checkObj(const char* data, size_t size, size_t max_vertices);
-std::string checkOff(const char* data, size_t size, size_t max_vertices);
 std::string checkPly(const char* data, size_t size, size_t max_vertices);
 std::string checkStl(const char* data, size_t size, size_t max_vertices, bool* binary);
 std::string checkOm(const char* data, size_t size, size_t max_vertices);
+
+// An OFF file, read by vertexpipe itself: OpenMesh's OFF reader, given a stream, never parses
+// the header's ST/C/N/4 prefix (so an NOFF file's normals are never read), takes the counts
+// from the line after the keyword even when they follow it on its own line, and reads the body
+// as one stream of words (a face colour becomes the next face's vertex count, a comment stops
+// the stream and leaves the rest of the faces made of uninitialised indices). The mesh is then
+// built through OpenMesh's importer, as its readers do.
+struct OffData {
+  std::vector<float> positions;      // x y z per vertex (homogeneous ones divided by w)
+  std::vector<float> normals;        // x y z per vertex, empty unless the keyword has N
+  std::vector<float> texcoords;      // s t per vertex, empty unless the keyword has ST
+  std::vector<uint32_t> face_sizes;  // vertices of each face
+  std::vector<uint32_t> face_indices;
+};
+std::string parseOff(const char* data, size_t size, size_t max_vertices, OffData* out);
+
 // Run before Assimp sees a .glb.
 std::string checkGlb(const char* data, size_t size);
 

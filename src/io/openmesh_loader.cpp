@@ -45,11 +45,45 @@ std::string check(const std::string& extension, const char* data, size_t size,
                   size_t max_vertices, bool* binary) {
   *binary = false;
   if (extension == "obj") return detail::checkObj(data, size, max_vertices);
-  if (extension == "off") return detail::checkOff(data, size, max_vertices);
   if (extension == "ply") return detail::checkPly(data, size, max_vertices);
   if (extension == "stl") return detail::checkStl(data, size, max_vertices, binary);
   *binary = true;
   return detail::checkOm(data, size, max_vertices);
+}
+
+// OFF through vertexpipe's own parser, into the mesh through OpenMesh's importer (which joins
+// polygons into the triangle mesh and separates non-manifold faces as OpenMesh's readers do).
+std::string readOff(const char* data, size_t size, size_t max_vertices, OmMesh* mesh,
+                    OpenMesh::IO::Options* read) {
+  detail::OffData off;
+  if (std::string problem = detail::parseOff(data, size, max_vertices, &off); !problem.empty())
+    return problem;
+  OpenMesh::IO::ImporterT<OmMesh> importer(*mesh);
+  const size_t n = off.positions.size() / 3;
+  importer.reserve(static_cast<unsigned>(n), static_cast<unsigned>(3 * n),
+                   static_cast<unsigned>(off.face_sizes.size()));
+  for (size_t v = 0; v < n; ++v) {
+    const float* p = &off.positions[3 * v];
+    const OpenMesh::VertexHandle vh = importer.add_vertex(OpenMesh::Vec3f(p[0], p[1], p[2]));
+    if (!off.normals.empty()) {
+      const float* nrm = &off.normals[3 * v];
+      importer.set_normal(vh, OpenMesh::Vec3f(nrm[0], nrm[1], nrm[2]));
+    }
+    if (!off.texcoords.empty())
+      importer.set_texcoord(vh, OpenMesh::Vec2f(off.texcoords[2 * v], off.texcoords[2 * v + 1]));
+  }
+  OpenMesh::IO::BaseImporter::VHandles face;
+  size_t next = 0;
+  for (const uint32_t corners : off.face_sizes) {
+    face.clear();
+    for (uint32_t c = 0; c < corners; ++c)
+      face.emplace_back(static_cast<int>(off.face_indices[next++]));
+    importer.add_face(face);
+  }
+  read->clear();
+  if (!off.normals.empty()) *read += OpenMesh::IO::Options::VertexNormal;
+  if (!off.texcoords.empty()) *read += OpenMesh::IO::Options::VertexTexCoord;
+  return {};
 }
 
 }  // namespace
@@ -60,28 +94,41 @@ Result loadWithOpenMesh(const char* data, size_t size, const std::string& name,
                         const std::string& extension, const LoadOptions& options,
                         LoadedMesh* out) {
   silenceOpenMesh();
-  bool binary = false;
-  if (std::string problem = check(extension, data, size, options.max_vertices, &binary);
-      !problem.empty())
-    return Result::failure(name + ": " + problem);
-
   OmMesh mesh;
   mesh.request_vertex_normals();
   mesh.request_vertex_texcoords2D();
   mesh.request_face_normals();
+  // What the file held of the two: OpenMesh's readers clear what they did not find.
   OpenMesh::IO::Options read_options;
   read_options += OpenMesh::IO::Options::VertexNormal;
   read_options += OpenMesh::IO::Options::VertexTexCoord;
-  if (binary) read_options += OpenMesh::IO::Options::Binary;
-  try {
-    std::istringstream stream(std::string(data, size), std::ios::binary);
-    if (!OpenMesh::IO::read_mesh(mesh, stream, "." + extension, read_options))
-      return Result::failure(name + ": OpenMesh could not read the " + extension + " data");
-  } catch (const std::exception& e) {
-    return Result::failure(name + ": " + e.what());
+  if (extension == "off") {
+    if (std::string problem = readOff(data, size, options.max_vertices, &mesh, &read_options);
+        !problem.empty())
+      return Result::failure(name + ": " + problem);
+  } else {
+    bool binary = false;
+    if (std::string problem = check(extension, data, size, options.max_vertices, &binary);
+        !problem.empty())
+      return Result::failure(name + ": " + problem);
+    if (binary) read_options += OpenMesh::IO::Options::Binary;
+    try {
+      std::istringstream stream(std::string(data, size), std::ios::binary);
+      if (!OpenMesh::IO::read_mesh(mesh, stream, "." + extension, read_options))
+        return Result::failure(name + ": OpenMesh could not read the " + extension + " data");
+    } catch (const std::exception& e) {
+      return Result::failure(name + ": " + e.what());
+    }
   }
   if (mesh.n_vertices() == 0 || mesh.n_faces() == 0)
     return Result::failure(name + ": no usable triangles (degenerate or non-manifold faces)");
+  // A triangle mesh holds triangles, but an .om file's halfedge topology can give a face any
+  // number of sides (the check proves only that every face's loop closes).
+  for (const auto fh : mesh.faces()) {
+    if (mesh.valence(fh) != 3)
+      return Result::failure(name + ": face " + std::to_string(fh.idx()) + " has " +
+                             std::to_string(mesh.valence(fh)) + " sides, not 3");
+  }
 
   const bool has_normals =
       read_options.check(OpenMesh::IO::Options::VertexNormal) && firstNonUnitNormal(mesh) < 0;
@@ -158,8 +205,7 @@ Result writeStaticMesh(const meshdata::MeshData& m, const std::string& path) {
   }
   OpenMesh::IO::Options options;
   if (has_normals && extension != "stl") options += OpenMesh::IO::Options::VertexNormal;
-  if (has_texcoords && extension != "stl" && extension != "off")
-    options += OpenMesh::IO::Options::VertexTexCoord;
+  if (has_texcoords && extension != "stl") options += OpenMesh::IO::Options::VertexTexCoord;
   if (extension == "ply" || extension == "om" || extension == "stl")
     options += OpenMesh::IO::Options::Binary;
   try {

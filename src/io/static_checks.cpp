@@ -3,6 +3,7 @@
 // the indices in a face on trust: a face naming vertex 1000 of an 8-vertex file, or a header
 // promising more data than the file holds, reads out of bounds or yields silent garbage. These
 // checks walk the bytes once, bounded by the buffer, and name the first problem.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -28,16 +29,40 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
+// The separators of the text formats. After textProblem() has passed, these are also exactly
+// the characters OpenMesh's readers skip (`istream >>` skips std::isspace, which in the classic
+// locale adds only \v and \f, both rejected as control characters).
+bool isSeparator(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
+
 std::vector<std::string_view> splitWords(std::string_view s) {
   std::vector<std::string_view> words;
   size_t i = 0;
   while (i < s.size()) {
-    while (i < s.size() && std::strchr(" \t\r\n", s[i]) != nullptr) ++i;
+    while (i < s.size() && isSeparator(s[i])) ++i;
     const size_t start = i;
-    while (i < s.size() && std::strchr(" \t\r\n", s[i]) == nullptr) ++i;
+    while (i < s.size() && !isSeparator(s[i])) ++i;
     if (i > start) words.push_back(s.substr(start, i - start));
   }
   return words;
+}
+
+// A text format holds no control characters but tab, line feed and carriage return. The checks
+// below split words the way OpenMesh's readers do only on such text: a NUL, a vertical tab or a
+// form feed is a separator to one and part of a word (or a skipped line) to the other, so a
+// face the check reads as in range would name another vertex in OpenMesh.
+std::string textProblem(std::string_view text, size_t first_line = 1) {
+  size_t line = first_line;
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte == '\n') {
+      ++line;
+    } else if ((byte < 0x20 && byte != '\t' && byte != '\r') || byte == 0x7f) {
+      static const char kHex[] = "0123456789abcdef";
+      return "line " + std::to_string(line) + ": control character 0x" + kHex[byte >> 4] +
+             kHex[byte & 15] + " in a text file";
+    }
+  }
+  return {};
 }
 
 // Lines of a text buffer, numbered from 1.
@@ -101,6 +126,8 @@ bool objIndexValid(long long index, size_t defined) {
 }  // namespace
 
 std::string checkObj(const char* data, size_t size, size_t max_vertices) {
+  if (std::string problem = textProblem(std::string_view(data, size)); !problem.empty())
+    return problem;
   LineReader lines(data, size);
   std::string_view line;
   size_t positions = 0, texcoords = 0, normals = 0, faces = 0;
@@ -158,7 +185,23 @@ std::string checkObj(const char* data, size_t size, size_t max_vertices) {
   return {};
 }
 
-std::string checkOff(const char* data, size_t size, size_t max_vertices) {
+namespace {
+
+// Reads a finite float the way parseNumber accepts it.
+float numberValue(std::string_view word) {
+  std::istringstream stream{std::string(word)};
+  stream.imbue(std::locale::classic());
+  float value = 0.0f;
+  stream >> value;
+  return value;
+}
+
+}  // namespace
+
+std::string parseOff(const char* data, size_t size, size_t max_vertices, OffData* out) {
+  *out = OffData{};
+  if (std::string problem = textProblem(std::string_view(data, size)); !problem.empty())
+    return problem;
   LineReader lines(data, size);
   std::string_view line;
   // Meaningful lines only: comments and blank lines are skipped.
@@ -172,54 +215,93 @@ std::string checkOff(const char* data, size_t size, size_t max_vertices) {
   };
   std::vector<std::string_view> words;
   if (!nextWords(&words)) return "empty file";
-  const std::string_view keyword = words[0];
+  // The keyword is [ST][C][N][4][n]OFF: texture coordinates, colour, normal and homogeneous
+  // coordinates per vertex, in that order on each vertex line.
+  std::string_view keyword = words[0];
   if (keyword.size() < 3 || keyword.substr(keyword.size() - 3) != "OFF")
     return "missing OFF keyword";
+  keyword.remove_suffix(3);
+  const auto take = [&keyword](std::string_view part) {
+    if (keyword.substr(0, part.size()) != part) return false;
+    keyword.remove_prefix(part.size());
+    return true;
+  };
+  const bool has_texcoords = take("ST");
+  const bool has_colour = take("C");
+  const bool has_normals = take("N");
+  const bool homogeneous = take("4");
+  if (take("n")) return "nOFF (n-dimensional) is not supported";
+  if (!keyword.empty()) return "unknown OFF keyword '" + std::string(words[0]) + "'";
   if (words.size() > 1 && words[1] == "BINARY") return "binary OFF is not supported";
-  // The header's prefixes say what each vertex line holds: ST texcoords, C colour, N normal,
-  // 4 homogeneous coordinates. A colour may have 3 or 4 components, so only a minimum is known.
-  const std::string_view prefix = keyword.substr(0, keyword.size() - 3);
-  if (prefix.find('n') != std::string_view::npos) return "nOFF (n-dimensional) is not supported";
-  size_t per_vertex = prefix.find('4') != std::string_view::npos ? 4 : 3;
-  if (prefix.find('N') != std::string_view::npos) per_vertex += 3;
-  if (prefix.find("ST") != std::string_view::npos) per_vertex += 2;
+  const size_t fixed = (homogeneous ? 4 : 3) + (has_normals ? 3 : 0) + (has_texcoords ? 2 : 0);
+
   words.erase(words.begin());
   if (words.empty() && !nextWords(&words)) return "missing vertex and face counts";
-  long long vertex_count = 0, face_count = 0;
-  if (words.size() < 2 || !parseInteger(words[0], &vertex_count) ||
-      !parseInteger(words[1], &face_count) || vertex_count < 0 || face_count < 0)
-    return lineMessage(lines.number(), "expected the vertex and face counts");
+  long long vertex_count = 0, face_count = 0, edge_count = 0;
+  if (words.size() < 2 || words.size() > 3 || !parseInteger(words[0], &vertex_count) ||
+      !parseInteger(words[1], &face_count) ||
+      (words.size() == 3 && !parseInteger(words[2], &edge_count)) || vertex_count < 0 ||
+      face_count < 0)
+    return lineMessage(lines.number(), "expected the vertex, face and edge counts");
   if (static_cast<unsigned long long>(vertex_count) > max_vertices)
     return "header promises " + std::to_string(vertex_count) + " vertices, more than the limit " +
            std::to_string(max_vertices);
   if (vertex_count == 0 || face_count == 0) return "no vertices or no faces";
-  for (long long v = 0; v < vertex_count; ++v) {
+
+  // Every vertex and face takes a line of at least 6 bytes, so the file's size bounds what is
+  // reserved whatever the header says.
+  const size_t vertices = static_cast<size_t>(vertex_count);
+  out->positions.reserve(3 * std::min(vertices, size / 6));
+  if (has_normals) out->normals.reserve(3 * std::min(vertices, size / 6));
+  if (has_texcoords) out->texcoords.reserve(2 * std::min(vertices, size / 6));
+  for (size_t v = 0; v < vertices; ++v) {
     if (!nextWords(&words))
       return "file ends after " + std::to_string(v) + " of " + std::to_string(vertex_count) +
              " vertices";
-    if (words.size() < per_vertex)
+    // A colour is an index or 3 or 4 components; without C the line holds exactly the rest.
+    const size_t colour = words.size() - std::min(words.size(), fixed);
+    if (words.size() < fixed || (!has_colour && colour != 0) ||
+        (has_colour && colour != 1 && colour != 3 && colour != 4))
       return lineMessage(lines.number(), "vertex has " + std::to_string(words.size()) +
-                                             " values, expected " + std::to_string(per_vertex));
+                                             " values, expected " + std::to_string(fixed) +
+                                             (has_colour ? " and a colour of 1, 3 or 4" : ""));
     for (const std::string_view w : words)
       if (!parseNumber(w))
         return lineMessage(lines.number(), "'" + std::string(w) + "' is not a number");
+    size_t w = 0;
+    float position[4] = {0.0f, 0.0f, 0.0f, 1.0f};
+    for (size_t c = 0; c < (homogeneous ? 4u : 3u); ++c) position[c] = numberValue(words[w++]);
+    for (size_t c = 0; c < 3; ++c) {
+      const float coordinate = position[c] / position[3];
+      if (!std::isfinite(coordinate))
+        return lineMessage(lines.number(), "homogeneous coordinate w = " +
+                                               std::string(words[3]) + " gives no point");
+      out->positions.push_back(coordinate);
+    }
+    if (has_normals)
+      for (size_t c = 0; c < 3; ++c) out->normals.push_back(numberValue(words[w++]));
+    w += colour;
+    if (has_texcoords)
+      for (size_t c = 0; c < 2; ++c) out->texcoords.push_back(numberValue(words[w++]));
   }
   for (long long f = 0; f < face_count; ++f) {
     if (!nextWords(&words))
       return "file ends after " + std::to_string(f) + " of " + std::to_string(face_count) +
              " faces";
+    // n, the n vertex indices, then an optional colour (an index, or 3 or 4 components).
     long long corners = 0;
     if (!parseInteger(words[0], &corners) || corners < 3 ||
-        static_cast<size_t>(corners) + 1 > words.size())
+        static_cast<unsigned long long>(corners) >= words.size() ||
+        words.size() - 1 - static_cast<size_t>(corners) > 4)
       return lineMessage(lines.number(), "bad face vertex count");
-    for (long long c = 1; c <= corners; ++c) {
+    out->face_sizes.push_back(static_cast<uint32_t>(corners));
+    for (size_t c = 1; c <= static_cast<size_t>(corners); ++c) {
       long long index = 0;
-      if (!parseInteger(words[static_cast<size_t>(c)], &index) || index < 0 ||
-          index >= vertex_count)
-        return lineMessage(lines.number(), "face index '" +
-                                               std::string(words[static_cast<size_t>(c)]) +
+      if (!parseInteger(words[c], &index) || index < 0 || index >= vertex_count)
+        return lineMessage(lines.number(), "face index '" + std::string(words[c]) +
                                                "' out of range (" +
                                                std::to_string(vertex_count) + " vertices)");
+      out->face_indices.push_back(static_cast<uint32_t>(index));
     }
   }
   return {};
@@ -285,25 +367,114 @@ bool isVertexIndexList(const PlyElement& element, const PlyProperty& property) {
 
 }  // namespace
 
+namespace {
+
+// How OpenMesh's PLY reader reads a property (PLYReader::can_u_read maps names to these).
+enum class PlyRole {
+  kSkipped,        // read into nothing: one value of the declared type
+  kFloat,          // a vertex coordinate, normal or texture coordinate: read as float or double
+  kColour,         // read as a float (float32) or as an integer (any integer type)
+  kInteger,        // the face's texnumber: read as an integer
+  kVertexIndices,  // the face's list of vertex indices
+  kTexcoordList,   // the face's list of texture coordinates: skipped as one list
+};
+
+PlyRole plyRole(const std::string& element, const std::string& property, bool is_list) {
+  if (element == "face" && is_list) {
+    if (property == "vertex_indices" || property == "vertex_index") return PlyRole::kVertexIndices;
+    if (property == "texcoord") return PlyRole::kTexcoordList;
+  }
+  if (is_list) return PlyRole::kSkipped;
+  static const char* const kVertexFloats[] = {"x", "y", "z", "nx", "ny", "nz", "u", "v", "s", "t"};
+  static const char* const kVertexColours[] = {"red",         "green",         "blue",
+                                               "alpha",       "diffuse_red",   "diffuse_green",
+                                               "diffuse_blue"};
+  static const char* const kFaceColours[] = {"red", "green", "blue", "alpha"};
+  const auto named = [&property](const auto& names) {
+    for (const char* n : names)
+      if (property == n) return true;
+    return false;
+  };
+  if (element == "vertex" && named(kVertexFloats)) return PlyRole::kFloat;
+  if (element == "vertex" && named(kVertexColours)) return PlyRole::kColour;
+  if (element == "face" && named(kFaceColours)) return PlyRole::kColour;
+  if (element == "face" && property == "texnumber") return PlyRole::kInteger;
+  return PlyRole::kSkipped;
+}
+
+// Why OpenMesh would read the property otherwise than the format says, or empty. Its binary
+// reader consumes nothing for a value whose type its reading function does not handle (a float
+// read of an integer type, an integer read of a float type), its skip of any list but the face's
+// two reads one value, and it drops face properties declared before the vertex indices; each
+// shifts every later read, so a list count comes from anywhere in the file.
+std::string plyPropertyProblem(const PlyElement& element, const PlyProperty& p,
+                               const std::string& type, const std::string& count_type) {
+  const std::string what = "property '" + p.name + "' of element '" + element.name + "'";
+  const bool is_list = p.count_size != 0;
+  switch (plyRole(element.name, p.name, is_list)) {
+    case PlyRole::kSkipped:
+      if (is_list) return what + ": OpenMesh reads lists only as the face's vertex_indices or texcoord";
+      return {};
+    case PlyRole::kFloat:
+      if (!p.is_float) return what + " is '" + type + "', OpenMesh reads it only as float or double";
+      return {};
+    case PlyRole::kColour:
+      if (p.is_float && p.size != 4)
+        return what + " is '" + type + "', OpenMesh reads a colour only as float or an integer";
+      return {};
+    case PlyRole::kInteger:
+      if (p.is_float) return what + " is '" + type + "', OpenMesh reads it only as an integer";
+      return {};
+    case PlyRole::kVertexIndices:
+      if (!element.properties.empty())
+        return what + ": OpenMesh drops the face properties declared before the vertex indices";
+      if (p.is_float) return what + " has '" + type + "' indices, integers are needed";
+      [[fallthrough]];
+    case PlyRole::kTexcoordList:
+      if (count_type != "uchar" && count_type != "uint8" && count_type != "uint16" &&
+          count_type != "int")
+        return what + ": OpenMesh reads no list count of type '" + count_type + "'";
+      return {};
+  }
+  return {};
+}
+
+// An ASCII value of an integer property: an integer that fits the declared type.
+bool plyIntegerFits(std::string_view word, int size, bool is_signed) {
+  long long value = 0;
+  if (!parseInteger(word, &value)) return false;
+  const int bits = 8 * size;
+  if (is_signed) return value >= -(1ll << (bits - 1)) && value < (1ll << (bits - 1));
+  return value >= 0 && static_cast<unsigned long long>(value) < (1ull << bits);
+}
+
+}  // namespace
+
 std::string checkPly(const char* data, size_t size, size_t max_vertices) {
   LineReader lines(data, size);
   std::string_view line;
   if (!lines.next(&line) || trim(line) != "ply") return "missing 'ply' magic";
+  // The header is walked line by line, but OpenMesh reads it as a stream of words (a comment
+  // to the end of its line): lines of exactly the expected words make the two readings agree.
   enum { kAscii, kLittle, kBig } format = kAscii;
   bool have_format = false, ended = false;
   std::vector<PlyElement> elements;
+  // OpenMesh finds binary data 12 bytes ("\n" "end_header" "\n", or 14 with "\r\n") after where
+  // it stood before reading end_header: the end of the previous line's last word, or of a
+  // comment line.
+  size_t before_end_header = 0;
   while (lines.next(&line)) {
+    if (std::string problem = textProblem(line, lines.number()); !problem.empty()) return problem;
     const std::vector<std::string_view> words = splitWords(line);
     if (words.empty()) continue;
-    if (words[0] == "end_header") {
-      ended = true;
-      break;
-    }
-    if (words[0] == "comment" || words[0] == "obj_info") continue;
-    if (words[0] == "format") {
-      // OpenMesh's PLYReader::can_u_read loops forever on a version it cannot read as a number;
-      // 1.0 is the only version the format has.
-      if (words.size() != 3) return lineMessage(lines.number(), "bad format line");
+    const size_t words_end =
+        static_cast<size_t>(words.back().data() + words.back().size() - data);
+    if (!have_format) {
+      // OpenMesh takes the three words after the magic line as the format line.
+      if (words[0] != "format" || words.size() != 3)
+        return lineMessage(lines.number(), "the format line must follow the 'ply' line");
+      // OpenMesh's PLYReader::can_u_read loops forever on a version it cannot read as a
+      // number; 1.0 is the only version the format has.
       if (words[2] != "1.0")
         return lineMessage(lines.number(),
                            "unsupported PLY version '" + std::string(words[2]) + "'");
@@ -317,41 +488,96 @@ std::string checkPly(const char* data, size_t size, size_t max_vertices) {
         return lineMessage(lines.number(), "unknown format '" + std::string(words[1]) + "'");
       }
       have_format = true;
+      before_end_header = words_end;
+      continue;
+    }
+    if (words[0] == "end_header") {
+      if (words.size() != 1) return lineMessage(lines.number(), "words after end_header");
+      ended = true;
+      break;
+    }
+    if (words[0] == "comment") {
+      before_end_header = std::min(size, lines.offset());
+      continue;
+    }
+    before_end_header = words_end;
+    if (words[0] == "obj_info") {
+      // OpenMesh reads each word of an obj_info line as a header keyword.
+      for (size_t i = 1; i < words.size(); ++i)
+        if (words[i] == "comment" || words[i] == "element" || words[i] == "property" ||
+            words[i] == "end_header")
+          return lineMessage(lines.number(), "obj_info holds the header keyword '" +
+                                                 std::string(words[i]) + "'");
     } else if (words[0] == "element") {
       long long count = 0;
-      if (words.size() != 3 || !parseInteger(words[2], &count) || count < 0)
+      // OpenMesh reads the count as an unsigned int; one that does not fit stops its stream
+      // and its header loop never ends.
+      if (words.size() != 3 || !parseInteger(words[2], &count) || count < 0 ||
+          count > 0xffffffffll)
         return lineMessage(lines.number(), "bad element line");
+      for (const PlyElement& e : elements)
+        if (e.name == words[1] && (e.name == "vertex" || e.name == "face"))
+          return lineMessage(lines.number(), "second '" + e.name + "' element");
       elements.push_back({std::string(words[1]), static_cast<uint64_t>(count), {}});
     } else if (words[0] == "property") {
       if (elements.empty()) return lineMessage(lines.number(), "property before any element");
       PlyProperty p;
       bool ok = false;
+      std::string type, count_type;
       if (words.size() == 5 && words[1] == "list") {
         bool count_float = false, count_signed = false;
         ok = plyType(words[2], &p.count_size, &count_float, &count_signed) && !count_float &&
              plyType(words[3], &p.size, &p.is_float, &p.is_signed);
+        count_type = std::string(words[2]);
+        type = std::string(words[3]);
         p.name = std::string(words[4]);
       } else if (words.size() == 3) {
         ok = plyType(words[1], &p.size, &p.is_float, &p.is_signed);
+        type = std::string(words[1]);
         p.name = std::string(words[2]);
       }
       if (!ok) return lineMessage(lines.number(), "bad property line");
+      if (std::string problem = plyPropertyProblem(elements.back(), p, type, count_type);
+          !problem.empty())
+        return lineMessage(lines.number(), problem);
       elements.back().properties.push_back(p);
     } else {
       return lineMessage(lines.number(), "unknown header keyword '" + std::string(words[0]) + "'");
     }
   }
-  if (!ended) return "header has no end_header";
   if (!have_format) return "header has no format line";
-  uint64_t vertex_count = 0;
-  bool have_vertices = false;
-  for (const PlyElement& e : elements) {
-    if (e.name == "vertex") {
-      vertex_count = e.count;
-      have_vertices = true;
-    }
+  if (!ended) return "header has no end_header";
+  const size_t body = std::min(size, lines.offset());
+  if (format != kAscii) {
+    const bool crlf = size - before_end_header >= 2 && data[before_end_header] == '\r' &&
+                      data[before_end_header + 1] == '\n';
+    const size_t openmesh_body = before_end_header + (crlf ? 14 : 12);
+    if (openmesh_body != body)
+      return "binary data starts at byte " + std::to_string(body) + ", OpenMesh would read it from byte " +
+             std::to_string(openmesh_body) +
+             " (end_header must be alone on the line after the last header line)";
+  } else if (std::string problem =
+                 textProblem(std::string_view(data + body, size - body), lines.number() + 1);
+             !problem.empty()) {
+    // The header is text in every format (checked above), the body only in ASCII PLY.
+    return problem;
   }
-  if (!have_vertices || vertex_count == 0) return "no vertices";
+  const PlyElement* vertex = nullptr;
+  for (const PlyElement& e : elements) {
+    // OpenMesh loops over the items of an element however few properties it has.
+    if (e.count > 0 && e.properties.empty())
+      return "element '" + e.name + "' has " + std::to_string(e.count) + " items and no properties";
+    if (e.name == "vertex") vertex = &e;
+  }
+  if (vertex == nullptr || vertex->count == 0) return "no vertices";
+  for (const char* axis : {"x", "y", "z"}) {
+    size_t found = 0;
+    for (const PlyProperty& p : vertex->properties) found += p.name == axis ? 1 : 0;
+    if (found != 1)
+      return "the vertex element needs one '" + std::string(axis) + "' property, it has " +
+             std::to_string(found);
+  }
+  const uint64_t vertex_count = vertex->count;
   if (vertex_count > max_vertices)
     return "header promises " + std::to_string(vertex_count) + " vertices, more than the limit " +
            std::to_string(max_vertices);
@@ -365,7 +591,7 @@ std::string checkPly(const char* data, size_t size, size_t max_vertices) {
   };
   if (format == kAscii) {
     const std::vector<std::string_view> words =
-        splitWords(std::string_view(data + lines.offset(), size - std::min(size, lines.offset())));
+        splitWords(std::string_view(data + body, size - body));
     size_t w = 0;
     for (const PlyElement& e : elements) {
       for (uint64_t i = 0; i < e.count; ++i) {
@@ -373,7 +599,8 @@ std::string checkPly(const char* data, size_t size, size_t max_vertices) {
           long long items = 1;
           if (p.count_size != 0) {
             if (w >= words.size()) return end_message(e, i);
-            if (!parseInteger(words[w++], &items) || items < 0)
+            if (!plyIntegerFits(words[w], p.count_size, false) ||
+                !parseInteger(words[w++], &items))
               return e.name + " " + std::to_string(i) + ": bad list count";
           }
           for (long long k = 0; k < items; ++k) {
@@ -387,6 +614,11 @@ std::string checkPly(const char* data, size_t size, size_t max_vertices) {
                 (!parseInteger(value, &index) || index < 0 ||
                  static_cast<uint64_t>(index) >= vertex_count))
               return index_message(e, i, index);
+            // OpenMesh reads an integer property with `>> int`: "0.5" leaves ".5" for the next
+            // read, and a value out of range stops the stream.
+            if (!p.is_float && !plyIntegerFits(value, p.size, p.is_signed))
+              return e.name + " " + std::to_string(i) + ": '" + std::string(value) +
+                     "' does not fit property '" + p.name + "'";
           }
         }
       }
@@ -394,7 +626,7 @@ std::string checkPly(const char* data, size_t size, size_t max_vertices) {
     return {};
   }
   const auto* bytes = reinterpret_cast<const unsigned char*>(data);
-  size_t pos = std::min(size, lines.offset());
+  size_t pos = body;
   const bool big = format == kBig;
   for (const PlyElement& e : elements) {
     for (uint64_t i = 0; i < e.count; ++i) {
@@ -407,7 +639,7 @@ std::string checkPly(const char* data, size_t size, size_t max_vertices) {
           items = static_cast<uint64_t>(n);
         }
         if (items > (size - pos) / static_cast<size_t>(p.size)) return end_message(e, i);
-        if (isVertexIndexList(e, p) && !p.is_float) {
+        if (isVertexIndexList(e, p)) {
           for (uint64_t k = 0; k < items; ++k) {
             const int64_t index =
                 readBinaryInteger(bytes + pos + k * static_cast<size_t>(p.size), p.size,
@@ -449,6 +681,7 @@ std::string checkStl(const char* data, size_t size, size_t max_vertices, bool* b
     }
     return "neither ASCII STL ('solid') nor a complete binary STL";
   }
+  if (std::string problem = textProblem(text); !problem.empty()) return problem;
   const std::vector<std::string_view> words = splitWords(text);
   size_t vertices = 0, facets = 0;
   for (size_t i = 0; i < words.size(); ++i) {
@@ -488,20 +721,28 @@ OmChunk decodeOmChunk(uint16_t header) {
   return c;
 }
 
-constexpr unsigned kOmEntityVertex = 0, kOmEntityMesh = 1, kOmEntityFace = 2, kOmEntityEdge = 4,
-                   kOmEntityHalfedge = 6, kOmEntitySentinel = 7;
-constexpr unsigned kOmTypeCustom = 6, kOmTypeTopology = 7;
+constexpr unsigned kOmEntityVertex = 0, kOmEntityFace = 2, kOmEntityHalfedge = 6,
+                   kOmEntitySentinel = 7;
+constexpr unsigned kOmTypePos = 0, kOmTypeNormal = 1, kOmTypeTexcoord = 2, kOmTypeColor = 4,
+                   kOmTypeCustom = 6, kOmTypeTopology = 7;
 
 }  // namespace
 
 std::string checkOm(const char* data, size_t size, size_t max_vertices) {
   // OpenMesh's own binary format: 'O' 'M', the mesh kind, a version byte, then the vertex, face
-  // and edge counts as uint32, then chunks up to a sentinel. OpenMesh indexes its arrays with
-  // the handles of the topology chunks unchecked, so every handle is checked against its count.
+  // and edge counts as uint32, then chunks up to a sentinel. OpenMesh's reader trusts all of it:
+  // it reads each chunk kind with one fixed layout whatever the chunk header says (asserting on
+  // the dimension), writes vertex and face properties by index into arrays only the position
+  // and face topology chunks create, and indexes with the topology's handles unchecked. So only
+  // the chunks it reads as declared are accepted, each once, after the chunk that creates its
+  // elements, and every handle is checked against its count.
   if (size < 16 || data[0] != 'O' || data[1] != 'M') return "missing 'OM' magic";
+  if (data[2] != 'T' && data[2] != 'Q' && data[2] != 'P')
+    return "unknown OM mesh kind '" + std::string(1, data[2]) + "'";
   const unsigned version = static_cast<unsigned char>(data[3]);
   // Version 2.x stores the halfedge topology walked below; 1.x stored faces as vertex lists.
-  if ((version >> 5) != 2)
+  // OpenMesh 9 writes 2.2; 2.1 and 2.2 differ only in custom chunks, which are refused.
+  if ((version >> 5) != 2 || (version & 31) > 2)
     return "unsupported OM version " + std::to_string(version >> 5) + "." +
            std::to_string(version & 31);
   uint32_t counts[3];
@@ -509,14 +750,39 @@ std::string checkOm(const char* data, size_t size, size_t max_vertices) {
   const uint64_t vertices = counts[0], faces = counts[1], edges = counts[2];
   if (vertices == 0 || faces == 0) return "no vertices or no faces";
   if (vertices > max_vertices) return "too many vertices";
-  // OpenMesh reserves the edges up front: every edge borders a face, so a count beyond 3 per
-  // face is corrupt (and a 4-billion count would be allocated before any chunk is read).
+  // Every edge borders a face, so a count beyond 3 per face is corrupt.
   if (edges > 3 * faces)
     return std::to_string(edges) + " edges for " + std::to_string(faces) + " faces";
   // Each vertex needs at least its 12-byte position; each face 3 indices of at least 1 byte.
   if ((uint64_t{12} * vertices + uint64_t{3} * faces) > size)
     return "file too short for " + std::to_string(vertices) + " vertices and " +
            std::to_string(faces) + " faces";
+
+  // What each (entity, type) must look like, and which chunk must come before it.
+  struct Layout {
+    unsigned entity, type;
+    unsigned dim;
+    bool is_float;
+    unsigned bits_mask;  // allowed values of the 2-bit size code
+    int requires;        // index of the layout that must precede, or -1
+    const char* what;
+  };
+  // Size codes: floats 0 = 32 bit, 1 = 64 bit; integers 0..2 = 8, 16, 32 bit (64 bit would be
+  // truncated into OpenMesh's int handles). Colours are read as three bytes.
+  static const Layout kLayouts[] = {
+      {kOmEntityVertex, kOmTypePos, 3, true, 0b11, -1, "vertex positions"},
+      {kOmEntityVertex, kOmTypeNormal, 3, true, 0b11, 0, "vertex normals"},
+      {kOmEntityVertex, kOmTypeTexcoord, 2, true, 0b01, 0, "vertex texture coordinates"},
+      {kOmEntityVertex, kOmTypeColor, 3, false, 0b01, 0, "vertex colours"},
+      {kOmEntityVertex, kOmTypeTopology, 1, false, 0b111, 0, "vertex halfedges"},
+      {kOmEntityFace, kOmTypeTopology, 1, false, 0b111, -1, "face halfedges"},
+      {kOmEntityFace, kOmTypeNormal, 3, true, 0b11, 5, "face normals"},
+      {kOmEntityFace, kOmTypeColor, 3, false, 0b01, 5, "face colours"},
+      {kOmEntityHalfedge, kOmTypeTopology, 3, false, 0b111, -1, "halfedge topology"},
+      {kOmEntityHalfedge, kOmTypeTexcoord, 2, true, 0b01, 8, "halfedge texture coordinates"},
+  };
+  constexpr size_t kLayoutCount = sizeof(kLayouts) / sizeof(kLayouts[0]);
+  bool seen[kLayoutCount] = {};
 
   const auto* bytes = reinterpret_cast<const unsigned char*>(data);
   size_t pos = 16;
@@ -526,23 +792,36 @@ std::string checkOm(const char* data, size_t size, size_t max_vertices) {
         decodeOmChunk(static_cast<uint16_t>(bytes[pos] | (unsigned{bytes[pos + 1]} << 8)));
     const std::string where = "chunk at byte " + std::to_string(pos);
     pos += 2;
-    if (chunk.entity == kOmEntitySentinel) return {};
+    if (chunk.entity == kOmEntitySentinel) break;
     // Named and custom chunks carry sizes of their own and nothing vertexpipe reads.
     if (chunk.named || chunk.type == kOmTypeCustom)
       return where + ": named or custom properties are not supported";
+    size_t layout = kLayoutCount;
+    for (size_t l = 0; l < kLayoutCount; ++l)
+      if (kLayouts[l].entity == chunk.entity && kLayouts[l].type == chunk.type) layout = l;
+    if (layout == kLayoutCount)
+      return where + ": unsupported chunk (entity " + std::to_string(chunk.entity) + ", type " +
+             std::to_string(chunk.type) + ")";
+    const Layout& expected = kLayouts[layout];
+    const bool topology = chunk.type == kOmTypeTopology;
+    if (chunk.dim != expected.dim || (!topology && chunk.is_float != expected.is_float) ||
+        ((expected.bits_mask >> chunk.bits) & 1) == 0)
+      return where + ": " + expected.what + " stored as " + std::to_string(chunk.dim) + " x " +
+             (chunk.is_float ? "float" : "integer") + " code " + std::to_string(chunk.bits) +
+             ", which OpenMesh does not read";
+    if (seen[layout]) return where + ": second chunk of " + expected.what;
+    if (expected.requires >= 0 && !seen[expected.requires])
+      return where + ": " + expected.what + " before the " + kLayouts[expected.requires].what;
+    seen[layout] = true;
+
     uint64_t elements = 0;
     switch (chunk.entity) {
       case kOmEntityVertex: elements = vertices; break;
       case kOmEntityFace: elements = faces; break;
-      case kOmEntityEdge: elements = edges; break;
-      case kOmEntityHalfedge: elements = 2 * edges; break;
-      case kOmEntityMesh: elements = 1; break;
-      default: return where + ": unknown entity " + std::to_string(chunk.entity);
+      default: elements = 2 * edges; break;  // halfedges
     }
-    // Topology chunks store integer handles whatever the float bit says.
-    const bool topology = chunk.type == kOmTypeTopology;
-    const uint64_t scalar = (chunk.is_float && !topology) ? (uint64_t{4} << chunk.bits)
-                                                          : (uint64_t{1} << chunk.bits);
+    const uint64_t scalar = expected.is_float ? (uint64_t{4} << chunk.bits)
+                                              : (uint64_t{1} << chunk.bits);
     const uint64_t chunk_bytes = elements * chunk.dim * scalar;
     if (chunk_bytes > size - pos) return where + ": file too short for its data";
     if (topology) {
@@ -555,17 +834,15 @@ std::string checkOm(const char* data, size_t size, size_t max_vertices) {
       };
       Limit limits[3] = {};
       size_t limit_count = 1;
-      if (chunk.entity == kOmEntityHalfedge && chunk.dim == 3) {
+      if (chunk.entity == kOmEntityHalfedge) {
         limits[0] = {2 * edges, false, "next halfedge"};
         limits[1] = {vertices, false, "target vertex"};
         limits[2] = {faces, true, "face"};
         limit_count = 3;
-      } else if (chunk.entity == kOmEntityVertex && chunk.dim == 1) {
+      } else if (chunk.entity == kOmEntityVertex) {
         limits[0] = {2 * edges, true, "vertex halfedge"};
-      } else if (chunk.entity == kOmEntityFace && chunk.dim == 1) {
-        limits[0] = {2 * edges, false, "face halfedge"};
       } else {
-        return where + ": unexpected topology chunk";
+        limits[0] = {2 * edges, false, "face halfedge"};
       }
       const int width = static_cast<int>(scalar);
       // OpenMesh's circulators walk `next` (and next of opposite) until they come back to where
@@ -574,8 +851,9 @@ std::string checkOm(const char* data, size_t size, size_t max_vertices) {
       std::vector<uint8_t> pointed_at(chunk.entity == kOmEntityHalfedge ? elements : 0, 0);
       for (uint64_t e = 0; e < elements; ++e) {
         for (size_t k = 0; k < limit_count; ++k) {
+          // OpenMesh reads handles into an int, sign-extended whatever the chunk says.
           const int64_t handle = readBinaryInteger(
-              bytes + pos + (e * limit_count + k) * scalar, width, chunk.is_signed, false);
+              bytes + pos + (e * limit_count + k) * scalar, width, true, false);
           const bool valid = (handle >= 0 && static_cast<uint64_t>(handle) < limits[k].count) ||
                              (handle == -1 && limits[k].may_be_invalid);
           if (!valid)
@@ -590,6 +868,10 @@ std::string checkOm(const char* data, size_t size, size_t max_vertices) {
     }
     pos += static_cast<size_t>(chunk_bytes);
   }
+  // The mesh exists only when its positions and its three topology chunks do.
+  for (const size_t required : {size_t{0}, size_t{4}, size_t{5}, size_t{8}})
+    if (!seen[required]) return std::string("no chunk of ") + kLayouts[required].what;
+  return {};
 }
 
 std::string checkGlb(const char* data, size_t size) {
