@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <exception>
+#include <filesystem>
 #include <map>
 #include <string>
 #include <utility>
@@ -362,8 +363,11 @@ namespace detail {
 Result loadWithAssimp(const char* data, size_t size, const std::string& path,
                       const std::string& name, const std::string& extension,
                       const LoadOptions& options, LoadedMesh* out) {
-  if (extension == "glb") {
-    if (std::string problem = checkGlb(data, size); !problem.empty())
+  if (extension == "gltf" || extension == "glb") {
+    const std::string directory =
+        path.empty() ? std::string() : std::filesystem::path(path).parent_path().string();
+    if (std::string problem = checkGltf(data, size, extension == "glb", directory, path.empty());
+        !problem.empty())
       return Result::failure(name + ": " + problem);
   }
   try {

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Internal to vertexpipe_io: the two loader back ends and the structural checks that run before
-// OpenMesh sees a file (OpenMesh's readers trust counts and indices; these checks do not).
+// OpenMesh or Assimp sees a file (their readers trust counts and indices; these checks do not).
 #pragma once
 
 #include <cstddef>
@@ -34,8 +34,13 @@ struct OffData {
 };
 std::string parseOff(const char* data, size_t size, size_t max_vertices, OffData* out);
 
-// Run before Assimp sees a .glb.
+// Run before Assimp sees a .glb: the container (chunk lengths within the file).
 std::string checkGlb(const char* data, size_t size);
+// Run before Assimp sees a .gltf or .glb (`binary`): the container, then the document's
+// structure. `directory` holds the external buffers of a file loaded by path; a load from
+// memory (`from_memory`) may have none.
+std::string checkGltf(const char* data, size_t size, bool binary, const std::string& directory,
+                      bool from_memory);
 
 Result loadWithOpenMesh(const char* data, size_t size, const std::string& name,
                         const std::string& extension, const LoadOptions& options,

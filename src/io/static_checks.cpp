@@ -1,18 +1,27 @@
 // SPDX-License-Identifier: MIT
-// Structural checks of the OpenMesh formats. OpenMesh's readers take the counts in a header and
-// the indices in a face on trust: a face naming vertex 1000 of an 8-vertex file, or a header
-// promising more data than the file holds, reads out of bounds or yields silent garbage. These
-// checks walk the bytes once, bounded by the buffer, and name the first problem.
+// Structural checks run before OpenMesh or Assimp sees a file. Their readers take the counts in
+// a header and the indices in a face on trust: a face naming vertex 1000 of an 8-vertex file, or
+// a header promising more data than the file holds, reads out of bounds, allocates gigabytes or
+// yields silent garbage. These checks walk the bytes once, bounded by the buffer, and name the
+// first problem. Where a library reads a file otherwise than its format says (OpenMesh's text
+// readers split words differently, its binary readers assume one layout per chunk), the check
+// accepts only what both read the same way.
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <initializer_list>
 #include <locale>
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <system_error>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "loaders.h"
 
@@ -898,6 +907,771 @@ std::string checkGlb(const char* data, size_t size) {
   }
   if (pos == 12) return "no JSON chunk";
   return {};
+}
+
+namespace {
+
+// ---- glTF 2.0 (.gltf, and the JSON chunk of .glb) ----
+//
+// Assimp 5.2's glTF 2.0 importer follows every reference of the document unchecked: a skin
+// without inverseBindMatrices (optional by the specification) is a null dereference, an
+// animation output shorter than its input is read past its end, a triangle strip of fewer than
+// 3 vertices allocates 2^64 faces, a node cycle recurses without end. The document is checked
+// here against the specification's structure (every index in range and of the right kind, every
+// accessor inside its buffer view, every view inside its buffer, every buffer backed by data),
+// plus the few valid things Assimp 5.2 cannot read, each named in its message.
+
+using Json = nlohmann::json;
+
+// glTF is shallow (a dozen levels with extras); a deeper document only exercises recursion.
+constexpr int kGltfMaxDepth = 64;
+// Assimp keeps names in aiString (1024 bytes) and appends "-<primitive>" to a mesh's name
+// without checking that it fits.
+constexpr size_t kGltfMaxName = 1000;
+// Node hierarchies are walked recursively by Assimp and by the loader.
+constexpr size_t kGltfMaxNodeDepth = 1000;
+
+// The deepest nesting of arrays and objects, counted outside strings, capped at kGltfMaxDepth+1.
+int jsonDepth(std::string_view text) {
+  int depth = 0, deepest = 0;
+  bool in_string = false, escaped = false;
+  for (const char c : text) {
+    if (in_string) {
+      if (escaped) {
+        escaped = false;
+      } else if (c == '\\') {
+        escaped = true;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+      if (deepest > kGltfMaxDepth) return deepest;
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
+class GltfChecker {
+ public:
+  GltfChecker(const Json& doc, uint64_t bin_size, bool has_bin, const std::string& directory,
+              bool from_memory)
+      : doc_(doc),
+        bin_size_(bin_size),
+        has_bin_(has_bin),
+        directory_(directory),
+        from_memory_(from_memory) {}
+
+  std::string run() {
+    if (!doc_.is_object()) return "the document is not a JSON object";
+    if (!checkAsset() || !checkExtensions() || !collectCounts() || !checkNames(doc_, 0) ||
+        !checkBuffers() || !checkBufferViews() || !checkAccessors() || !checkImages() ||
+        !checkTextures() || !checkMaterials() || !checkMeshes() || !checkSkins() ||
+        !checkCameras() || !checkNodes() || !checkScenes() || !checkAnimations())
+      return problem_;
+    return {};
+  }
+
+ private:
+  bool fail(const std::string& problem) {
+    if (problem_.empty()) problem_ = problem;
+    return false;
+  }
+
+  // The top-level array `key` (absent: empty), or a failure if it is not an array of objects.
+  bool list(const char* key, const Json** out) {
+    static const Json kEmpty = Json::array();
+    *out = &kEmpty;
+    const auto it = doc_.find(key);
+    if (it == doc_.end()) return true;
+    if (!it->is_array()) return fail(std::string("'") + key + "' is not an array");
+    for (size_t i = 0; i < it->size(); ++i)
+      if (!(*it)[i].is_object()) return fail(std::string(key) + "[" + std::to_string(i) + "] is not an object");
+    *out = &*it;
+    return true;
+  }
+
+  static bool isCount(const Json& v) { return v.is_number_integer() && v.get<int64_t>() >= 0; }
+
+  // `object[key]` must be a non-negative integer below `count` (absent is fine unless required).
+  bool index(const Json& object, const char* key, const std::string& where, size_t count,
+             const char* of, bool required, int64_t* out = nullptr) {
+    const auto it = object.find(key);
+    if (it == object.end()) {
+      if (required) return fail(where + " has no '" + key + "'");
+      if (out != nullptr) *out = -1;
+      return true;
+    }
+    return indexValue(*it, where + "." + key, count, of, out);
+  }
+
+  bool indexValue(const Json& v, const std::string& where, size_t count, const char* of,
+                  int64_t* out = nullptr) {
+    if (!isCount(v)) return fail(where + " is not an index");
+    const int64_t i = v.get<int64_t>();
+    if (static_cast<uint64_t>(i) >= count)
+      return fail(where + " " + std::to_string(i) + " out of range (" + std::to_string(count) +
+                  " " + of + ")");
+    if (out != nullptr) *out = i;
+    return true;
+  }
+
+  bool numberArray(const Json& object, const char* key, const std::string& where, size_t size) {
+    const auto it = object.find(key);
+    if (it == object.end()) return true;
+    if (!it->is_array() || it->size() != size)
+      return fail(where + "." + key + " is not an array of " + std::to_string(size) + " numbers");
+    for (const Json& n : *it)
+      if (!n.is_number()) return fail(where + "." + key + " holds a non-number");
+    return true;
+  }
+
+  bool checkAsset() {
+    const auto asset = doc_.find("asset");
+    if (asset == doc_.end() || !asset->is_object()) return fail("no 'asset' object");
+    const auto version = asset->find("version");
+    if (version == asset->end() || !version->is_string()) return fail("asset has no version");
+    const std::string v = version->get<std::string>();
+    // Assimp hands glTF 1.0 to a different importer.
+    if (v.empty() || v[0] != '2') return fail("glTF version '" + v + "' is not 2.x");
+    return true;
+  }
+
+  bool checkExtensions() {
+    for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
+      const auto it = doc_.find(key);
+      if (it == doc_.end()) continue;
+      if (!it->is_array()) return fail(std::string("'") + key + "' is not an array");
+      for (const Json& e : *it) {
+        if (!e.is_string()) return fail(std::string("'") + key + "' holds a non-string");
+        const std::string name = e.get<std::string>();
+        // Draco data is decoded by a library whose input is not checked here; lights index an
+        // array Assimp sizes separately from the nodes that name them.
+        if (name == "KHR_draco_mesh_compression" || name == "KHR_lights_punctual")
+          return fail("extension " + name + " is not supported");
+      }
+    }
+    return true;
+  }
+
+  bool collectCounts() {
+    return list("buffers", &buffers_) && list("bufferViews", &views_) &&
+           list("accessors", &accessors_) && list("images", &images_) &&
+           list("samplers", &samplers_) && list("textures", &textures_) &&
+           list("materials", &materials_) && list("meshes", &meshes_) && list("skins", &skins_) &&
+           list("cameras", &cameras_) && list("nodes", &nodes_) && list("scenes", &scenes_) &&
+           list("animations", &animations_);
+  }
+
+  // Every "name" anywhere, bounded; the walk is bounded by jsonDepth.
+  bool checkNames(const Json& v, int depth) {
+    if (v.is_object()) {
+      for (auto it = v.begin(); it != v.end(); ++it) {
+        if (it.key() == "name" && it->is_string() && it->get_ref<const std::string&>().size() > kGltfMaxName)
+          return fail("a name longer than " + std::to_string(kGltfMaxName) + " bytes");
+        if (!checkNames(*it, depth + 1)) return false;
+      }
+    } else if (v.is_array()) {
+      for (const Json& e : v)
+        if (!checkNames(e, depth + 1)) return false;
+    }
+    return true;
+  }
+
+  bool checkBuffers() {
+    for (size_t b = 0; b < buffers_->size(); ++b) {
+      const Json& buffer = (*buffers_)[b];
+      const std::string where = "buffers[" + std::to_string(b) + "]";
+      const auto length = buffer.find("byteLength");
+      if (length == buffer.end() || !isCount(*length) || length->get<int64_t>() == 0)
+        return fail(where + " has no positive byteLength");
+      const uint64_t byte_length = length->get<uint64_t>();
+      buffer_lengths_.push_back(byte_length);
+      const auto uri = buffer.find("uri");
+      if (uri == buffer.end()) {
+        // Only a .glb's first buffer may leave the uri out: it is the BIN chunk.
+        if (b != 0 || !has_bin_) return fail(where + " has no uri and there is no BIN chunk");
+        if (byte_length > bin_size_)
+          return fail(where + " byteLength " + std::to_string(byte_length) +
+                      " is more than the BIN chunk's " + std::to_string(bin_size_) + " bytes");
+        continue;
+      }
+      if (!uri->is_string()) return fail(where + ".uri is not a string");
+      const std::string& text = uri->get_ref<const std::string&>();
+      if (text.rfind("data:", 0) == 0) {
+        uint64_t decoded = 0;
+        if (!base64Length(text, &decoded))
+          return fail(where + ".uri is a data URI without valid base64 data");
+        if (decoded < byte_length)
+          return fail(where + " byteLength " + std::to_string(byte_length) + " but its data holds " +
+                      std::to_string(decoded) + " bytes");
+        continue;
+      }
+      if (!fileBacked(text, byte_length, where)) return false;
+    }
+    return true;
+  }
+
+  // The decoded length of a data URI's base64 payload; false if it is not valid base64.
+  static bool base64Length(const std::string& uri, uint64_t* decoded) {
+    const size_t comma = uri.find(',');
+    if (comma == std::string::npos || uri.compare(comma - std::min<size_t>(comma, 7),
+                                                  std::min<size_t>(comma, 7), ";base64") != 0)
+      return false;
+    size_t n = uri.size() - comma - 1, padding = 0;
+    for (size_t i = comma + 1; i < uri.size(); ++i) {
+      const char c = uri[i];
+      const bool alphabet = std::isalnum(static_cast<unsigned char>(c)) || c == '+' || c == '/';
+      if (c == '=' && i + 2 >= uri.size()) {
+        ++padding;
+      } else if (!alphabet || padding > 0) {
+        return false;
+      }
+    }
+    if (n % 4 != 0) return false;
+    *decoded = n / 4 * 3 - padding;
+    return true;
+  }
+
+  // A buffer in a file next to the .gltf: only when loading by path, only a plain relative
+  // name inside the file's directory, and the file must hold byteLength bytes.
+  bool fileBacked(const std::string& uri, uint64_t byte_length, const std::string& where) {
+    if (from_memory_)
+      return fail(where + " refers to the file '" + uri +
+                  "', which a load from memory cannot resolve");
+    if (uri.empty() || uri[0] == '/' || uri.find(':') != std::string::npos ||
+        uri.find('\\') != std::string::npos || uri.find("..") != std::string::npos)
+      return fail(where + ".uri '" + uri + "' is not a relative file name");
+    std::error_code error;
+    const std::filesystem::path file = std::filesystem::path(directory_) / uri;
+    const uintmax_t file_size = std::filesystem::file_size(file, error);
+    if (error) return fail(where + " refers to '" + uri + "', which cannot be read");
+    if (file_size < byte_length)
+      return fail(where + " byteLength " + std::to_string(byte_length) + " but '" + uri +
+                  "' holds " + std::to_string(file_size) + " bytes");
+    return true;
+  }
+
+  bool checkBufferViews() {
+    for (size_t v = 0; v < views_->size(); ++v) {
+      const Json& view = (*views_)[v];
+      const std::string where = "bufferViews[" + std::to_string(v) + "]";
+      int64_t buffer = 0;
+      if (!index(view, "buffer", where, buffers_->size(), "buffers", true, &buffer)) return false;
+      const auto offset = view.find("byteOffset");
+      const auto length = view.find("byteLength");
+      const auto stride = view.find("byteStride");
+      if (offset != view.end() && !isCount(*offset)) return fail(where + ".byteOffset is not a count");
+      if (length == view.end() || !isCount(*length) || length->get<int64_t>() == 0)
+        return fail(where + " has no positive byteLength");
+      const uint64_t start = offset == view.end() ? 0 : offset->get<uint64_t>();
+      const uint64_t size = length->get<uint64_t>();
+      const uint64_t available = buffer_lengths_[static_cast<size_t>(buffer)];
+      if (start > available || size > available - start)
+        return fail(where + " (bytes " + std::to_string(start) + " + " + std::to_string(size) +
+                    ") is outside buffer " + std::to_string(buffer) + " of " +
+                    std::to_string(available) + " bytes");
+      uint64_t byte_stride = 0;
+      if (stride != view.end()) {
+        if (!isCount(*stride) || stride->get<int64_t>() < 4 || stride->get<int64_t>() > 252 ||
+            stride->get<int64_t>() % 4 != 0)
+          return fail(where + ".byteStride is not a multiple of 4 in [4, 252]");
+        byte_stride = stride->get<uint64_t>();
+      }
+      view_sizes_.push_back(size);
+      view_strides_.push_back(byte_stride);
+    }
+    return true;
+  }
+
+  struct AccessorInfo {
+    std::string type;       // SCALAR, VEC2, ..., MAT4
+    int component = 0;      // componentType
+    bool normalized = false;
+    uint64_t count = 0;
+  };
+
+  bool checkAccessors() {
+    for (size_t a = 0; a < accessors_->size(); ++a) {
+      const Json& accessor = (*accessors_)[a];
+      const std::string where = "accessors[" + std::to_string(a) + "]";
+      if (accessor.contains("sparse")) return fail(where + ": sparse accessors are not supported");
+      int64_t view = 0;
+      // Without a view the specification means zeros; Assimp 5.2 reads through a null pointer.
+      if (!index(accessor, "bufferView", where, views_->size(), "bufferViews", true, &view))
+        return false;
+      AccessorInfo info;
+      const auto component = accessor.find("componentType");
+      const auto type = accessor.find("type");
+      const auto count = accessor.find("count");
+      const auto offset = accessor.find("byteOffset");
+      const auto normalized = accessor.find("normalized");
+      if (component == accessor.end() || !component->is_number_integer())
+        return fail(where + " has no componentType");
+      info.component = static_cast<int>(component->get<int64_t>());
+      const uint64_t component_size = componentSize(info.component);
+      if (component_size == 0)
+        return fail(where + ".componentType " + std::to_string(info.component) + " is not a glTF type");
+      if (type == accessor.end() || !type->is_string()) return fail(where + " has no type");
+      info.type = type->get<std::string>();
+      const uint64_t components = componentCount(info.type);
+      if (components == 0) return fail(where + ".type '" + info.type + "' is not a glTF type");
+      if (count == accessor.end() || !isCount(*count) || count->get<int64_t>() == 0)
+        return fail(where + " has no positive count");
+      info.count = count->get<uint64_t>();
+      if (offset != accessor.end() && !isCount(*offset)) return fail(where + ".byteOffset is not a count");
+      if (normalized != accessor.end()) {
+        if (!normalized->is_boolean()) return fail(where + ".normalized is not a boolean");
+        info.normalized = normalized->get<bool>();
+      }
+      const uint64_t element = component_size * components;
+      const uint64_t stride = view_strides_[static_cast<size_t>(view)] != 0
+                                  ? view_strides_[static_cast<size_t>(view)]
+                                  : element;
+      if (stride < element)
+        return fail(where + ": elements of " + std::to_string(element) + " bytes in a view of stride " +
+                    std::to_string(stride));
+      const uint64_t start = offset == accessor.end() ? 0 : offset->get<uint64_t>();
+      const uint64_t available = view_sizes_[static_cast<size_t>(view)];
+      // count is at most 2^63 and the view a few GB at most, so the product is checked first.
+      if (start > available || info.count - 1 > (available - start) / stride ||
+          (info.count - 1) * stride + element > available - start)
+        return fail(where + " (" + std::to_string(info.count) + " x " + std::to_string(element) +
+                    " bytes from byte " + std::to_string(start) + ") is outside bufferView " +
+                    std::to_string(view) + " of " + std::to_string(available) + " bytes");
+      accessor_info_.push_back(info);
+    }
+    return true;
+  }
+
+  static uint64_t componentSize(int type) {
+    switch (type) {
+      case 5120: case 5121: return 1;  // byte, unsigned byte
+      case 5122: case 5123: return 2;  // short, unsigned short
+      case 5125: case 5126: return 4;  // unsigned int, float
+      default: return 0;
+    }
+  }
+  static uint64_t componentCount(const std::string& type) {
+    if (type == "SCALAR") return 1;
+    if (type == "VEC2") return 2;
+    if (type == "VEC3") return 3;
+    if (type == "VEC4") return 4;
+    if (type == "MAT2") return 4;
+    if (type == "MAT3") return 9;
+    if (type == "MAT4") return 16;
+    return 0;
+  }
+
+  // The accessor `object[key]` (required), with its type one of `types` and its component type
+  // float or, if `integers` names them, one of those (normalized where the specification says).
+  bool typedAccessor(const Json& object, const char* key, const std::string& where,
+                     std::initializer_list<const char*> types, std::initializer_list<int> components,
+                     const AccessorInfo** out) {
+    int64_t a = 0;
+    if (!index(object, key, where, accessors_->size(), "accessors", true, &a)) return false;
+    const AccessorInfo& info = accessor_info_[static_cast<size_t>(a)];
+    bool type_ok = false, component_ok = false;
+    for (const char* t : types) type_ok = type_ok || info.type == t;
+    for (const int c : components) component_ok = component_ok || info.component == c;
+    if (!type_ok || !component_ok)
+      return fail(where + "." + key + ": accessor " + std::to_string(a) + " is " + info.type +
+                  " of component type " + std::to_string(info.component) +
+                  ", which this use does not allow");
+    *out = &info;
+    return true;
+  }
+
+  bool checkImages() {
+    for (size_t i = 0; i < images_->size(); ++i) {
+      const Json& image = (*images_)[i];
+      const std::string where = "images[" + std::to_string(i) + "]";
+      if (!index(image, "bufferView", where, views_->size(), "bufferViews", false)) return false;
+      const auto uri = image.find("uri");
+      if (uri != image.end() && !uri->is_string()) return fail(where + ".uri is not a string");
+      if (uri == image.end() && !image.contains("bufferView"))
+        return fail(where + " has neither uri nor bufferView");
+    }
+    return true;
+  }
+
+  bool checkTextures() {
+    for (size_t t = 0; t < textures_->size(); ++t) {
+      const Json& texture = (*textures_)[t];
+      const std::string where = "textures[" + std::to_string(t) + "]";
+      if (!index(texture, "source", where, images_->size(), "images", false) ||
+          !index(texture, "sampler", where, samplers_->size(), "samplers", false))
+        return false;
+    }
+    return true;
+  }
+
+  // Texture references sit in objects named "...Texture" anywhere inside a material (core and
+  // extensions alike), each with an "index" and an optional "texCoord".
+  bool checkTextureRefs(const Json& v, const std::string& where, int depth) {
+    if (!v.is_object()) return true;
+    for (auto it = v.begin(); it != v.end(); ++it) {
+      const std::string& key = it.key();
+      const std::string here = where + "." + key;
+      const bool texture = key.size() >= 7 && key.compare(key.size() - 7, 7, "Texture") == 0;
+      if (texture) {
+        if (!it->is_object()) return fail(here + " is not an object");
+        if (!index(*it, "index", here, textures_->size(), "textures", true)) return false;
+        const auto coord = it->find("texCoord");
+        if (coord != it->end() && (!isCount(*coord) || coord->get<int64_t>() > 7))
+          return fail(here + ".texCoord is not a texture coordinate set");
+      }
+      if (depth < kGltfMaxDepth && !checkTextureRefs(*it, here, depth + 1)) return false;
+    }
+    return true;
+  }
+
+  bool checkMaterials() {
+    for (size_t m = 0; m < materials_->size(); ++m)
+      if (!checkTextureRefs((*materials_)[m], "materials[" + std::to_string(m) + "]", 0))
+        return false;
+    return true;
+  }
+
+  bool checkMeshes() {
+    static const int kFloat = 5126, kUByte = 5121, kUShort = 5123, kUInt = 5125;
+    for (size_t m = 0; m < meshes_->size(); ++m) {
+      const Json& mesh = (*meshes_)[m];
+      const std::string mesh_where = "meshes[" + std::to_string(m) + "]";
+      const auto primitives = mesh.find("primitives");
+      if (primitives == mesh.end() || !primitives->is_array() || primitives->empty())
+        return fail(mesh_where + " has no primitives");
+      for (size_t p = 0; p < primitives->size(); ++p) {
+        const Json& primitive = (*primitives)[p];
+        const std::string where = mesh_where + ".primitives[" + std::to_string(p) + "]";
+        if (!primitive.is_object()) return fail(where + " is not an object");
+        if (primitive.contains("targets")) return fail(where + ": morph targets are not supported");
+        if (!index(primitive, "material", where, materials_->size(), "materials", false))
+          return false;
+        const auto attributes = primitive.find("attributes");
+        if (attributes == primitive.end() || !attributes->is_object())
+          return fail(where + " has no attributes");
+        const AccessorInfo* position = nullptr;
+        if (!typedAccessor(*attributes, "POSITION", where + ".attributes", {"VEC3"}, {kFloat},
+                           &position))
+          return false;
+        for (auto it = attributes->begin(); it != attributes->end(); ++it) {
+          const std::string& name = it.key();
+          const std::string here = where + ".attributes";
+          const AccessorInfo* info = nullptr;
+          bool ok = true;
+          if (name == "NORMAL") {
+            ok = typedAccessor(*attributes, "NORMAL", here, {"VEC3"}, {kFloat}, &info);
+          } else if (name == "TANGENT") {
+            ok = typedAccessor(*attributes, "TANGENT", here, {"VEC4"}, {kFloat}, &info);
+          } else if (name.rfind("TEXCOORD_", 0) == 0) {
+            ok = typedAccessor(*attributes, name.c_str(), here, {"VEC2"}, {kFloat, kUByte, kUShort},
+                               &info);
+          } else if (name.rfind("COLOR_", 0) == 0) {
+            ok = typedAccessor(*attributes, name.c_str(), here, {"VEC3", "VEC4"},
+                               {kFloat, kUByte, kUShort}, &info);
+          } else if (name.rfind("JOINTS_", 0) == 0) {
+            ok = typedAccessor(*attributes, name.c_str(), here, {"VEC4"}, {kUByte, kUShort}, &info);
+          } else if (name.rfind("WEIGHTS_", 0) == 0) {
+            ok = typedAccessor(*attributes, name.c_str(), here, {"VEC4"}, {kFloat, kUByte, kUShort},
+                               &info);
+          } else {
+            int64_t unused = 0;
+            ok = indexValue(*it, here + "." + name, accessors_->size(), "accessors", &unused);
+            if (ok) info = &accessor_info_[static_cast<size_t>(unused)];
+          }
+          if (!ok) return false;
+          // Every attribute of a primitive describes the same vertices.
+          if (info->count != position->count)
+            return fail(here + "." + name + " has " + std::to_string(info->count) +
+                        " elements, POSITION " + std::to_string(position->count));
+        }
+        const auto mode_it = primitive.find("mode");
+        int64_t mode = 4;
+        if (mode_it != primitive.end()) {
+          if (!mode_it->is_number_integer() || mode_it->get<int64_t>() < 0 ||
+              mode_it->get<int64_t>() > 6)
+            return fail(where + ".mode is not a glTF primitive mode");
+          mode = mode_it->get<int64_t>();
+        }
+        uint64_t elements = position->count;
+        if (primitive.contains("indices")) {
+          const AccessorInfo* indices = nullptr;
+          if (!typedAccessor(primitive, "indices", where, {"SCALAR"}, {kUByte, kUShort, kUInt},
+                             &indices))
+            return false;
+          elements = indices->count;
+        }
+        // Assimp sizes strips and fans as count - 2 faces and loops as count - 1 edges.
+        const uint64_t minimum = mode == 5 || mode == 6 ? 3 : (mode == 2 || mode == 3) ? 2 : 1;
+        if (elements < minimum)
+          return fail(where + ": " + std::to_string(elements) + " vertices for primitive mode " +
+                      std::to_string(mode));
+      }
+    }
+    return true;
+  }
+
+  bool checkSkins() {
+    for (size_t s = 0; s < skins_->size(); ++s) {
+      const Json& skin = (*skins_)[s];
+      const std::string where = "skins[" + std::to_string(s) + "]";
+      const auto joints = skin.find("joints");
+      if (joints == skin.end() || !joints->is_array() || joints->empty())
+        return fail(where + " has no joints");
+      for (size_t j = 0; j < joints->size(); ++j)
+        if (!indexValue((*joints)[j], where + ".joints[" + std::to_string(j) + "]", nodes_->size(),
+                        "nodes"))
+          return false;
+      if (!index(skin, "skeleton", where, nodes_->size(), "nodes", false)) return false;
+      // Optional in the specification (identity matrices); Assimp 5.2 dereferences it anyway.
+      if (!skin.contains("inverseBindMatrices"))
+        return fail(where + " has no inverseBindMatrices, which Assimp 5.2 cannot do without");
+      const AccessorInfo* matrices = nullptr;
+      if (!typedAccessor(skin, "inverseBindMatrices", where, {"MAT4"}, {5126}, &matrices))
+        return false;
+      if (matrices->count < joints->size())
+        return fail(where + ".inverseBindMatrices has " + std::to_string(matrices->count) +
+                    " matrices for " + std::to_string(joints->size()) + " joints");
+    }
+    return true;
+  }
+
+  bool checkCameras() {
+    for (size_t c = 0; c < cameras_->size(); ++c) {
+      const Json& camera = (*cameras_)[c];
+      const std::string where = "cameras[" + std::to_string(c) + "]";
+      const auto type = camera.find("type");
+      if (type == camera.end() || !type->is_string()) return fail(where + " has no type");
+      const std::string t = type->get<std::string>();
+      if (t != "perspective" && t != "orthographic") return fail(where + ".type '" + t + "'");
+      const auto params = camera.find(t);
+      if (params == camera.end() || !params->is_object())
+        return fail(where + " has no '" + t + "' object");
+    }
+    return true;
+  }
+
+  bool checkNodes() {
+    const size_t n = nodes_->size();
+    std::vector<int64_t> parent(n, -1);
+    for (size_t i = 0; i < n; ++i) {
+      const Json& node = (*nodes_)[i];
+      const std::string where = "nodes[" + std::to_string(i) + "]";
+      int64_t mesh = -1, skin = -1;
+      if (!index(node, "mesh", where, meshes_->size(), "meshes", false, &mesh) ||
+          !index(node, "skin", where, skins_->size(), "skins", false, &skin) ||
+          !index(node, "camera", where, cameras_->size(), "cameras", false) ||
+          !numberArray(node, "matrix", where, 16) || !numberArray(node, "translation", where, 3) ||
+          !numberArray(node, "rotation", where, 4) || !numberArray(node, "scale", where, 3))
+        return false;
+      if (skin >= 0 && mesh < 0) return fail(where + " has a skin but no mesh");
+      const auto children = node.find("children");
+      if (children == node.end()) continue;
+      if (!children->is_array()) return fail(where + ".children is not an array");
+      for (size_t c = 0; c < children->size(); ++c) {
+        int64_t child = 0;
+        if (!indexValue((*children)[c], where + ".children[" + std::to_string(c) + "]", n, "nodes",
+                        &child))
+          return false;
+        // A tree: one parent per node (this also rules out a node being its own child twice).
+        if (parent[static_cast<size_t>(child)] >= 0)
+          return fail("node " + std::to_string(child) + " is a child of nodes " +
+                      std::to_string(parent[static_cast<size_t>(child)]) + " and " +
+                      std::to_string(i));
+        parent[static_cast<size_t>(child)] = static_cast<int64_t>(i);
+      }
+    }
+    // With one parent each, a cycle is a chain of parents that never reaches a root; the walk
+    // up from each node also bounds the depth.
+    for (size_t i = 0; i < n; ++i) {
+      size_t depth = 0;
+      for (int64_t p = parent[i]; p >= 0; p = parent[static_cast<size_t>(p)]) {
+        if (++depth > std::min(n, kGltfMaxNodeDepth))
+          return fail("node " + std::to_string(i) + " is in a cycle of children, or deeper than " +
+                      std::to_string(kGltfMaxNodeDepth));
+      }
+    }
+    node_parents_ = std::move(parent);
+    return true;
+  }
+
+  bool checkScenes() {
+    for (size_t s = 0; s < scenes_->size(); ++s) {
+      const Json& scene = (*scenes_)[s];
+      const std::string where = "scenes[" + std::to_string(s) + "]";
+      const auto nodes = scene.find("nodes");
+      if (nodes == scene.end()) continue;
+      if (!nodes->is_array()) return fail(where + ".nodes is not an array");
+      for (size_t i = 0; i < nodes->size(); ++i) {
+        int64_t node = 0;
+        if (!indexValue((*nodes)[i], where + ".nodes[" + std::to_string(i) + "]",
+                        nodes_->size(), "nodes", &node))
+          return false;
+        if (node_parents_[static_cast<size_t>(node)] >= 0)
+          return fail(where + ".nodes[" + std::to_string(i) + "] names node " +
+                      std::to_string(node) + ", which has a parent");
+      }
+    }
+    return index(doc_, "scene", "the document", scenes_->size(), "scenes", false);
+  }
+
+  bool checkAnimations() {
+    for (size_t a = 0; a < animations_->size(); ++a) {
+      const Json& animation = (*animations_)[a];
+      const std::string where = "animations[" + std::to_string(a) + "]";
+      const auto samplers = animation.find("samplers");
+      const auto channels = animation.find("channels");
+      if (samplers == animation.end() || !samplers->is_array() || channels == animation.end() ||
+          !channels->is_array())
+        return fail(where + " has no samplers or no channels");
+      for (size_t c = 0; c < channels->size(); ++c) {
+        const Json& channel = (*channels)[c];
+        const std::string here = where + ".channels[" + std::to_string(c) + "]";
+        if (!channel.is_object()) return fail(here + " is not an object");
+        int64_t sampler_index = 0;
+        if (!index(channel, "sampler", here, samplers->size(), "samplers", true, &sampler_index))
+          return false;
+        const auto target = channel.find("target");
+        if (target == channel.end() || !target->is_object()) return fail(here + " has no target");
+        if (!index(*target, "node", here + ".target", nodes_->size(), "nodes", true)) return false;
+        const auto path = target->find("path");
+        if (path == target->end() || !path->is_string()) return fail(here + ".target has no path");
+        const std::string p = path->get<std::string>();
+        if (p == "weights") return fail(here + ": morph target weights are not supported");
+        if (p != "translation" && p != "rotation" && p != "scale")
+          return fail(here + ".target.path '" + p + "' is not a glTF path");
+        const Json& sampler = (*samplers)[static_cast<size_t>(sampler_index)];
+        const std::string at = where + ".samplers[" + std::to_string(sampler_index) + "]";
+        if (!sampler.is_object()) return fail(at + " is not an object");
+        const AccessorInfo* input = nullptr;
+        const AccessorInfo* output = nullptr;
+        const bool rotation = p == "rotation";
+        if (!typedAccessor(sampler, "input", at, {"SCALAR"}, {5126}, &input) ||
+            !typedAccessor(sampler, "output", at, {rotation ? "VEC4" : "VEC3"},
+                           rotation ? std::initializer_list<int>{5126, 5120, 5121, 5122, 5123}
+                                    : std::initializer_list<int>{5126},
+                           &output))
+          return false;
+        const auto interpolation = sampler.find("interpolation");
+        std::string mode = "LINEAR";
+        if (interpolation != sampler.end()) {
+          if (!interpolation->is_string()) return fail(at + ".interpolation is not a string");
+          mode = interpolation->get<std::string>();
+        }
+        if (mode != "LINEAR" && mode != "STEP" && mode != "CUBICSPLINE")
+          return fail(at + ".interpolation '" + mode + "' is not a glTF interpolation");
+        // One output per key, three (in-tangent, value, out-tangent) for cubic splines; Assimp
+        // reads that many without looking at the output's count.
+        const uint64_t needed = input->count * (mode == "CUBICSPLINE" ? 3 : 1);
+        if (output->count < needed)
+          return fail(at + " has " + std::to_string(input->count) + " keys but " +
+                      std::to_string(output->count) + " output values");
+      }
+    }
+    return true;
+  }
+
+  const Json& doc_;
+  const uint64_t bin_size_;
+  const bool has_bin_;
+  const std::string directory_;
+  const bool from_memory_;
+  std::string problem_;
+  const Json* buffers_ = nullptr;
+  const Json* views_ = nullptr;
+  const Json* accessors_ = nullptr;
+  const Json* images_ = nullptr;
+  const Json* samplers_ = nullptr;
+  const Json* textures_ = nullptr;
+  const Json* materials_ = nullptr;
+  const Json* meshes_ = nullptr;
+  const Json* skins_ = nullptr;
+  const Json* cameras_ = nullptr;
+  const Json* nodes_ = nullptr;
+  const Json* scenes_ = nullptr;
+  const Json* animations_ = nullptr;
+  std::vector<uint64_t> buffer_lengths_, view_sizes_, view_strides_;
+  std::vector<AccessorInfo> accessor_info_;
+  std::vector<int64_t> node_parents_;
+};
+
+// Parses JSON refusing what rapidjson (Assimp's parser) reads differently: a key given twice
+// in one object (rapidjson takes the first, nlohmann the last).
+bool parseGltfJson(std::string_view text, Json* out, std::string* problem) {
+  if (jsonDepth(text) > kGltfMaxDepth) {
+    *problem = "JSON nested deeper than " + std::to_string(kGltfMaxDepth) + " levels";
+    return false;
+  }
+  std::vector<std::vector<std::string>> keys;
+  std::string duplicate;
+  const auto callback = [&](int /*depth*/, Json::parse_event_t event, Json& parsed) {
+    if (event == Json::parse_event_t::object_start) {
+      keys.emplace_back();
+    } else if (event == Json::parse_event_t::object_end) {
+      if (!keys.empty()) keys.pop_back();
+    } else if (event == Json::parse_event_t::key && !keys.empty()) {
+      const std::string& key = parsed.get_ref<const std::string&>();
+      std::vector<std::string>& seen = keys.back();
+      if (duplicate.empty() && std::find(seen.begin(), seen.end(), key) != seen.end())
+        duplicate = key;
+      seen.push_back(key);
+    }
+    return true;
+  };
+  try {
+    *out = Json::parse(text.begin(), text.end(), callback);
+  } catch (const Json::parse_error& e) {
+    // nlohmann also refuses what is not UTF-8, as glTF requires; rapidjson would read it.
+    *problem = "the JSON does not parse (byte " + std::to_string(e.byte) + ")";
+    return false;
+  } catch (const Json::exception& e) {
+    // A number beyond double's range (out_of_range 406).
+    *problem = std::string("the JSON does not parse: ") + e.what();
+    return false;
+  }
+  if (!duplicate.empty()) {
+    *problem = "the key '" + duplicate + "' appears twice in one object";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::string checkGltf(const char* data, size_t size, bool binary, const std::string& directory,
+                      bool from_memory) {
+  std::string_view json(data, size);
+  uint64_t bin_size = 0;
+  bool has_bin = false;
+  if (binary) {
+    if (std::string problem = checkGlb(data, size); !problem.empty()) return problem;
+    // checkGlb proved the chunk lengths; the first chunk must be the JSON, a second the BIN.
+    uint32_t length = 0, type = 0;
+    std::memcpy(&length, data + 12, 4);
+    std::memcpy(&type, data + 16, 4);
+    if (type != 0x4E4F534Au) return "the first chunk is not JSON";
+    json = std::string_view(data + 20, length);
+    const size_t next = 20 + size_t{length};
+    uint32_t total = 0;
+    std::memcpy(&total, data + 8, 4);
+    if (total >= next + 8) {
+      std::memcpy(&length, data + next, 4);
+      std::memcpy(&type, data + next + 4, 4);
+      if (type == 0x004E4942u) {
+        has_bin = true;
+        bin_size = length;
+      }
+    }
+  }
+  Json doc;
+  std::string problem;
+  if (!parseGltfJson(json, &doc, &problem)) return problem;
+  return GltfChecker(doc, bin_size, has_bin, directory, from_memory).run();
 }
 
 }  // namespace vertexpipe::io::detail
