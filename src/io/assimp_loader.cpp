@@ -37,9 +37,14 @@ std::pair<unsigned, double> bracket(const Key* keys, unsigned count, double tick
   if (ticks >= keys[count - 1].mTime) return {count - 1, 0.0};
   const Key* next = std::upper_bound(keys, keys + count, ticks,
                                      [](double t, const Key& k) { return t < k.mTime; });
+  // Key times out of order or NaN (a file's, unchecked by Assimp) leave the search's answer
+  // anywhere in [keys, keys + count]: keep it to a pair of keys and the blend to [0, 1].
+  if (next == keys) return {0, 0.0};
+  if (next == keys + count) return {count - 1, 0.0};
   const unsigned i = static_cast<unsigned>(next - keys) - 1;
   const double span = keys[i + 1].mTime - keys[i].mTime;
-  return {i, span > 0.0 ? (ticks - keys[i].mTime) / span : 0.0};
+  const double f = span > 0.0 ? (ticks - keys[i].mTime) / span : 0.0;
+  return {i, f >= 0.0 ? std::min(f, 1.0) : 0.0};
 }
 
 glm::dvec3 sampleVector(const aiVectorKey* keys, unsigned count, double ticks,
@@ -368,6 +373,10 @@ Result loadWithAssimp(const char* data, size_t size, const std::string& path,
         path.empty() ? std::string() : std::filesystem::path(path).parent_path().string();
     if (std::string problem = checkGltf(data, size, extension == "glb", directory, path.empty());
         !problem.empty())
+      return Result::failure(name + ": " + problem);
+  }
+  if (extension == "x") {
+    if (std::string problem = checkX(data, size, options.max_vertices); !problem.empty())
       return Result::failure(name + ": " + problem);
   }
   try {

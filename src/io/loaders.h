@@ -41,6 +41,9 @@ std::string checkGlb(const char* data, size_t size);
 // memory (`from_memory`) may have none.
 std::string checkGltf(const char* data, size_t size, bool binary, const std::string& directory,
                       bool from_memory);
+// Run before Assimp sees a .x: only the text flavour, walked with Assimp's grammar, its counts
+// bounded by the file and its indices by what they index.
+std::string checkX(const char* data, size_t size, size_t max_vertices);
 
 Result loadWithOpenMesh(const char* data, size_t size, const std::string& name,
                         const std::string& extension, const LoadOptions& options,

@@ -1674,4 +1674,437 @@ std::string checkGltf(const char* data, size_t size, bool binary, const std::str
   return GltfChecker(doc, bin_size, has_bin, directory, from_memory).run();
 }
 
+namespace {
+
+// ---- DirectX .x, text flavour ----
+//
+// Assimp's XFileParser sizes its arrays from the counts in the file before reading the elements
+// (a 4 kB file declaring 240 million vertices allocates 2.9 GB), accepts face indices equal to
+// the vertex count, and never compares normal-face or skin-weight indices with anything, which
+// its converter then uses as array indices. This walk follows the parser's grammar and its
+// tokenizer (words end at white space or at ; , { }, comments start with // or #) and checks
+// each count against the bytes left (every element takes at least two) and each index against
+// what it indexes.
+class XTextChecker {
+ public:
+  XTextChecker(const char* data, size_t size, size_t max_vertices)
+      : p_(data), end_(data + size), max_vertices_(max_vertices) {}
+
+  std::string run() {
+    // The 16-byte header ("xof 0303txt 0032"), then the rest of its line.
+    p_ += 16;
+    untilEndOfLine();
+    while (true) {
+      const std::string name = token();
+      if (!problem_.empty()) return problem_;
+      if (name.empty()) break;
+      bool ok = true;
+      if (name == "template") {
+        ok = templateObject();
+      } else if (name == "Frame") {
+        ok = frame(0);
+      } else if (name == "Mesh") {
+        ok = mesh();
+      } else if (name == "AnimTicksPerSecond") {
+        ok = head() && readInt() && closingBrace();
+      } else if (name == "AnimationSet") {
+        ok = animationSet();
+      } else if (name == "Material") {
+        ok = material();
+      } else if (name != "}") {
+        ok = unknownObject();
+      }
+      if (!ok) return problem_;
+    }
+    return problem_;
+  }
+
+ private:
+  bool fail(const std::string& what) {
+    if (problem_.empty()) problem_ = "line " + std::to_string(line_) + ": " + what;
+    return false;
+  }
+  size_t left() const { return static_cast<size_t>(end_ - p_); }
+  static bool space(char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; }
+
+  void untilEndOfLine() {
+    while (p_ < end_) {
+      const char c = *p_++;
+      if (c == '\n' || c == '\r') {
+        ++line_;
+        return;
+      }
+    }
+  }
+  void skipSpace() {
+    while (true) {
+      while (p_ < end_ && space(*p_)) {
+        if (*p_ == '\n') ++line_;
+        ++p_;
+      }
+      if (p_ >= end_) return;
+      if (*p_ == '#' || (*p_ == '/' && left() > 1 && p_[1] == '/')) {
+        untilEndOfLine();
+      } else {
+        return;
+      }
+    }
+  }
+  std::string token() {
+    skipSpace();
+    std::string s;
+    while (p_ < end_ && !space(*p_)) {
+      const char c = *p_;
+      if (c == ';' || c == ',' || c == '{' || c == '}') {
+        if (s.empty()) s.assign(p_++, 1);
+        break;
+      }
+      s.push_back(*p_++);
+    }
+    return s;
+  }
+  bool separator() {
+    const std::string t = token();
+    return (t == "," || t == ";") || fail("separator ';' or ',' expected");
+  }
+  void testSeparator() {
+    skipSpace();
+    if (p_ < end_ && (*p_ == ';' || *p_ == ',')) ++p_;
+  }
+  bool closingBrace() { return token() == "}" || fail("closing brace expected"); }
+  bool semicolon() { return token() == ";" || fail("semicolon expected"); }
+  // [name] {
+  bool head() {
+    const std::string t = token();
+    if (t == "{") return true;
+    return token() == "{" || fail("opening brace expected");
+  }
+  bool readInt(uint32_t* out = nullptr) {
+    skipSpace();
+    const bool negative = p_ < end_ && *p_ == '-';
+    if (negative) ++p_;
+    if (p_ >= end_ || !std::isdigit(static_cast<unsigned char>(*p_))) return fail("number expected");
+    uint64_t n = 0;
+    while (p_ < end_ && std::isdigit(static_cast<unsigned char>(*p_))) {
+      n = std::min<uint64_t>(n * 10 + static_cast<uint64_t>(*p_ - '0'), uint64_t{1} << 40);
+      ++p_;
+    }
+    // Assimp reads into 32 bits, a negative count or index wrapping to a huge one.
+    if (out != nullptr) *out = negative || n > 0xffffffffu ? 0xffffffffu : static_cast<uint32_t>(n);
+    return separator();
+  }
+  bool readFloat() {
+    skipSpace();
+    // fast_atoreal_move's grammar, and the "1.#IND00" / "1.#QNAN0" Assimp accepts.
+    for (const char* special : {"-1.#IND00", "1.#IND00", "1.#QNAN0"}) {
+      const size_t n = std::strlen(special);
+      if (left() >= n && std::memcmp(p_, special, n) == 0) {
+        p_ += n;
+        return separator();
+      }
+    }
+    if (p_ < end_ && (*p_ == '-' || *p_ == '+')) ++p_;
+    const char* digits = p_;
+    while (p_ < end_ && (std::isdigit(static_cast<unsigned char>(*p_)) || *p_ == '.')) ++p_;
+    if (p_ == digits) return fail("number expected");
+    if (p_ < end_ && (*p_ == 'e' || *p_ == 'E')) {
+      ++p_;
+      if (p_ < end_ && (*p_ == '-' || *p_ == '+')) ++p_;
+      while (p_ < end_ && std::isdigit(static_cast<unsigned char>(*p_))) ++p_;
+    }
+    return separator();
+  }
+  bool readFloats(int n) {
+    for (int i = 0; i < n; ++i)
+      if (!readFloat()) return false;
+    return true;
+  }
+  bool vector(int n) {
+    if (!readFloats(n)) return false;
+    testSeparator();
+    return true;
+  }
+  bool string() {
+    skipSpace();
+    if (p_ >= end_ || *p_ != '"') return fail("quotation mark expected");
+    ++p_;
+    while (p_ < end_ && *p_ != '"') ++p_;
+    if (left() < 2 || p_[1] != ';') return fail("string not closed by a quotation mark and ';'");
+    p_ += 2;
+    return true;
+  }
+  // A count of elements taking at least `bytes` each must fit in what is left of the file.
+  bool count(uint32_t* n, size_t bytes, const char* what) {
+    if (!readInt(n)) return false;
+    if (*n > left() / bytes)
+      return fail(std::to_string(*n) + " " + what + " in " + std::to_string(left()) +
+                  " bytes of file");
+    return true;
+  }
+
+  bool templateObject() {
+    if (!head()) return false;
+    token();  // the GUID
+    while (true) {
+      const std::string t = token();
+      if (t == "}") return true;
+      if (t.empty()) return fail("file ends in a template");
+    }
+  }
+  bool unknownObject() {
+    while (true) {
+      const std::string t = token();
+      if (t.empty()) return fail("file ends in an unknown object");
+      if (t == "{") break;
+    }
+    for (size_t open = 1; open > 0;) {
+      const std::string t = token();
+      if (t.empty()) return fail("file ends in an unknown object");
+      if (t == "{") ++open;
+      if (t == "}") --open;
+    }
+    return true;
+  }
+  bool frame(size_t depth) {
+    // Assimp builds and walks the frame tree recursively.
+    if (depth > 256) return fail("frames nested deeper than 256");
+    if (!head()) return false;
+    while (true) {
+      const std::string t = token();
+      if (t.empty()) return fail("file ends in a frame");
+      if (t == "}") return true;
+      bool ok = true;
+      if (t == "Frame") {
+        ok = frame(depth + 1);
+      } else if (t == "FrameTransformMatrix") {
+        ok = head() && readFloats(16) && semicolon() && closingBrace();
+      } else if (t == "Mesh") {
+        ok = mesh();
+      } else {
+        ok = unknownObject();
+      }
+      if (!ok) return false;
+    }
+  }
+
+  bool mesh() {
+    if (!head()) return false;
+    uint32_t vertices = 0, faces = 0;
+    if (!count(&vertices, 6, "vertices")) return false;
+    total_vertices_ += vertices;
+    if (total_vertices_ > max_vertices_)
+      return fail("more than " + std::to_string(max_vertices_) + " vertices");
+    for (uint32_t v = 0; v < vertices; ++v)
+      if (!vector(3)) return false;
+    if (!count(&faces, 2, "faces")) return false;
+    std::vector<uint32_t> corners(faces);
+    for (uint32_t f = 0; f < faces; ++f) {
+      if (!count(&corners[f], 2, "face vertices")) return false;
+      if (corners[f] < 3) return fail("face " + std::to_string(f) + " has fewer than 3 vertices");
+      for (uint32_t c = 0; c < corners[f]; ++c) {
+        uint32_t index = 0;
+        if (!readInt(&index)) return false;
+        // Assimp keeps an index equal to the vertex count, one past the end.
+        if (index >= vertices)
+          return fail("face " + std::to_string(f) + " names vertex " + std::to_string(index) +
+                      " of " + std::to_string(vertices));
+      }
+      testSeparator();
+    }
+    while (true) {
+      const std::string t = token();
+      if (t.empty()) return fail("file ends in a mesh");
+      if (t == "}") return true;
+      bool ok = true;
+      if (t == "MeshNormals") {
+        ok = meshNormals(corners);
+      } else if (t == "MeshTextureCoords") {
+        ok = perVertex(vertices, false);
+      } else if (t == "MeshVertexColors") {
+        ok = perVertex(vertices, true);
+      } else if (t == "MeshMaterialList") {
+        ok = materialList(faces);
+      } else if (t == "XSkinMeshHeader") {
+        ok = head() && readInt() && readInt() && readInt() && closingBrace();
+      } else if (t == "SkinWeights") {
+        ok = skinWeights(vertices);
+      } else {
+        ok = unknownObject();
+      }
+      if (!ok) return false;
+    }
+  }
+  bool meshNormals(const std::vector<uint32_t>& corners) {
+    uint32_t normals = 0, faces = 0;
+    if (!head() || !count(&normals, 6, "normals")) return false;
+    for (uint32_t n = 0; n < normals; ++n)
+      if (!vector(3)) return false;
+    if (!readInt(&faces)) return false;
+    if (faces != corners.size())
+      return fail(std::to_string(faces) + " normal faces for " + std::to_string(corners.size()) +
+                  " faces");
+    for (uint32_t f = 0; f < faces; ++f) {
+      uint32_t n = 0;
+      if (!readInt(&n)) return false;
+      // The converter reads one normal index per corner of the position face.
+      if (n != corners[f])
+        return fail("normal face " + std::to_string(f) + " has " + std::to_string(n) +
+                    " indices, the face " + std::to_string(corners[f]));
+      for (uint32_t c = 0; c < n; ++c) {
+        uint32_t index = 0;
+        if (!readInt(&index)) return false;
+        if (index >= normals)
+          return fail("normal face " + std::to_string(f) + " names normal " +
+                      std::to_string(index) + " of " + std::to_string(normals));
+      }
+      testSeparator();
+    }
+    return closingBrace();
+  }
+  bool perVertex(uint32_t vertices, bool colours) {
+    uint32_t n = 0;
+    if (!head() || !readInt(&n)) return false;
+    if (n != vertices)
+      return fail(std::to_string(n) + (colours ? " colours" : " texture coordinates") + " for " +
+                  std::to_string(vertices) + " vertices");
+    for (uint32_t i = 0; i < n; ++i) {
+      if (colours) {
+        uint32_t index = 0;
+        if (!readInt(&index)) return false;
+        if (index >= vertices) return fail("colour of vertex " + std::to_string(index));
+        if (!vector(4)) return false;
+        testSeparator();
+      } else if (!vector(2)) {
+        return false;
+      }
+    }
+    return closingBrace();
+  }
+  bool materialList(uint32_t faces) {
+    uint32_t indices = 0;
+    if (!head() || !readInt() || !readInt(&indices)) return false;
+    if (indices != faces && indices != 1)
+      return fail(std::to_string(indices) + " material indices for " + std::to_string(faces) +
+                  " faces");
+    for (uint32_t i = 0; i < indices; ++i)
+      if (!readInt()) return false;
+    if (p_ < end_ && *p_ == ';') ++p_;
+    while (true) {
+      const std::string t = token();
+      if (t.empty()) return fail("file ends in a material list");
+      if (t == "}") return true;
+      bool ok = true;
+      if (t == "{") {
+        token();
+        ok = closingBrace();
+      } else if (t == "Material") {
+        ok = material();
+      } else if (t != ";") {
+        ok = unknownObject();
+      }
+      if (!ok) return false;
+    }
+  }
+  bool material() {
+    if (!head() || !vector(4) || !readFloat() || !vector(3) || !vector(3)) return false;
+    while (true) {
+      const std::string t = token();
+      if (t.empty()) return fail("file ends in a material");
+      if (t == "}") return true;
+      bool ok = true;
+      if (t == "TextureFilename" || t == "TextureFileName" || t == "NormalmapFilename" ||
+          t == "NormalmapFileName") {
+        ok = head() && string() && closingBrace();
+      } else {
+        ok = unknownObject();
+      }
+      if (!ok) return false;
+    }
+  }
+  bool skinWeights(uint32_t vertices) {
+    uint32_t weights = 0;
+    if (!head() || !string() || !count(&weights, 4, "skin weights")) return false;
+    for (uint32_t w = 0; w < weights; ++w) {
+      uint32_t vertex = 0;
+      if (!readInt(&vertex)) return false;
+      // The converter stores each weight at its vertex in an array of the mesh's vertices.
+      if (vertex >= vertices)
+        return fail("skin weight " + std::to_string(w) + " names vertex " +
+                    std::to_string(vertex) + " of " + std::to_string(vertices));
+    }
+    return readFloats(static_cast<int>(std::min<uint32_t>(weights, 1u << 30))) && readFloats(16) &&
+           semicolon() && closingBrace();
+  }
+  bool animationSet() {
+    if (!head()) return false;
+    while (true) {
+      const std::string t = token();
+      if (t.empty()) return fail("file ends in an animation set");
+      if (t == "}") return true;
+      if (!(t == "Animation" ? animation() : unknownObject())) return false;
+    }
+  }
+  bool animation() {
+    if (!head()) return false;
+    while (true) {
+      const std::string t = token();
+      if (t.empty()) return fail("file ends in an animation");
+      if (t == "}") return true;
+      bool ok = true;
+      if (t == "AnimationKey") {
+        ok = animationKey();
+      } else if (t == "{") {
+        token();
+        ok = closingBrace();
+      } else {
+        ok = unknownObject();
+      }
+      if (!ok) return false;
+    }
+  }
+  bool animationKey() {
+    uint32_t type = 0, keys = 0;
+    if (!head() || !readInt(&type) || !count(&keys, 4, "animation keys")) return false;
+    static const uint32_t kValues[] = {4, 3, 3, 16, 16};
+    if (type > 4) return fail("unknown animation key type " + std::to_string(type));
+    for (uint32_t k = 0; k < keys; ++k) {
+      uint32_t values = 0;
+      if (!readInt() || !readInt(&values)) return false;
+      if (values != kValues[type])
+        return fail("animation key " + std::to_string(k) + " has " + std::to_string(values) +
+                    " values, its type " + std::to_string(kValues[type]));
+      if (!readFloats(static_cast<int>(values))) return false;
+      if (type == 1 || type == 2) {
+        testSeparator();
+      } else if (!semicolon()) {
+        return false;
+      }
+      if (!separator()) return false;
+    }
+    return closingBrace();
+  }
+
+  const char* p_;
+  const char* const end_;
+  const size_t max_vertices_;
+  size_t line_ = 1;
+  uint64_t total_vertices_ = 0;
+  std::string problem_;
+};
+
+}  // namespace
+
+std::string checkX(const char* data, size_t size, size_t max_vertices) {
+  if (size < 16 || std::memcmp(data, "xof ", 4) != 0) return "missing 'xof ' header";
+  const std::string_view format(data + 8, 4);
+  if (format != "txt ")
+    return "the '" + std::string(format) + "' flavour of .x is not supported, only text ('txt ')";
+  const std::string_view float_size(data + 12, 4);
+  if (float_size != "0032" && float_size != "0064")
+    return "unknown float size '" + std::string(float_size) + "'";
+  if (std::string problem = textProblem(std::string_view(data, size)); !problem.empty())
+    return problem;
+  return XTextChecker(data, size, max_vertices).run();
+}
+
 }  // namespace vertexpipe::io::detail

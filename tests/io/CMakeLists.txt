@@ -17,6 +17,7 @@ set_tests_properties(io_tests PROPERTIES ENVIRONMENT
 target_compile_definitions(io_tests PRIVATE
   VERTEXPIPE_IO_WORK_DIR="${_vp_io_work}"
   VERTEXPIPE_IO_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  VERTEXPIPE_FUZZ_REGRESSIONS_DIR="${PROJECT_SOURCE_DIR}/tests/fuzz/regressions"
   VERTEXPIPE_MESHES_DIR="${PROJECT_SOURCE_DIR}/meshes")
 
 # The tool end to end: every scene of meshes/ runs and writes CSV and PLY; describe works; a

@@ -6,7 +6,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <initializer_list>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <glm/ext/matrix_transform.hpp>
@@ -170,6 +172,100 @@ TEST(SkinnedMalformed, GltfWithoutItsBuffer) {
   const std::vector<char> bytes = readBytes(dir + "/again.gltf");
   LoadedMesh loaded;
   EXPECT_FALSE(loadMeshFromMemory(bytes.data(), bytes.size(), "again.gltf", {}, &loaded).ok());
+}
+
+// A one-triangle glTF document with its buffer in a data URI, with `edits` (each replaces the
+// first occurrence of a substring) applied.
+std::string triangleGltf(std::initializer_list<std::pair<std::string, std::string>> edits = {}) {
+  const float positions[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const auto* bytes = reinterpret_cast<const unsigned char*>(positions);
+  static const char kAlphabet[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string base64;
+  for (size_t i = 0; i < sizeof(positions); i += 3) {  // 36 bytes: no padding
+    const uint32_t v = (uint32_t{bytes[i]} << 16) | (uint32_t{bytes[i + 1]} << 8) | bytes[i + 2];
+    for (int k = 18; k >= 0; k -= 6) base64 += kAlphabet[(v >> k) & 63];
+  }
+  std::string doc =
+      R"({"asset":{"version":"2.0"},)"
+      R"("buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,)" + base64 +
+      R"("}],"bufferViews":[{"buffer":0,"byteLength":36}],)"
+      R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}],)"
+      R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"mode":4}]}],)"
+      R"("nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0})";
+  for (const auto& [from, to] : edits) {
+    const size_t at = doc.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) doc.replace(at, from.size(), to);
+  }
+  return doc;
+}
+
+// A document Assimp 5.2 would dereference, index or allocate by unchecked is refused first,
+// with what is wrong.
+TEST(SkinnedMalformed, GltfStructureIsCheckedBeforeAssimp) {
+  const auto rejected = [](const std::string& doc, const std::string& problem) {
+    LoadedMesh loaded;
+    const Result r = loadMeshFromMemory(doc.data(), doc.size(), "doc.gltf", {}, &loaded);
+    ASSERT_FALSE(r.ok()) << problem;
+    EXPECT_EQ(r.error.rfind("doc.gltf: ", 0), 0u) << r.error;
+    EXPECT_NE(r.error.find(problem), std::string::npos) << r.error;
+  };
+  const std::string good = triangleGltf();
+  LoadedMesh loaded;
+  const Result r = loadMeshFromMemory(good.data(), good.size(), "doc.gltf", {}, &loaded);
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_EQ(loaded.mesh.vertexCount(), 3u);
+
+  rejected(triangleGltf({{R"("count":3)", R"("count":4)"}}),
+           "accessors[0] (4 x 12 bytes from byte 0) is outside bufferView 0 of 36 bytes");
+  rejected(triangleGltf({{R"("byteLength":36,"uri")", R"("byteLength":40,"uri")"}}),
+           "buffers[0] byteLength 40 but its data holds 36 bytes");
+  rejected(triangleGltf({{R"("buffer":0,"byteLength":36)", R"("buffer":0,"byteLength":48)"}}),
+           "bufferViews[0] (bytes 0 + 48) is outside buffer 0 of 36 bytes");
+  rejected(triangleGltf({{"data:application/octet-stream;base64,", "triangle.bin#"}}),
+           "buffers[0] refers to the file 'triangle.bin#");
+  // Assimp makes count - 2 faces of a fan: 2^64 - 1 of them for two vertices.
+  rejected(triangleGltf({{R"("count":3)", R"("count":2)"}, {R"("mode":4)", R"("mode":6)"}}),
+           "2 vertices for primitive mode 6");
+  rejected(triangleGltf({{R"("count":3,)", R"("count":3,"count":3,)"}}),
+           "the key 'count' appears twice in one object");
+  rejected(triangleGltf({{R"("nodes":[{"mesh":0}])",
+                          R"("nodes":[{"mesh":0,"children":[1]},{"children":[0]}])"}}),
+           "node 0 is in a cycle of children");
+  rejected(triangleGltf({{R"("nodes":[{"mesh":0}])", R"("nodes":[{"mesh":0,"children":[0]}])"}}),
+           "node 0 is in a cycle of children");
+  rejected(triangleGltf({{R"("POSITION":0)", R"("POSITION":0,"NORMAL":0,"TEXCOORD_0":0)"}}),
+           "attributes.TEXCOORD_0: accessor 0 is VEC3 of component type 5126");
+  rejected(triangleGltf({{R"("version":"2.0")", R"("version":"1.0")"}}),
+           "glTF version '1.0' is not 2.x");
+  rejected(triangleGltf({{R"("nodes":[{"mesh":0}])",
+                          R"("nodes":[{"mesh":0,"name":")" + std::string(1200, 'n') + R"("}])"}}),
+           "a name longer than 1000 bytes");
+  rejected(triangleGltf({{R"(,"scene":0)",
+                          R"(,"scene":0,"animations":[{"samplers":[{"input":0,"output":0}],)"
+                          R"("channels":[{"sampler":0,"target":{"node":0,"path":"rotation"}}]}])"}}),
+           "animations[0].samplers[0].input: accessor 0 is VEC3");
+  rejected(std::string(200, '[') + std::string(200, ']'), "JSON nested deeper than 64 levels");
+}
+
+// The inputs that crashed Assimp under the fuzzers (tests/fuzz/regressions) are refused first.
+TEST(SkinnedMalformed, FuzzRegressionsAreRefusedWithTheirReason) {
+  const std::string dir = VERTEXPIPE_FUZZ_REGRESSIONS_DIR;
+  const auto rejected = [](const std::string& path, const std::string& problem) {
+    LoadedMesh loaded;
+    const Result r = loadMesh(path, LoadOptions{}, &loaded);
+    ASSERT_FALSE(r.ok()) << path;
+    EXPECT_EQ(r.error.rfind(path + ": ", 0), 0u) << r.error;
+    EXPECT_NE(r.error.find(problem), std::string::npos) << r.error;
+  };
+  rejected(dir + "/fuzz_mesh_gltf/skin_without_inverse_bind_matrices_segv.gltf",
+           "skins[0] has no inverseBindMatrices, which Assimp 5.2 cannot do without");
+  rejected(dir + "/fuzz_mesh_gltf/number_beyond_double_range_throws_from_json_parser.gltf",
+           "the JSON does not parse");
+  rejected(dir + "/fuzz_mesh_glb/invalid_utf8_key_segv.glb", "the JSON does not parse (byte");
+  rejected(dir + "/fuzz_mesh_glb/number_beyond_double_range_throws_from_json_parser.glb",
+           "the JSON does not parse");
 }
 
 class SkinnedTruncation : public ::testing::TestWithParam<const char*> {};

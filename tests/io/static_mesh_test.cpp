@@ -15,6 +15,7 @@
 namespace vertexpipe::io {
 namespace {
 
+using namespace std::string_literals;
 using test::expectConsistent;
 using test::readBytes;
 using test::workDir;
@@ -69,22 +70,14 @@ TEST_P(StaticRoundTrip, TorusKeepsItsVerticesAndTriangles) {
     return;
   }
   ASSERT_EQ(loaded.mesh.vertexCount(), torus.vertexCount());
-  // OFF normals are computed from the faces (see LoadedMesh::normals_from_file); their sign
-  // follows the triangles' winding, so only the axis is compared, and loosely at the seam,
-  // whose duplicated vertices see the faces of one side only.
-  const bool normals_kept = extension != "off";
-  EXPECT_EQ(loaded.normals_from_file, normals_kept);
+  // Every format but STL keeps the file's normals (OFF as NOFF) and texture coordinates (OFF
+  // as STNOFF).
+  EXPECT_TRUE(loaded.normals_from_file);
+  EXPECT_TRUE(loaded.texcoords_from_file);
   for (size_t i = 0; i < torus.vertexCount(); ++i) {
-    float agreement = 0.0f;
     for (int c = 0; c < 3; ++c) {
       ASSERT_NEAR(loaded.mesh.position[c][i], torus.position[c][i], 1e-6f) << i;
-      if (normals_kept) {
-        ASSERT_NEAR(loaded.mesh.normal[c][i], torus.normal[c][i], 1e-5f) << i;
-      }
-      agreement += loaded.mesh.normal[c][i] * torus.normal[c][i];
-    }
-    if (!normals_kept) {
-      ASSERT_GT(std::fabs(agreement), 0.9f) << i;
+      ASSERT_NEAR(loaded.mesh.normal[c][i], torus.normal[c][i], 1e-5f) << i;
     }
   }
   if (loaded.texcoords_from_file) {
@@ -108,6 +101,48 @@ TEST(StaticMesh, ComputesNormalsWhenTheFileHasNone) {
   for (size_t i = 0; i < 8; ++i)
     for (int c = 0; c < 3; ++c)
       EXPECT_GT(cube.mesh.normal[c][i] * cube.mesh.position[c][i], 0.0f) << i;
+}
+
+// OFF is read by vertexpipe (OpenMesh's stream reader ignores the header's prefix): the normals
+// of an NOFF file are the file's, texture coordinates and colours sit where the keyword says,
+// homogeneous coordinates are divided by w, and comments may come anywhere.
+TEST(StaticMesh, OffKeepsWhatItsKeywordDeclares) {
+  const std::string dir = workDir();
+  // Tilted unit normals, which no face would give.
+  writeText(dir + "/tilted.off",
+            "NOFF\n3 1 0\n0 0 0 0.6 0 0.8\n1 0 0 0 0.6 0.8\n0 1 0 0.8 0 0.6\n3 0 1 2\n");
+  const LoadedMesh tilted = loadOk(dir + "/tilted.off");
+  EXPECT_TRUE(tilted.normals_from_file);
+  EXPECT_FALSE(tilted.texcoords_from_file);
+  ASSERT_EQ(tilted.mesh.vertexCount(), 3u);
+  EXPECT_FLOAT_EQ(tilted.mesh.normal[0][0], 0.6f);
+  EXPECT_FLOAT_EQ(tilted.mesh.normal[1][1], 0.6f);
+  EXPECT_FLOAT_EQ(tilted.mesh.normal[2][2], 0.6f);
+  EXPECT_FLOAT_EQ(tilted.mesh.normal[2][0], 0.8f);
+
+  // Counts on the keyword's line, a colour per vertex and per face, a comment before the
+  // faces: OpenMesh's reader would take the counts from the first vertex and stop at the
+  // comment, and read the face colour as the next face's vertex count.
+  writeText(dir + "/everything.off",
+            "STCNOFF 3 1 0\n"
+            "0 0 0  0 0 1  255 0 0  0.25 0.5\n"
+            "1 0 0  0 0 1  0 255 0  0.75 0.5\n"
+            "0 1 0  0 0 1  0 0 255  0.25 1\n"
+            "# the face\n"
+            "3 0 1 2  255 255 255\n");
+  const LoadedMesh everything = loadOk(dir + "/everything.off");
+  EXPECT_TRUE(everything.normals_from_file);
+  EXPECT_TRUE(everything.texcoords_from_file);
+  ASSERT_EQ(everything.mesh.triangles.size(), 3u);
+  EXPECT_FLOAT_EQ(everything.mesh.texcoord[0][1], 0.75f);
+  EXPECT_FLOAT_EQ(everything.mesh.texcoord[1][2], 1.0f);
+  EXPECT_FLOAT_EQ(everything.mesh.normal[2][1], 1.0f);
+
+  writeText(dir + "/homogeneous.off", "4OFF\n3 1\n0 0 0 2\n2 0 0 2\n0 4 0 2\n3 0 1 2\n");
+  const LoadedMesh homogeneous = loadOk(dir + "/homogeneous.off");
+  EXPECT_FALSE(homogeneous.normals_from_file);
+  EXPECT_FLOAT_EQ(homogeneous.mesh.position[0][1], 1.0f);
+  EXPECT_FLOAT_EQ(homogeneous.mesh.position[1][2], 2.0f);
 }
 
 TEST(StaticMesh, LoadsFromMemoryLikeFromAFile) {
@@ -145,6 +180,11 @@ TEST(StaticMalformed, Obj) {
   expectRejectedText(dir, "normal_short.obj", square + "vn 0 1\n",
                      "normal with fewer than 3 components");
   expectRejectedText(dir, "nofaces.obj", square, "no faces");
+  // A NUL splits words for the check but not for OpenMesh's `>>` (fuzz-found).
+  expectRejectedText(dir, "nul.obj", square + "f 1 2 \0-1/1 3\n"s,
+                     "line 4: control character 0x00 in a text file");
+  expectRejectedText(dir, "formfeed.obj", "\fv 0 0 0\n" + square + "f 1 2 3\n",
+                     "line 1: control character 0x0c");
   expectRejectedText(dir, "empty.obj", "", "empty");
 }
 
@@ -152,7 +192,7 @@ TEST(StaticMalformed, Off) {
   const std::string dir = workDir();
   const std::string vertices = "0 0 0\n1 0 0\n1 1 0\n";
   expectRejectedText(dir, "count.off", "OFF\n4 1 0\n" + vertices + "3 0 1 2\n",
-                     "file ends after 0 of 1 faces");  // the face is read as vertex 3
+                     "line 6: vertex has 4 values, expected 3");  // the face read as vertex 3
   expectRejectedText(dir, "short.off", "OFF\n3 1 0\n0 0\n1 0 0\n1 1 0\n3 0 1 2\n",
                      "line 3: vertex has 2 values, expected 3");
   expectRejectedText(dir, "truncated.off", "OFF\n3 2 0\n" + vertices + "3 0 1 2\n",
@@ -166,6 +206,14 @@ TEST(StaticMalformed, Off) {
                      "line 4: 'nan' is not a number");
   expectRejectedText(dir, "corners.off", "OFF\n3 1 0\n" + vertices + "5 0 1 2\n",
                      "bad face vertex count");
+  expectRejectedText(dir, "colour.off", "OFF\n3 1 0\n" + vertices + "3 0 1 2 1 2 3 4 5\n",
+                     "line 6: bad face vertex count");  // more than a colour after the indices
+  expectRejectedText(dir, "prefix.off", "XOFF\n3 1 0\n" + vertices + "3 0 1 2\n",
+                     "unknown OFF keyword 'XOFF'");
+  expectRejectedText(dir, "w.off", "4OFF\n3 1 0\n0 0 0 0\n1 0 0 1\n1 1 0 1\n3 0 1 2\n",
+                     "line 3: homogeneous coordinate w = 0 gives no point");
+  expectRejectedText(dir, "nul.off", "OFF\n3 1 0\n" + vertices + "3 0\0 1 2\n"s,
+                     "line 6: control character 0x00 in a text file");
 }
 
 TEST(StaticMalformed, Ply) {
@@ -194,6 +242,40 @@ TEST(StaticMalformed, Ply) {
   expectRejectedText(dir, "type.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty quad x\n",
                      "bad property line");
 
+  // What OpenMesh's PLYReader would read otherwise than declared shifts every later read.
+  const auto with = [&header](const std::string& from, const std::string& to) {
+    std::string h = header;
+    h.replace(h.find(from), from.size(), to);
+    return h;
+  };
+  expectRejectedText(dir, "vertexlist.ply",
+                     with("property float z\n", "property float z\nproperty list uchar int k\n") +
+                         vertices + "3 0 1 2\n",
+                     "line 7: property 'k' of element 'vertex': OpenMesh reads lists only as the "
+                     "face's vertex_indices or texcoord");
+  expectRejectedText(dir, "intx.ply", with("float x", "uchar x") + vertices + "3 0 1 2\n",
+                     "property 'x' of element 'vertex' is 'uchar', OpenMesh reads it only as float");
+  expectRejectedText(dir, "before.ply",
+                     with("element face 1\n", "element face 1\nproperty uchar flags\n") + vertices +
+                         "1 3 0 1 2\n",
+                     "OpenMesh drops the face properties declared before the vertex indices");
+  expectRejectedText(dir, "half.ply",
+                     with("property float z\n", "property float z\nproperty uchar red\n") +
+                         "0 0 0 0.5\n1 0 0 1\n1 1 0 1\n3 0 1 2\n",
+                     "vertex 0: '0.5' does not fit property 'red'");
+  expectRejectedText(dir, "objinfo.ply", with("element vertex 3\n", "obj_info element vertex 9\nelement vertex 3\n") +
+                                             vertices + "3 0 1 2\n",
+                     "line 3: obj_info holds the header keyword 'element'");
+  expectRejectedText(dir, "first.ply", "ply\ncomment x\n" + header.substr(4),
+                     "line 2: the format line must follow the 'ply' line");
+  expectRejectedText(dir, "elements.ply", with("element face 1", "element face 4294967296"),
+                     "line 7: bad element line");
+  expectRejectedText(dir, "empty.ply", with("element face 1\n", "element extra 5\nelement face 1\n") +
+                                           vertices + "3 0 1 2\n",
+                     "element 'extra' has 5 items and no properties");
+  expectRejectedText(dir, "nul.ply", header + "0 0 0\0\n1 0 0\n1 1 0\n3 0 1 2\n"s,
+                     "line 10: control character 0x00 in a text file");
+
   // Binary: truncated data, and an index past the vertices.
   std::string binary = header;
   binary.replace(binary.find("ascii"), 5, "binary_little_endian");
@@ -209,6 +291,12 @@ TEST(StaticMalformed, Ply) {
   expectRejectedText(dir, "binindex.ply", binary + body + face_bad,
                      "face 0: vertex index 9 out of range");
   expectRejectedText(dir, "bintrunc.ply", binary + body.substr(0, 20), "file ends in vertex 1");
+  // OpenMesh finds binary data 12 bytes after the word before end_header: a blank line or a
+  // trailing space moves it, so the check refuses a header it would misplace.
+  std::string spaced = binary;
+  spaced.replace(spaced.find("end_header"), 10, "\nend_header ");
+  expectRejectedText(dir, "binoffset.ply", spaced + body + face_ok,
+                     "binary data starts at byte 171, OpenMesh would read it from byte 169");
 }
 
 TEST(StaticMalformed, Stl) {
@@ -239,6 +327,32 @@ TEST(StaticMalformed, Om) {
   bytes[3] = 0x20;  // version 1.0
   writeBytes(dir + "/version.om", bytes.data(), bytes.size());
   expectRejected(dir + "/version.om", "unsupported OM version 1.0");
+  bytes[3] = 0x43;  // version 2.3, newer than OpenMesh 9 writes
+  writeBytes(dir + "/newer.om", bytes.data(), bytes.size());
+  expectRejected(dir + "/newer.om", "unsupported OM version 2.3");
+}
+
+// The inputs that crashed, hung or exhausted OpenMesh under the fuzzers (tests/fuzz/regressions,
+// which the replay tests run for crashes) are refused before OpenMesh sees them, with the reason.
+TEST(StaticMalformed, FuzzRegressionsAreRefusedWithTheirReason) {
+  const std::string dir = VERTEXPIPE_FUZZ_REGRESSIONS_DIR;
+  expectRejected(dir + "/fuzz_mesh_obj/nul_bytes_inside_face_word_texcoord_on_vertex_minus_one.obj",
+                 "line 24: control character 0x00 in a text file");
+  expectRejected(dir + "/fuzz_mesh_off/nul_bytes_in_face_line_oom.off",
+                 "line 8: control character 0x00 in a text file");
+  expectRejected(dir + "/fuzz_mesh_ply/nul_bytes_after_end_header_hang.ply",
+                 "line 9: control character 0x00 in a text file");
+  expectRejected(dir + "/fuzz_mesh_ply/format_version_not_a_number_hangs.ply",
+                 "line 2: unsupported PLY version");
+  expectRejected(dir + "/fuzz_mesh_om/vertex_position_chunk_of_wrong_dimension_asserts.om",
+                 "chunk at byte 500: vertex positions stored as 1 x integer code 1, which OpenMesh "
+                 "does not read");
+  expectRejected(dir + "/fuzz_mesh_om/halfedge_handle_out_of_range.om",
+                 "face handle -106 of element 35 out of range (24)");
+  // A face colour that OpenMesh's OFF reader took for the next face's vertex count is just a
+  // colour to vertexpipe's reader.
+  const LoadedMesh coloured = loadOk(dir + "/fuzz_mesh_off/face_colour_read_as_next_vertex_count_oom.off");
+  EXPECT_EQ(coloured.mesh.triangles.size(), 12u);
 }
 
 // A fuzz-found .glb whose JSON chunk claims 4 GB: Assimp would allocate that before reading.
