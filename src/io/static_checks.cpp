@@ -895,6 +895,8 @@ std::string checkGlb(const char* data, size_t size) {
   if (total > size)
     return "header gives a length of " + std::to_string(total) + " bytes, the file has " +
            std::to_string(size);
+  // The walk below keeps pos <= total, which needs the header itself inside the length.
+  if (total < 12) return "header gives a length of " + std::to_string(total) + " bytes";
   size_t pos = 12;
   for (int chunk = 0; total - pos >= 8; ++chunk) {
     uint32_t length = 0;

@@ -364,6 +364,11 @@ TEST(AssimpMalformed, GlbChunkLongerThanTheFileIsRefusedBeforeAssimp) {
   expectRejectedText(dir, "long.glb", glb_header, "length of 64 bytes, the file has 12");
   expectRejectedText(dir, "version.glb", "glTF\1\0\0\0" + std::string(8, '\0'),
                      "unsupported binary glTF version 1");
+  // Fuzz-found: a total length below the header's 12 bytes made the chunk walk read past the
+  // file.
+  expectRejected(std::string(VERTEXPIPE_FUZZ_REGRESSIONS_DIR) +
+                     "/fuzz_mesh_glb/total_length_below_header_size_read_past_the_file.glb",
+                 "header gives a length of 0 bytes");
 }
 
 TEST(StaticMalformed, MissingFileAndUnknownExtension) {
