@@ -375,6 +375,10 @@ Result loadWithAssimp(const char* data, size_t size, const std::string& path,
         !problem.empty())
       return Result::failure(name + ": " + problem);
   }
+  if (extension == "fbx") {
+    if (std::string problem = checkFbx(data, size); !problem.empty())
+      return Result::failure(name + ": " + problem);
+  }
   if (extension == "x") {
     if (std::string problem = checkX(data, size, options.max_vertices); !problem.empty())
       return Result::failure(name + ": " + problem);

@@ -44,6 +44,8 @@ std::string checkGltf(const char* data, size_t size, bool binary, const std::str
 // Run before Assimp sees a .x: only the text flavour, walked with Assimp's grammar, its counts
 // bounded by the file and its indices by what they index.
 std::string checkX(const char* data, size_t size, size_t max_vertices);
+// Run before Assimp sees a .fbx (ASCII or binary): no skin binds two bones of one name.
+std::string checkFbx(const char* data, size_t size);
 
 Result loadWithOpenMesh(const char* data, size_t size, const std::string& name,
                         const std::string& extension, const LoadOptions& options,

@@ -18,7 +18,12 @@
 // Both entry points come in two forms: a path, and a byte buffer plus a name whose extension
 // picks the format (for fuzzing and for data already in memory). Malformed or unsupported input
 // returns a Result naming the file and the problem; nothing is printed (OpenMesh's and Assimp's
-// loggers are silenced) and no input crashes the loader.
+// loggers are silenced). OBJ, PLY, STL, OM, glTF/.glb, text .x and FBX files are checked before
+// the library reads them (static_checks.cpp: structure, counts bounded by the file's size,
+// indices by what they index), which refuses every crash, hang and oversized allocation the
+// fuzzers found in OpenMesh 9 and Assimp 5.2; OFF is parsed here. Collada (.dae) goes to
+// Assimp unchecked, and Assimp 5.2's Collada importer is known to crash on malformed skins
+// (docs/fuzzing.md, tests/fuzz/known_crashes).
 #pragma once
 
 #include <cstddef>
@@ -63,9 +68,9 @@ struct LoadedMesh {
   // every vertex has a unit one (within 1e-3); otherwise (a vertex left without a normal, a zero
   // or unnormalised or non-finite one) all normals are computed from the faces, since the
   // pipeline's inputs are unit normals, and a vertex that then still has none (in no face, or
-  // only in degenerate ones) fails the load, naming the vertex. OFF: the normals of an NOFF
-  // file are not read (OpenMesh's stream reader does not parse the OFF header's prefix, and
-  // every load goes through memory), so they are always computed from the faces.
+  // only in degenerate ones) fails the load, naming the vertex. OFF is parsed by vertexpipe
+  // (OpenMesh's stream reader ignores the header's ST/C/N/4 prefix), so the normals and texture
+  // coordinates of an NOFF / STOFF file are the file's, under the same rule.
   bool normals_from_file = false;
   bool texcoords_from_file = false;
 };

@@ -15,10 +15,12 @@
 #include <filesystem>
 #include <initializer_list>
 #include <locale>
+#include <map>
 #include <sstream>
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -2107,6 +2109,290 @@ std::string checkX(const char* data, size_t size, size_t max_vertices) {
   if (std::string problem = textProblem(std::string_view(data, size)); !problem.empty())
     return problem;
   return XTextChecker(data, size, max_vertices).run();
+}
+
+namespace {
+
+// ---- FBX (ASCII and binary) ----
+//
+// Assimp 5.2's FBX converter keeps one aiBone per bone name for each mesh and appends it once
+// per cluster: two clusters of one skin bound to models of the same name put the same aiBone
+// twice into the mesh, and the scene frees it twice (Assimp issue 5085; fuzz-found). The
+// objects, their names and the connections are read here from either flavour, the binary
+// container's records checked to nest inside the file.
+
+struct FbxObject {
+  std::string kind;      // "Model", "Deformer", ...
+  std::string name;      // without the "Class::" prefix (ASCII) or "\0\1Class" suffix (binary)
+  std::string subclass;  // "LimbNode", "Skin", "Cluster", ...
+};
+
+struct FbxDocument {
+  std::map<int64_t, FbxObject> objects;
+  std::vector<std::pair<int64_t, int64_t>> links;  // object-object connections: child, parent
+};
+
+// ASCII FBX: "Key: value, value {" records, ';' comments, quoted strings.
+class FbxAsciiReader {
+ public:
+  FbxAsciiReader(const char* data, size_t size) : p_(data), end_(data + size) {}
+
+  std::string read(FbxDocument* doc) {
+    // Only the two scopes that matter are interpreted; the rest is walked for its braces.
+    std::vector<std::string> scopes;
+    std::string key;
+    std::vector<std::string> values;
+    while (true) {
+      std::string t;
+      char kind = 0;
+      if (!next(&t, &kind)) return problem_;
+      if (kind == 0) break;
+      if (kind == 'k' || kind == '{' || kind == '}') {
+        // A record ends where the next begins.
+        if (!key.empty()) record(scopes, key, values, doc);
+        key.clear();
+        values.clear();
+      }
+      if (kind == 'k') {
+        key = t;
+      } else if (kind == '{') {
+        scopes.push_back(t);
+        if (scopes.size() > 256) return "FBX scopes nested deeper than 256";
+      } else if (kind == '}') {
+        if (scopes.empty()) return "unbalanced '}' in the FBX file";
+        scopes.pop_back();
+      } else if (kind == 'v') {
+        values.push_back(t);
+      }
+    }
+    if (!key.empty()) record(scopes, key, values, doc);
+    return {};
+  }
+
+ private:
+  // One token: 'k' a key ("Name:"), '{' (t = the key it opens), '}', 'v' a value, 0 at the end.
+  bool next(std::string* t, char* kind) {
+    while (p_ < end_) {
+      const char c = *p_;
+      if (c == ';') {
+        while (p_ < end_ && *p_ != '\n') ++p_;
+      } else if (std::isspace(static_cast<unsigned char>(c)) || c == ',') {
+        ++p_;
+      } else {
+        break;
+      }
+    }
+    if (p_ >= end_) {
+      *kind = 0;
+      return true;
+    }
+    if (*p_ == '{') {
+      ++p_;
+      *kind = '{';
+      *t = last_key_;
+      return true;
+    }
+    if (*p_ == '}') {
+      ++p_;
+      *kind = '}';
+      return true;
+    }
+    if (*p_ == '"') {
+      const char* start = ++p_;
+      while (p_ < end_ && *p_ != '"') ++p_;
+      if (p_ >= end_) {
+        problem_ = "FBX string not closed";
+        return false;
+      }
+      t->assign(start, p_++);
+      *kind = 'v';
+      return true;
+    }
+    const char* start = p_;
+    while (p_ < end_ && !std::isspace(static_cast<unsigned char>(*p_)) && *p_ != ',' &&
+           *p_ != '{' && *p_ != '}' && *p_ != '"' && *p_ != ':')
+      ++p_;
+    if (p_ < end_ && *p_ == ':') {
+      t->assign(start, p_++);
+      *kind = 'k';
+      last_key_ = *t;
+      return true;
+    }
+    if (p_ == start) ++p_;  // a lone ':' or similar: skip it
+    t->assign(start, p_);
+    *kind = 'v';
+    return true;
+  }
+
+  static void record(const std::vector<std::string>& scopes, const std::string& key,
+                     const std::vector<std::string>& values, FbxDocument* doc) {
+    if (scopes.size() != 1) return;
+    long long id = 0;
+    if (scopes[0] == "Objects" && values.size() >= 3 && parseInteger(values[0], &id)) {
+      std::string name = values[1];
+      const size_t colons = name.find("::");
+      if (colons != std::string::npos) name.erase(0, colons + 2);
+      doc->objects[id] = {key, name, values[2]};
+    } else if (scopes[0] == "Connections" && key == "C" && values.size() >= 3 &&
+               values[0] == "OO") {
+      long long child = 0, parent = 0;
+      if (parseInteger(values[1], &child) && parseInteger(values[2], &parent))
+        doc->links.emplace_back(child, parent);
+    }
+  }
+
+  const char* p_;
+  const char* const end_;
+  std::string last_key_;
+  std::string problem_;
+};
+
+// Binary FBX: a 27-byte header, then records of (end offset, property count, property bytes,
+// name) with nested records up to the end offset; 64-bit fields from version 7500.
+class FbxBinaryReader {
+ public:
+  FbxBinaryReader(const unsigned char* data, size_t size) : data_(data), size_(size) {}
+
+  std::string read(FbxDocument* doc) {
+    uint32_t version = 0;
+    std::memcpy(&version, data_ + 23, 4);
+    wide_ = version >= 7500;
+    return records(27, size_, 0, "", doc);
+  }
+
+ private:
+  uint64_t field(size_t at) const {
+    uint64_t v = 0;
+    if (wide_) {
+      std::memcpy(&v, data_ + at, 8);
+    } else {
+      uint32_t v32 = 0;
+      std::memcpy(&v32, data_ + at, 4);
+      v = v32;
+    }
+    return v;
+  }
+
+  std::string records(size_t pos, size_t end, int depth, const std::string& parent,
+                      FbxDocument* doc) {
+    if (depth > 256) return "FBX records nested deeper than 256";
+    const size_t header = wide_ ? 25 : 13;
+    while (end - pos >= header) {
+      const uint64_t record_end = field(pos);
+      const uint64_t properties = field(pos + (wide_ ? 8 : 4));
+      const uint64_t property_bytes = field(pos + (wide_ ? 16 : 8));
+      const size_t name_length = data_[pos + header - 1];
+      if (record_end == 0) return {};  // the null record closing a list
+      const size_t name_at = pos + header;
+      if (record_end > end || record_end < name_at + name_length ||
+          property_bytes > record_end - name_at - name_length)
+        return "FBX record at byte " + std::to_string(pos) + " does not fit in its parent";
+      const std::string name(reinterpret_cast<const char*>(data_ + name_at), name_length);
+      const size_t props_at = name_at + name_length;
+      std::vector<std::string> strings;
+      std::vector<int64_t> longs;
+      size_t p = props_at;
+      const size_t props_end = props_at + static_cast<size_t>(property_bytes);
+      for (uint64_t i = 0; i < properties; ++i) {
+        if (p >= props_end) return "FBX record '" + name + "' has fewer properties than it says";
+        const char type = static_cast<char>(data_[p++]);
+        size_t length = 0;
+        switch (type) {
+          case 'C': case 'B': length = 1; break;
+          case 'Y': length = 2; break;
+          case 'I': case 'F': length = 4; break;
+          case 'D': length = 8; break;
+          case 'L': length = 8; break;
+          case 'S': case 'R': {
+            if (props_end - p < 4) return "FBX property past its record";
+            uint32_t n = 0;
+            std::memcpy(&n, data_ + p, 4);
+            p += 4;
+            length = n;
+            break;
+          }
+          case 'f': case 'd': case 'l': case 'i': case 'b': {
+            if (props_end - p < 12) return "FBX property past its record";
+            uint32_t stored = 0;
+            std::memcpy(&stored, data_ + p + 8, 4);
+            p += 12;
+            length = stored;
+            break;
+          }
+          default:
+            return "FBX record '" + name + "' has a property of unknown type";
+        }
+        if (length > props_end - p) return "FBX property past its record";
+        if (type == 'S') strings.emplace_back(reinterpret_cast<const char*>(data_ + p), length);
+        if (type == 'L') {
+          int64_t v = 0;
+          std::memcpy(&v, data_ + p, 8);
+          longs.push_back(v);
+        }
+        p += length;
+      }
+      if (parent == "Objects" && !longs.empty() && strings.size() >= 2) {
+        std::string object_name = strings[0];
+        const size_t separator = object_name.find(std::string("\0\1", 2));
+        if (separator != std::string::npos) object_name.erase(separator);
+        doc->objects[longs[0]] = {name, object_name, strings[1]};
+      } else if (parent == "Connections" && name == "C" && longs.size() >= 2 &&
+                 !strings.empty() && strings[0] == "OO") {
+        doc->links.emplace_back(longs[0], longs[1]);
+      }
+      if (std::string problem =
+              records(props_end, static_cast<size_t>(record_end), depth + 1, name, doc);
+          !problem.empty())
+        return problem;
+      pos = static_cast<size_t>(record_end);
+    }
+    return {};
+  }
+
+  const unsigned char* data_;
+  const size_t size_;
+  bool wide_ = false;
+};
+
+}  // namespace
+
+std::string checkFbx(const char* data, size_t size) {
+  FbxDocument doc;
+  static const char kBinaryMagic[] = "Kaydara FBX Binary  ";
+  const bool binary = size >= 27 && std::memcmp(data, kBinaryMagic, 20) == 0;
+  const std::string problem =
+      binary ? FbxBinaryReader(reinterpret_cast<const unsigned char*>(data), size).read(&doc)
+             : FbxAsciiReader(data, size).read(&doc);
+  if (!problem.empty()) return problem;
+  // Per skin, the names of the models its clusters bind.
+  std::map<int64_t, std::vector<int64_t>> clusters_of_skin;
+  std::map<int64_t, std::vector<int64_t>> models_of_cluster;
+  const auto is = [&doc](int64_t id, const char* kind, const char* subclass) {
+    const auto it = doc.objects.find(id);
+    return it != doc.objects.end() && it->second.kind == kind && it->second.subclass == subclass;
+  };
+  for (const auto& [child, parent] : doc.links) {
+    if (is(child, "Deformer", "Cluster") && is(parent, "Deformer", "Skin"))
+      clusters_of_skin[parent].push_back(child);
+    if (is(parent, "Deformer", "Cluster") && doc.objects.count(child) != 0 &&
+        doc.objects.at(child).kind == "Model")
+      models_of_cluster[parent].push_back(child);
+  }
+  for (const auto& [skin, clusters] : clusters_of_skin) {
+    std::vector<std::string> names;
+    for (const int64_t cluster : clusters) {
+      const auto models = models_of_cluster.find(cluster);
+      if (models == models_of_cluster.end()) continue;
+      for (const int64_t model : models->second) {
+        const std::string& name = doc.objects.at(model).name;
+        if (std::find(names.begin(), names.end(), name) != names.end())
+          return "skin " + std::to_string(skin) + " binds two clusters to bones named '" + name +
+                 "', which Assimp 5.2 frees twice";
+        names.push_back(name);
+      }
+    }
+  }
+  return {};
 }
 
 }  // namespace vertexpipe::io::detail

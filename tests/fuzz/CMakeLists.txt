@@ -85,12 +85,11 @@ if(TARGET vertexpipe_io)
   vertexpipe_add_fuzzer(fuzz_scene SOURCES fuzz_scene.cpp LIBS vertexpipe_io DICT scene.dict)
   # One target per format: each gets its own corpus and dictionary, and a crash names its
   # loader. The static formats go through OpenMesh, the rest through Assimp.
-  # Debian's Assimp 5.2 crashes inside its Collada and binary-glTF importers within seconds of
-  # fuzzing (known_crashes/): no bounded run for those two until the loader screens such files.
-  # The final bounded runs of this session also crashed obj, off, ply, om, gltf and x within
-  # seconds; those inputs are not triaged yet (docs/fuzzing.md), so their bounded runs are off too.
-  # Every target is still built, and the replay tests run all corpora and regressions.
-  set(_vp_known_crash_formats obj off ply om gltf x dae glb)
+  # Debian's Assimp 5.2 crashes inside its Collada importer within seconds of fuzzing on skins
+  # whose joints it cannot resolve (known_crashes/, docs/fuzzing.md), and the loader does not
+  # screen Collada yet: no bounded run for dae. Its target is still built, and the replay test
+  # runs its corpus.
+  set(_vp_known_crash_formats dae)
   foreach(format obj off ply stl om gltf glb dae x fbx)
     set(extra)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dict/${format}.dict)

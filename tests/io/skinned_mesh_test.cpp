@@ -266,6 +266,44 @@ TEST(SkinnedMalformed, FuzzRegressionsAreRefusedWithTheirReason) {
   rejected(dir + "/fuzz_mesh_glb/invalid_utf8_key_segv.glb", "the JSON does not parse (byte");
   rejected(dir + "/fuzz_mesh_glb/number_beyond_double_range_throws_from_json_parser.glb",
            "the JSON does not parse");
+  rejected(dir + "/fuzz_mesh_glb/total_length_below_header_size_read_past_the_file.glb",
+           "header gives a length of 0 bytes");
+  rejected(dir + "/fuzz_mesh_glb/json_chunk_length_4gb_allocation.glb",
+           "chunk 0 gives a length of 4160754344 bytes, 6136 remain");
+  rejected(dir + "/fuzz_mesh_x/mesh_vertex_count_240_million_oom.x",
+           "line 12: 240000000 vertices in 3459 bytes of file");
+  rejected(dir + "/fuzz_mesh_x/declared_count_allocated_before_reading_oom.x",
+           "control character 0x00 in a text file");
+  rejected(dir + "/fuzz_mesh_fbx/two_clusters_bound_to_bones_of_one_name_double_free.fbx",
+           "binds two clusters to bones named 'bone0', which Assimp 5.2 frees twice");
+  // NaN key times: Assimp loads the file, the loader's key search stays inside the keys.
+  LoadedMesh nan_keys;
+  const Result r = loadMesh(dir + "/fuzz_mesh_glb/nan_animation_key_times_read_past_the_keys.glb",
+                            LoadOptions{}, &nan_keys);
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_EQ(nan_keys.mesh.palette.size(), nan_keys.mesh.bone_count);
+}
+
+// The .x check follows Assimp's grammar: counts bounded by the file, indices by what they index.
+TEST(SkinnedMalformed, XCountsAndIndicesAreCheckedBeforeAssimp) {
+  std::vector<unsigned char> blob;
+  ASSERT_TRUE(tubeBlob(TubeOptions{}, "x", &blob).ok());
+  const std::string x(blob.begin(), blob.end());
+  const auto rejected = [](std::string text, const std::string& from, const std::string& to,
+                           const std::string& problem) {
+    const size_t at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+    LoadedMesh loaded;
+    const Result r = loadMeshFromMemory(text.data(), text.size(), "tube.x", {}, &loaded);
+    ASSERT_FALSE(r.ok()) << problem;
+    EXPECT_EQ(r.error.rfind("tube.x: ", 0), 0u) << r.error;
+    EXPECT_NE(r.error.find(problem), std::string::npos) << r.error;
+  };
+  rejected(x, "xof 0303txt ", "xof 0303bin ", "the 'bin ' flavour of .x is not supported");
+  rejected(x, "SkinWeights {\n\"bone0\";\n", "SkinWeights {\n\"bone0\";\n4000000000;\n",
+           "4000000000 skin weights in");
+  rejected(x, "MeshNormals {\n", "MeshNormals {\n900000000;\n", "900000000 normals in");
 }
 
 class SkinnedTruncation : public ::testing::TestWithParam<const char*> {};
