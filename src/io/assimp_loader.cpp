@@ -10,9 +10,9 @@
 #include <utility>
 #include <vector>
 
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <assimp/Importer.hpp>
 #include <glm/gtc/matrix_inverse.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
@@ -25,9 +25,7 @@ namespace {
 constexpr uint32_t kMaxInfluences = 4;
 
 // aiMatrix4x4 is row-major with column vectors (a4 is the x translation); GLM stores columns.
-glm::dmat4 toGlm(const aiMatrix4x4& m) {
-  return glm::transpose(glm::dmat4(glm::make_mat4(&m.a1)));
-}
+glm::dmat4 toGlm(const aiMatrix4x4& m) { return glm::transpose(glm::dmat4(glm::make_mat4(&m.a1))); }
 
 template <class Key>
 std::pair<unsigned, double> bracket(const Key* keys, unsigned count, double ticks) {
@@ -122,10 +120,10 @@ class Pose {
     const aiNodeAnim* ch = it->second;
     // Channels without keys of one kind keep the node's own value of that kind.
     const Decomposed rest = decompose(node->mTransformation);
-    const glm::dvec3 t = sampleVector(ch->mPositionKeys, ch->mNumPositionKeys, ticks_,
-                                      rest.translation);
-    const glm::dquat r = sampleRotation(ch->mRotationKeys, ch->mNumRotationKeys, ticks_,
-                                        rest.rotation);
+    const glm::dvec3 t =
+        sampleVector(ch->mPositionKeys, ch->mNumPositionKeys, ticks_, rest.translation);
+    const glm::dquat r =
+        sampleRotation(ch->mRotationKeys, ch->mNumRotationKeys, ticks_, rest.rotation);
     const glm::dvec3 s = sampleVector(ch->mScalingKeys, ch->mNumScalingKeys, ticks_, rest.scale);
     glm::dmat4 m = glm::mat4_cast(r);
     m[0] *= s.x;
@@ -193,7 +191,8 @@ class PaletteBuilder {
 
 Result fromScene(const aiScene* scene, const std::string& name, const LoadOptions& options,
                  LoadedMesh* out) {
-  if (scene->mRootNode == nullptr) return Result::failure(name + ": the file has no node hierarchy");
+  if (scene->mRootNode == nullptr)
+    return Result::failure(name + ": the file has no node hierarchy");
   std::vector<MeshInstance> instances;
   collectInstances(scene, scene->mRootNode, 0, &instances);
   size_t total_vertices = 0;
@@ -213,8 +212,7 @@ Result fromScene(const aiScene* scene, const std::string& name, const LoadOption
   if (scene->mNumAnimations > 0) {
     if (options.animation >= scene->mNumAnimations)
       return Result::failure(name + ": animation " + std::to_string(options.animation) +
-                             " requested, the file has " +
-                             std::to_string(scene->mNumAnimations));
+                             " requested, the file has " + std::to_string(scene->mNumAnimations));
     animation = scene->mAnimations[options.animation];
   }
   const Pose rest(scene, nullptr, 0.0);
@@ -255,8 +253,8 @@ Result fromScene(const aiScene* scene, const std::string& name, const LoadOption
         m.position[c].push_back(static_cast<float>(pw[c]));
         m.normal[c].push_back(static_cast<float>(nw[c]));
       }
-      const aiVector3D uv = mesh->mTextureCoords[0] != nullptr ? mesh->mTextureCoords[0][v]
-                                                               : aiVector3D(0, 0, 0);
+      const aiVector3D uv =
+          mesh->mTextureCoords[0] != nullptr ? mesh->mTextureCoords[0][v] : aiVector3D(0, 0, 0);
       m.texcoord[0].push_back(uv.x);
       m.texcoord[1].push_back(uv.y);
     }
@@ -266,8 +264,7 @@ Result fromScene(const aiScene* scene, const std::string& name, const LoadOption
       for (unsigned c = 0; c < 3; ++c) {
         if (face.mIndices[c] >= n)
           return Result::failure(name + ": face " + std::to_string(f) + " indexes vertex " +
-                                 std::to_string(face.mIndices[c]) + " of " +
-                                 std::to_string(n));
+                                 std::to_string(face.mIndices[c]) + " of " + std::to_string(n));
         m.triangles.push_back(base + face.mIndices[c]);
       }
     }
@@ -319,7 +316,8 @@ Result fromScene(const aiScene* scene, const std::string& name, const LoadOption
                        [](const Influence& a, const Influence& b) { return a.weight > b.weight; });
       if (list.size() > kMaxInfluences) {
         ++skin.vertices_over_limit;
-        skin.largest_dropped_weight = std::max(skin.largest_dropped_weight, list[kMaxInfluences].weight);
+        skin.largest_dropped_weight =
+            std::max(skin.largest_dropped_weight, list[kMaxInfluences].weight);
         list.resize(kMaxInfluences);
       }
       widest = std::max(widest, static_cast<uint32_t>(list.size()));
@@ -391,9 +389,9 @@ Result loadWithAssimp(const char* data, size_t size, const std::string& path,
     // The 4-influence limit is applied here, with a report, not by Assimp's LimitBoneWeights.
     const unsigned flags = aiProcess_Triangulate | aiProcess_GenSmoothNormals |
                            aiProcess_SortByPType | aiProcess_ValidateDataStructure;
-    const aiScene* scene =
-        path.empty() ? importer.ReadFileFromMemory(data, size, flags, extension.c_str())
-                     : importer.ReadFile(path, flags);
+    const aiScene* scene = path.empty()
+                               ? importer.ReadFileFromMemory(data, size, flags, extension.c_str())
+                               : importer.ReadFile(path, flags);
     if (scene == nullptr) {
       std::string reason = importer.GetErrorString();
       if (reason.empty()) reason = "Assimp could not read the file";

@@ -48,8 +48,7 @@ std::string checkX(const char* data, size_t size, size_t max_vertices);
 std::string checkFbx(const char* data, size_t size);
 
 Result loadWithOpenMesh(const char* data, size_t size, const std::string& name,
-                        const std::string& extension, const LoadOptions& options,
-                        LoadedMesh* out);
+                        const std::string& extension, const LoadOptions& options, LoadedMesh* out);
 // `path` non-empty: Assimp reads the file itself, so glTF's external buffers resolve.
 Result loadWithAssimp(const char* data, size_t size, const std::string& path,
                       const std::string& name, const std::string& extension,

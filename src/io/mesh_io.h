@@ -55,7 +55,7 @@ struct Skinning {
   size_t animation_count = 0;
   // Influence histogram before the 4-largest limit: vertices with 0, 1, ..., 8 or more bones.
   std::vector<size_t> influence_histogram = std::vector<size_t>(9, 0);
-  size_t vertices_over_limit = 0;  // vertices that had more than 4 influences
+  size_t vertices_over_limit = 0;       // vertices that had more than 4 influences
   float largest_dropped_weight = 0.0f;  // before renormalisation
   size_t rigid_meshes = 0;              // boneless meshes attached to their node as a bone
 };

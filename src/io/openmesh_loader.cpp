@@ -34,15 +34,15 @@ void silenceOpenMesh() {
 long long firstNonUnitNormal(const OmMesh& mesh) {
   for (const auto vh : mesh.vertices()) {
     const auto nrm = mesh.normal(vh);
-    const double length = std::sqrt(double(nrm[0]) * nrm[0] + double(nrm[1]) * nrm[1] +
-                                    double(nrm[2]) * nrm[2]);
+    const double length =
+        std::sqrt(double(nrm[0]) * nrm[0] + double(nrm[1]) * nrm[1] + double(nrm[2]) * nrm[2]);
     if (!(std::fabs(length - 1.0) <= 1e-3)) return vh.idx();
   }
   return -1;
 }
 
-std::string check(const std::string& extension, const char* data, size_t size,
-                  size_t max_vertices, bool* binary) {
+std::string check(const std::string& extension, const char* data, size_t size, size_t max_vertices,
+                  bool* binary) {
   *binary = false;
   if (extension == "obj") return detail::checkObj(data, size, max_vertices);
   if (extension == "ply") return detail::checkPly(data, size, max_vertices);
@@ -91,8 +91,7 @@ std::string readOff(const char* data, size_t size, size_t max_vertices, OmMesh* 
 namespace detail {
 
 Result loadWithOpenMesh(const char* data, size_t size, const std::string& name,
-                        const std::string& extension, const LoadOptions& options,
-                        LoadedMesh* out) {
+                        const std::string& extension, const LoadOptions& options, LoadedMesh* out) {
   silenceOpenMesh();
   OmMesh mesh;
   mesh.request_vertex_normals();
@@ -180,25 +179,28 @@ Result writeStaticMesh(const meshdata::MeshData& m, const std::string& path) {
   silenceOpenMesh();
   const std::string extension = extensionOf(path);
   if (!isStaticFormat(extension))
-    return Result::failure(path + ": cannot write '" + extension +
-                           "' (obj, off, ply, stl or om)");
-  if (m.triangles.size() % 3 != 0) return Result::failure(path + ": triangle list not a multiple of 3");
+    return Result::failure(path + ": cannot write '" + extension + "' (obj, off, ply, stl or om)");
+  if (m.triangles.size() % 3 != 0)
+    return Result::failure(path + ": triangle list not a multiple of 3");
   OmMesh mesh;
   mesh.request_vertex_normals();
   mesh.request_vertex_texcoords2D();
   const size_t n = m.vertexCount();
   const bool has_texcoords = m.texcoord[0].size() == n && m.texcoord[1].size() == n;
-  const bool has_normals = m.normal[0].size() == n && m.normal[1].size() == n &&
-                           m.normal[2].size() == n;
+  const bool has_normals =
+      m.normal[0].size() == n && m.normal[1].size() == n && m.normal[2].size() == n;
   for (size_t i = 0; i < n; ++i) {
     const auto vh =
         mesh.add_vertex(OmMesh::Point(m.position[0][i], m.position[1][i], m.position[2][i]));
-    if (has_normals) mesh.set_normal(vh, OmMesh::Normal(m.normal[0][i], m.normal[1][i], m.normal[2][i]));
-    if (has_texcoords) mesh.set_texcoord2D(vh, OmMesh::TexCoord2D(m.texcoord[0][i], m.texcoord[1][i]));
+    if (has_normals)
+      mesh.set_normal(vh, OmMesh::Normal(m.normal[0][i], m.normal[1][i], m.normal[2][i]));
+    if (has_texcoords)
+      mesh.set_texcoord2D(vh, OmMesh::TexCoord2D(m.texcoord[0][i], m.texcoord[1][i]));
   }
   for (size_t t = 0; t + 2 < m.triangles.size(); t += 3) {
     if (m.triangles[t] >= n || m.triangles[t + 1] >= n || m.triangles[t + 2] >= n)
-      return Result::failure(path + ": triangle " + std::to_string(t / 3) + " indexes past the vertices");
+      return Result::failure(path + ": triangle " + std::to_string(t / 3) +
+                             " indexes past the vertices");
     mesh.add_face(OmMesh::VertexHandle(static_cast<int>(m.triangles[t])),
                   OmMesh::VertexHandle(static_cast<int>(m.triangles[t + 1])),
                   OmMesh::VertexHandle(static_cast<int>(m.triangles[t + 2])));

@@ -146,11 +146,12 @@ std::string checkObj(const char* data, size_t size, size_t max_vertices) {
     const std::vector<std::string_view> words = splitWords(line);
     if (words.empty() || words[0][0] == '#') continue;
     if (words[0] == "v") {
-      if (words.size() < 4) return lineMessage(lines.number(), "vertex with fewer than 3 coordinates");
+      if (words.size() < 4)
+        return lineMessage(lines.number(), "vertex with fewer than 3 coordinates");
       for (size_t i = 1; i < 4; ++i)
         if (!parseNumber(words[i]))
-          return lineMessage(lines.number(), "vertex coordinate '" + std::string(words[i]) +
-                                                 "' is not a number");
+          return lineMessage(lines.number(),
+                             "vertex coordinate '" + std::string(words[i]) + "' is not a number");
       if (++positions > max_vertices)
         return "more than " + std::to_string(max_vertices) + " vertices";
     } else if (words[0] == "vt" || words[0] == "vn") {
@@ -176,13 +177,12 @@ std::string checkObj(const char* data, size_t size, size_t max_vertices) {
           if (!field.empty() || part == 0) {
             long long index = 0;
             if (!parseInteger(field, &index))
-              return lineMessage(lines.number(), "face index '" + std::string(words[i]) +
-                                                     "' is not an integer");
-            if (!objIndexValid(index, defined[part]))
               return lineMessage(lines.number(),
-                                 std::string("face ") + kinds[part] + " index " +
-                                     std::to_string(index) + " out of range (" +
-                                     std::to_string(defined[part]) + " defined)");
+                                 "face index '" + std::string(words[i]) + "' is not an integer");
+            if (!objIndexValid(index, defined[part]))
+              return lineMessage(lines.number(), std::string("face ") + kinds[part] + " index " +
+                                                     std::to_string(index) + " out of range (" +
+                                                     std::to_string(defined[part]) + " defined)");
           }
           if (slash == std::string_view::npos) break;
           corner.remove_prefix(slash + 1);
@@ -285,8 +285,8 @@ std::string parseOff(const char* data, size_t size, size_t max_vertices, OffData
     for (size_t c = 0; c < 3; ++c) {
       const float coordinate = position[c] / position[3];
       if (!std::isfinite(coordinate))
-        return lineMessage(lines.number(), "homogeneous coordinate w = " +
-                                               std::string(words[3]) + " gives no point");
+        return lineMessage(lines.number(), "homogeneous coordinate w = " + std::string(words[3]) +
+                                               " gives no point");
       out->positions.push_back(coordinate);
     }
     if (has_normals)
@@ -310,8 +310,8 @@ std::string parseOff(const char* data, size_t size, size_t max_vertices, OffData
       long long index = 0;
       if (!parseInteger(words[c], &index) || index < 0 || index >= vertex_count)
         return lineMessage(lines.number(), "face index '" + std::string(words[c]) +
-                                               "' out of range (" +
-                                               std::to_string(vertex_count) + " vertices)");
+                                               "' out of range (" + std::to_string(vertex_count) +
+                                               " vertices)");
       out->face_indices.push_back(static_cast<uint32_t>(index));
     }
   }
@@ -341,11 +341,11 @@ bool plyType(std::string_view type, int* size, bool* is_float, bool* is_signed) 
     bool is_float, is_signed;
   };
   static const Entry kTypes[] = {
-      {"char", 1, false, true},     {"int8", 1, false, true},     {"uchar", 1, false, false},
-      {"uint8", 1, false, false},   {"short", 2, false, true},    {"int16", 2, false, true},
-      {"ushort", 2, false, false},  {"uint16", 2, false, false},  {"int", 4, false, true},
-      {"int32", 4, false, true},    {"uint", 4, false, false},    {"uint32", 4, false, false},
-      {"float", 4, true, true},     {"float32", 4, true, true},   {"double", 8, true, true},
+      {"char", 1, false, true},    {"int8", 1, false, true},    {"uchar", 1, false, false},
+      {"uint8", 1, false, false},  {"short", 2, false, true},   {"int16", 2, false, true},
+      {"ushort", 2, false, false}, {"uint16", 2, false, false}, {"int", 4, false, true},
+      {"int32", 4, false, true},   {"uint", 4, false, false},   {"uint32", 4, false, false},
+      {"float", 4, true, true},    {"float32", 4, true, true},  {"double", 8, true, true},
       {"float64", 8, true, true},
   };
   for (const Entry& e : kTypes) {
@@ -397,9 +397,8 @@ PlyRole plyRole(const std::string& element, const std::string& property, bool is
   }
   if (is_list) return PlyRole::kSkipped;
   static const char* const kVertexFloats[] = {"x", "y", "z", "nx", "ny", "nz", "u", "v", "s", "t"};
-  static const char* const kVertexColours[] = {"red",         "green",         "blue",
-                                               "alpha",       "diffuse_red",   "diffuse_green",
-                                               "diffuse_blue"};
+  static const char* const kVertexColours[] = {
+      "red", "green", "blue", "alpha", "diffuse_red", "diffuse_green", "diffuse_blue"};
   static const char* const kFaceColours[] = {"red", "green", "blue", "alpha"};
   const auto named = [&property](const auto& names) {
     for (const char* n : names)
@@ -424,10 +423,12 @@ std::string plyPropertyProblem(const PlyElement& element, const PlyProperty& p,
   const bool is_list = p.count_size != 0;
   switch (plyRole(element.name, p.name, is_list)) {
     case PlyRole::kSkipped:
-      if (is_list) return what + ": OpenMesh reads lists only as the face's vertex_indices or texcoord";
+      if (is_list)
+        return what + ": OpenMesh reads lists only as the face's vertex_indices or texcoord";
       return {};
     case PlyRole::kFloat:
-      if (!p.is_float) return what + " is '" + type + "', OpenMesh reads it only as float or double";
+      if (!p.is_float)
+        return what + " is '" + type + "', OpenMesh reads it only as float or double";
       return {};
     case PlyRole::kColour:
       if (p.is_float && p.size != 4)
@@ -478,8 +479,7 @@ std::string checkPly(const char* data, size_t size, size_t max_vertices) {
     if (std::string problem = textProblem(line, lines.number()); !problem.empty()) return problem;
     const std::vector<std::string_view> words = splitWords(line);
     if (words.empty()) continue;
-    const size_t words_end =
-        static_cast<size_t>(words.back().data() + words.back().size() - data);
+    const size_t words_end = static_cast<size_t>(words.back().data() + words.back().size() - data);
     if (!have_format) {
       // OpenMesh takes the three words after the magic line as the format line.
       if (words[0] != "format" || words.size() != 3)
@@ -517,14 +517,13 @@ std::string checkPly(const char* data, size_t size, size_t max_vertices) {
       for (size_t i = 1; i < words.size(); ++i)
         if (words[i] == "comment" || words[i] == "element" || words[i] == "property" ||
             words[i] == "end_header")
-          return lineMessage(lines.number(), "obj_info holds the header keyword '" +
-                                                 std::string(words[i]) + "'");
+          return lineMessage(lines.number(),
+                             "obj_info holds the header keyword '" + std::string(words[i]) + "'");
     } else if (words[0] == "element") {
       long long count = 0;
       // OpenMesh reads the count as an unsigned int; one that does not fit stops its stream
       // and its header loop never ends.
-      if (words.size() != 3 || !parseInteger(words[2], &count) || count < 0 ||
-          count > 0xffffffffll)
+      if (words.size() != 3 || !parseInteger(words[2], &count) || count < 0 || count > 0xffffffffll)
         return lineMessage(lines.number(), "bad element line");
       for (const PlyElement& e : elements)
         if (e.name == words[1] && (e.name == "vertex" || e.name == "face"))
@@ -564,8 +563,8 @@ std::string checkPly(const char* data, size_t size, size_t max_vertices) {
                       data[before_end_header + 1] == '\n';
     const size_t openmesh_body = before_end_header + (crlf ? 14 : 12);
     if (openmesh_body != body)
-      return "binary data starts at byte " + std::to_string(body) + ", OpenMesh would read it from byte " +
-             std::to_string(openmesh_body) +
+      return "binary data starts at byte " + std::to_string(body) +
+             ", OpenMesh would read it from byte " + std::to_string(openmesh_body) +
              " (end_header must be alone on the line after the last header line)";
   } else if (std::string problem =
                  textProblem(std::string_view(data + body, size - body), lines.number() + 1);
@@ -610,8 +609,7 @@ std::string checkPly(const char* data, size_t size, size_t max_vertices) {
           long long items = 1;
           if (p.count_size != 0) {
             if (w >= words.size()) return end_message(e, i);
-            if (!plyIntegerFits(words[w], p.count_size, false) ||
-                !parseInteger(words[w++], &items))
+            if (!plyIntegerFits(words[w], p.count_size, false) || !parseInteger(words[w++], &items))
               return e.name + " " + std::to_string(i) + ": bad list count";
           }
           for (long long k = 0; k < items; ++k) {
@@ -621,9 +619,8 @@ std::string checkPly(const char* data, size_t size, size_t max_vertices) {
               return e.name + " " + std::to_string(i) + ": '" + std::string(value) +
                      "' is not a number";
             long long index = 0;
-            if (isVertexIndexList(e, p) &&
-                (!parseInteger(value, &index) || index < 0 ||
-                 static_cast<uint64_t>(index) >= vertex_count))
+            if (isVertexIndexList(e, p) && (!parseInteger(value, &index) || index < 0 ||
+                                            static_cast<uint64_t>(index) >= vertex_count))
               return index_message(e, i, index);
             // OpenMesh reads an integer property with `>> int`: "0.5" leaves ".5" for the next
             // read, and a value out of range stops the stream.
@@ -652,9 +649,8 @@ std::string checkPly(const char* data, size_t size, size_t max_vertices) {
         if (items > (size - pos) / static_cast<size_t>(p.size)) return end_message(e, i);
         if (isVertexIndexList(e, p)) {
           for (uint64_t k = 0; k < items; ++k) {
-            const int64_t index =
-                readBinaryInteger(bytes + pos + k * static_cast<size_t>(p.size), p.size,
-                                  p.is_signed, big);
+            const int64_t index = readBinaryInteger(bytes + pos + k * static_cast<size_t>(p.size),
+                                                    p.size, p.is_signed, big);
             if (index < 0 || static_cast<uint64_t>(index) >= vertex_count)
               return index_message(e, i, static_cast<long long>(index));
           }
@@ -827,12 +823,18 @@ std::string checkOm(const char* data, size_t size, size_t max_vertices) {
 
     uint64_t elements = 0;
     switch (chunk.entity) {
-      case kOmEntityVertex: elements = vertices; break;
-      case kOmEntityFace: elements = faces; break;
-      default: elements = 2 * edges; break;  // halfedges
+      case kOmEntityVertex:
+        elements = vertices;
+        break;
+      case kOmEntityFace:
+        elements = faces;
+        break;
+      default:
+        elements = 2 * edges;
+        break;  // halfedges
     }
-    const uint64_t scalar = expected.is_float ? (uint64_t{4} << chunk.bits)
-                                              : (uint64_t{1} << chunk.bits);
+    const uint64_t scalar =
+        expected.is_float ? (uint64_t{4} << chunk.bits) : (uint64_t{1} << chunk.bits);
     const uint64_t chunk_bytes = elements * chunk.dim * scalar;
     if (chunk_bytes > size - pos) return where + ": file too short for its data";
     if (topology) {
@@ -863,8 +865,8 @@ std::string checkOm(const char* data, size_t size, size_t max_vertices) {
       for (uint64_t e = 0; e < elements; ++e) {
         for (size_t k = 0; k < limit_count; ++k) {
           // OpenMesh reads handles into an int, sign-extended whatever the chunk says.
-          const int64_t handle = readBinaryInteger(
-              bytes + pos + (e * limit_count + k) * scalar, width, true, false);
+          const int64_t handle =
+              readBinaryInteger(bytes + pos + (e * limit_count + k) * scalar, width, true, false);
           const bool valid = (handle >= 0 && static_cast<uint64_t>(handle) < limits[k].count) ||
                              (handle == -1 && limits[k].may_be_invalid);
           if (!valid)
@@ -994,7 +996,8 @@ class GltfChecker {
     if (it == doc_.end()) return true;
     if (!it->is_array()) return fail(std::string("'") + key + "' is not an array");
     for (size_t i = 0; i < it->size(); ++i)
-      if (!(*it)[i].is_object()) return fail(std::string(key) + "[" + std::to_string(i) + "] is not an object");
+      if (!(*it)[i].is_object())
+        return fail(std::string(key) + "[" + std::to_string(i) + "] is not an object");
     *out = &*it;
     return true;
   }
@@ -1075,7 +1078,8 @@ class GltfChecker {
   bool checkNames(const Json& v, int depth) {
     if (v.is_object()) {
       for (auto it = v.begin(); it != v.end(); ++it) {
-        if (it.key() == "name" && it->is_string() && it->get_ref<const std::string&>().size() > kGltfMaxName)
+        if (it.key() == "name" && it->is_string() &&
+            it->get_ref<const std::string&>().size() > kGltfMaxName)
           return fail("a name longer than " + std::to_string(kGltfMaxName) + " bytes");
         if (!checkNames(*it, depth + 1)) return false;
       }
@@ -1111,8 +1115,8 @@ class GltfChecker {
         if (!base64Length(text, &decoded))
           return fail(where + ".uri is a data URI without valid base64 data");
         if (decoded < byte_length)
-          return fail(where + " byteLength " + std::to_string(byte_length) + " but its data holds " +
-                      std::to_string(decoded) + " bytes");
+          return fail(where + " byteLength " + std::to_string(byte_length) +
+                      " but its data holds " + std::to_string(decoded) + " bytes");
         continue;
       }
       if (!fileBacked(text, byte_length, where)) return false;
@@ -1123,8 +1127,8 @@ class GltfChecker {
   // The decoded length of a data URI's base64 payload; false if it is not valid base64.
   static bool base64Length(const std::string& uri, uint64_t* decoded) {
     const size_t comma = uri.find(',');
-    if (comma == std::string::npos || uri.compare(comma - std::min<size_t>(comma, 7),
-                                                  std::min<size_t>(comma, 7), ";base64") != 0)
+    if (comma == std::string::npos ||
+        uri.compare(comma - std::min<size_t>(comma, 7), std::min<size_t>(comma, 7), ";base64") != 0)
       return false;
     size_t n = uri.size() - comma - 1, padding = 0;
     for (size_t i = comma + 1; i < uri.size(); ++i) {
@@ -1169,7 +1173,8 @@ class GltfChecker {
       const auto offset = view.find("byteOffset");
       const auto length = view.find("byteLength");
       const auto stride = view.find("byteStride");
-      if (offset != view.end() && !isCount(*offset)) return fail(where + ".byteOffset is not a count");
+      if (offset != view.end() && !isCount(*offset))
+        return fail(where + ".byteOffset is not a count");
       if (length == view.end() || !isCount(*length) || length->get<int64_t>() == 0)
         return fail(where + " has no positive byteLength");
       const uint64_t start = offset == view.end() ? 0 : offset->get<uint64_t>();
@@ -1193,8 +1198,8 @@ class GltfChecker {
   }
 
   struct AccessorInfo {
-    std::string type;       // SCALAR, VEC2, ..., MAT4
-    int component = 0;      // componentType
+    std::string type;   // SCALAR, VEC2, ..., MAT4
+    int component = 0;  // componentType
     bool normalized = false;
     uint64_t count = 0;
   };
@@ -1219,7 +1224,8 @@ class GltfChecker {
       info.component = static_cast<int>(component->get<int64_t>());
       const uint64_t component_size = componentSize(info.component);
       if (component_size == 0)
-        return fail(where + ".componentType " + std::to_string(info.component) + " is not a glTF type");
+        return fail(where + ".componentType " + std::to_string(info.component) +
+                    " is not a glTF type");
       if (type == accessor.end() || !type->is_string()) return fail(where + " has no type");
       info.type = type->get<std::string>();
       const uint64_t components = componentCount(info.type);
@@ -1227,7 +1233,8 @@ class GltfChecker {
       if (count == accessor.end() || !isCount(*count) || count->get<int64_t>() == 0)
         return fail(where + " has no positive count");
       info.count = count->get<uint64_t>();
-      if (offset != accessor.end() && !isCount(*offset)) return fail(where + ".byteOffset is not a count");
+      if (offset != accessor.end() && !isCount(*offset))
+        return fail(where + ".byteOffset is not a count");
       if (normalized != accessor.end()) {
         if (!normalized->is_boolean()) return fail(where + ".normalized is not a boolean");
         info.normalized = normalized->get<bool>();
@@ -1237,8 +1244,8 @@ class GltfChecker {
                                   ? view_strides_[static_cast<size_t>(view)]
                                   : element;
       if (stride < element)
-        return fail(where + ": elements of " + std::to_string(element) + " bytes in a view of stride " +
-                    std::to_string(stride));
+        return fail(where + ": elements of " + std::to_string(element) +
+                    " bytes in a view of stride " + std::to_string(stride));
       const uint64_t start = offset == accessor.end() ? 0 : offset->get<uint64_t>();
       const uint64_t available = view_sizes_[static_cast<size_t>(view)];
       // count is at most 2^63 and the view a few GB at most, so the product is checked first.
@@ -1254,10 +1261,17 @@ class GltfChecker {
 
   static uint64_t componentSize(int type) {
     switch (type) {
-      case 5120: case 5121: return 1;  // byte, unsigned byte
-      case 5122: case 5123: return 2;  // short, unsigned short
-      case 5125: case 5126: return 4;  // unsigned int, float
-      default: return 0;
+      case 5120:
+      case 5121:
+        return 1;  // byte, unsigned byte
+      case 5122:
+      case 5123:
+        return 2;  // short, unsigned short
+      case 5125:
+      case 5126:
+        return 4;  // unsigned int, float
+      default:
+        return 0;
     }
   }
   static uint64_t componentCount(const std::string& type) {
@@ -1274,8 +1288,8 @@ class GltfChecker {
   // The accessor `object[key]` (required), with its type one of `types` and its component type
   // float or, if `integers` names them, one of those (normalized where the specification says).
   bool typedAccessor(const Json& object, const char* key, const std::string& where,
-                     std::initializer_list<const char*> types, std::initializer_list<int> components,
-                     const AccessorInfo** out) {
+                     std::initializer_list<const char*> types,
+                     std::initializer_list<int> components, const AccessorInfo** out) {
     int64_t a = 0;
     if (!index(object, key, where, accessors_->size(), "accessors", true, &a)) return false;
     const AccessorInfo& info = accessor_info_[static_cast<size_t>(a)];
@@ -1513,8 +1527,8 @@ class GltfChecker {
       if (!nodes->is_array()) return fail(where + ".nodes is not an array");
       for (size_t i = 0; i < nodes->size(); ++i) {
         int64_t node = 0;
-        if (!indexValue((*nodes)[i], where + ".nodes[" + std::to_string(i) + "]",
-                        nodes_->size(), "nodes", &node))
+        if (!indexValue((*nodes)[i], where + ".nodes[" + std::to_string(i) + "]", nodes_->size(),
+                        "nodes", &node))
           return false;
         if (node_parents_[static_cast<size_t>(node)] >= 0)
           return fail(where + ".nodes[" + std::to_string(i) + "] names node " +
@@ -1787,7 +1801,8 @@ class XTextChecker {
     skipSpace();
     const bool negative = p_ < end_ && *p_ == '-';
     if (negative) ++p_;
-    if (p_ >= end_ || !std::isdigit(static_cast<unsigned char>(*p_))) return fail("number expected");
+    if (p_ >= end_ || !std::isdigit(static_cast<unsigned char>(*p_)))
+      return fail("number expected");
     uint64_t n = 0;
     while (p_ < end_ && std::isdigit(static_cast<unsigned char>(*p_))) {
       n = std::min<uint64_t>(n * 10 + static_cast<uint64_t>(*p_ - '0'), uint64_t{1} << 40);
@@ -2033,8 +2048,8 @@ class XTextChecker {
       if (!readInt(&vertex)) return false;
       // The converter stores each weight at its vertex in an array of the mesh's vertices.
       if (vertex >= vertices)
-        return fail("skin weight " + std::to_string(w) + " names vertex " +
-                    std::to_string(vertex) + " of " + std::to_string(vertices));
+        return fail("skin weight " + std::to_string(w) + " names vertex " + std::to_string(vertex) +
+                    " of " + std::to_string(vertices));
     }
     return readFloats(static_cast<int>(std::min<uint32_t>(weights, 1u << 30))) && readFloats(16) &&
            semicolon() && closingBrace();
@@ -2298,12 +2313,25 @@ class FbxBinaryReader {
         const char type = static_cast<char>(data_[p++]);
         size_t length = 0;
         switch (type) {
-          case 'C': case 'B': length = 1; break;
-          case 'Y': length = 2; break;
-          case 'I': case 'F': length = 4; break;
-          case 'D': length = 8; break;
-          case 'L': length = 8; break;
-          case 'S': case 'R': {
+          case 'C':
+          case 'B':
+            length = 1;
+            break;
+          case 'Y':
+            length = 2;
+            break;
+          case 'I':
+          case 'F':
+            length = 4;
+            break;
+          case 'D':
+            length = 8;
+            break;
+          case 'L':
+            length = 8;
+            break;
+          case 'S':
+          case 'R': {
             if (props_end - p < 4) return "FBX property past its record";
             uint32_t n = 0;
             std::memcpy(&n, data_ + p, 4);
@@ -2311,7 +2339,11 @@ class FbxBinaryReader {
             length = n;
             break;
           }
-          case 'f': case 'd': case 'l': case 'i': case 'b': {
+          case 'f':
+          case 'd':
+          case 'l':
+          case 'i':
+          case 'b': {
             if (props_end - p < 12) return "FBX property past its record";
             uint32_t stored = 0;
             std::memcpy(&stored, data_ + p + 8, 4);
@@ -2336,8 +2368,8 @@ class FbxBinaryReader {
         const size_t separator = object_name.find(std::string("\0\1", 2));
         if (separator != std::string::npos) object_name.erase(separator);
         doc->objects[longs[0]] = {name, object_name, strings[1]};
-      } else if (parent == "Connections" && name == "C" && longs.size() >= 2 &&
-                 !strings.empty() && strings[0] == "OO") {
+      } else if (parent == "Connections" && name == "C" && longs.size() >= 2 && !strings.empty() &&
+                 strings[0] == "OO") {
         doc->links.emplace_back(longs[0], longs[1]);
       }
       if (std::string problem =

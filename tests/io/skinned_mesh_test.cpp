@@ -34,8 +34,8 @@ std::vector<glm::dmat4> expectedPalette(const TubeOptions& o, double seconds) {
   const double clamped = std::min(std::max(seconds, 0.0), o.duration_seconds);
   const double k = std::min(std::floor(clamped / step), static_cast<double>(o.keys - 2));
   const double f = (clamped - k * step) / step;
-  const double angle = tubeBendRadians(o, k * step) * (1.0 - f) +
-                       tubeBendRadians(o, (k + 1) * step) * f;
+  const double angle =
+      tubeBendRadians(o, k * step) * (1.0 - f) + tubeBendRadians(o, (k + 1) * step) * f;
   std::vector<glm::dmat4> palette;
   glm::dmat4 global(1.0);
   for (uint32_t b = 0; b < o.bones; ++b) {
@@ -102,9 +102,9 @@ TEST_P(SkinnedFormats, SameSkinAsTheGlb) {
   const auto skinned = [](const meshdata::MeshData& m, size_t i) {
     glm::dvec4 p(0.0);
     for (uint32_t j = 0; j < m.influences; ++j)
-      p += double(m.weight[j][i]) * (glm::dmat4(m.palette[m.index_u16[j][i]]) *
-                                     glm::dvec4(m.position[0][i], m.position[1][i],
-                                                m.position[2][i], 1.0));
+      p += double(m.weight[j][i]) *
+           (glm::dmat4(m.palette[m.index_u16[j][i]]) *
+            glm::dvec4(m.position[0][i], m.position[1][i], m.position[2][i], 1.0));
     return glm::dvec3(p);
   };
   for (size_t i = 0; i < other.mesh.vertexCount(); i += 7) {
@@ -188,7 +188,8 @@ std::string triangleGltf(std::initializer_list<std::pair<std::string, std::strin
   }
   std::string doc =
       R"({"asset":{"version":"2.0"},)"
-      R"("buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,)" + base64 +
+      R"("buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,)" +
+      base64 +
       R"("}],"bufferViews":[{"buffer":0,"byteLength":36}],)"
       R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}],)"
       R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"mode":4}]}],)"
@@ -242,10 +243,11 @@ TEST(SkinnedMalformed, GltfStructureIsCheckedBeforeAssimp) {
   rejected(triangleGltf({{R"("nodes":[{"mesh":0}])",
                           R"("nodes":[{"mesh":0,"name":")" + std::string(1200, 'n') + R"("}])"}}),
            "a name longer than 1000 bytes");
-  rejected(triangleGltf({{R"(,"scene":0)",
-                          R"(,"scene":0,"animations":[{"samplers":[{"input":0,"output":0}],)"
-                          R"("channels":[{"sampler":0,"target":{"node":0,"path":"rotation"}}]}])"}}),
-           "animations[0].samplers[0].input: accessor 0 is VEC3");
+  rejected(
+      triangleGltf({{R"(,"scene":0)",
+                     R"(,"scene":0,"animations":[{"samplers":[{"input":0,"output":0}],)"
+                     R"("channels":[{"sampler":0,"target":{"node":0,"path":"rotation"}}]}])"}}),
+      "animations[0].samplers[0].input: accessor 0 is VEC3");
   rejected(std::string(200, '[') + std::string(200, ']'), "JSON nested deeper than 64 levels");
 }
 

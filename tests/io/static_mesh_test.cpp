@@ -253,26 +253,29 @@ TEST(StaticMalformed, Ply) {
                          vertices + "3 0 1 2\n",
                      "line 7: property 'k' of element 'vertex': OpenMesh reads lists only as the "
                      "face's vertex_indices or texcoord");
-  expectRejectedText(dir, "intx.ply", with("float x", "uchar x") + vertices + "3 0 1 2\n",
-                     "property 'x' of element 'vertex' is 'uchar', OpenMesh reads it only as float");
-  expectRejectedText(dir, "before.ply",
-                     with("element face 1\n", "element face 1\nproperty uchar flags\n") + vertices +
-                         "1 3 0 1 2\n",
-                     "OpenMesh drops the face properties declared before the vertex indices");
+  expectRejectedText(
+      dir, "intx.ply", with("float x", "uchar x") + vertices + "3 0 1 2\n",
+      "property 'x' of element 'vertex' is 'uchar', OpenMesh reads it only as float");
+  expectRejectedText(
+      dir, "before.ply",
+      with("element face 1\n", "element face 1\nproperty uchar flags\n") + vertices + "1 3 0 1 2\n",
+      "OpenMesh drops the face properties declared before the vertex indices");
   expectRejectedText(dir, "half.ply",
                      with("property float z\n", "property float z\nproperty uchar red\n") +
                          "0 0 0 0.5\n1 0 0 1\n1 1 0 1\n3 0 1 2\n",
                      "vertex 0: '0.5' does not fit property 'red'");
-  expectRejectedText(dir, "objinfo.ply", with("element vertex 3\n", "obj_info element vertex 9\nelement vertex 3\n") +
-                                             vertices + "3 0 1 2\n",
+  expectRejectedText(dir, "objinfo.ply",
+                     with("element vertex 3\n", "obj_info element vertex 9\nelement vertex 3\n") +
+                         vertices + "3 0 1 2\n",
                      "line 3: obj_info holds the header keyword 'element'");
   expectRejectedText(dir, "first.ply", "ply\ncomment x\n" + header.substr(4),
                      "line 2: the format line must follow the 'ply' line");
   expectRejectedText(dir, "elements.ply", with("element face 1", "element face 4294967296"),
                      "line 7: bad element line");
-  expectRejectedText(dir, "empty.ply", with("element face 1\n", "element extra 5\nelement face 1\n") +
-                                           vertices + "3 0 1 2\n",
-                     "element 'extra' has 5 items and no properties");
+  expectRejectedText(
+      dir, "empty.ply",
+      with("element face 1\n", "element extra 5\nelement face 1\n") + vertices + "3 0 1 2\n",
+      "element 'extra' has 5 items and no properties");
   expectRejectedText(dir, "nul.ply", header + "0 0 0\0\n1 0 0\n1 1 0\n3 0 1 2\n"s,
                      "line 10: control character 0x00 in a text file");
 
@@ -283,7 +286,8 @@ TEST(StaticMalformed, Ply) {
   const float xyz[9] = {0, 0, 0, 1, 0, 0, 1, 1, 0};
   body.append(reinterpret_cast<const char*>(xyz), sizeof(xyz));
   const std::string face_ok = std::string("\x03", 1) + std::string("\0\0\0\0\1\0\0\0\2\0\0\0", 12);
-  const std::string face_bad = std::string("\x03", 1) + std::string("\0\0\0\0\1\0\0\0\x09\0\0\0", 12);
+  const std::string face_bad =
+      std::string("\x03", 1) + std::string("\0\0\0\0\1\0\0\0\x09\0\0\0", 12);
   writeText(dir + "/good.ply", binary + body + face_ok);
   LoadedMesh good;
   ASSERT_TRUE(loadMesh(dir + "/good.ply", {}, &good).ok());
@@ -305,7 +309,8 @@ TEST(StaticMalformed, Stl) {
   ASSERT_TRUE(writeStaticMesh(meshdata::makeTorus(1.0f, 0.4f, 8, 6), path).ok());
   std::vector<char> bytes = readBytes(path);
   writeBytes(dir + "/cut.stl", bytes.data(), bytes.size() - 7);
-  expectRejected(dir + "/cut.stl", "binary STL of 96 triangles needs 4884 bytes, the file has 4877");
+  expectRejected(dir + "/cut.stl",
+                 "binary STL of 96 triangles needs 4884 bytes, the file has 4877");
   expectRejectedText(dir, "open.stl",
                      "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"
                      "endloop\nendfacet\nendsolid\n",
@@ -351,7 +356,8 @@ TEST(StaticMalformed, FuzzRegressionsAreRefusedWithTheirReason) {
                  "face handle -106 of element 35 out of range (24)");
   // A face colour that OpenMesh's OFF reader took for the next face's vertex count is just a
   // colour to vertexpipe's reader.
-  const LoadedMesh coloured = loadOk(dir + "/fuzz_mesh_off/face_colour_read_as_next_vertex_count_oom.off");
+  const LoadedMesh coloured =
+      loadOk(dir + "/fuzz_mesh_off/face_colour_read_as_next_vertex_count_oom.off");
   EXPECT_EQ(coloured.mesh.triangles.size(), 12u);
 }
 
