@@ -52,8 +52,7 @@ struct FusedKernel {
   static constexpr int kChunks = (kBlendFloats + kWidth - 1) / kWidth;
   static_assert(kRecordStride % kWidth == 0, "chunks tile the record");
   static constexpr int chunkStart(int chunk) { return chunk * kWidth; }
-  static constexpr int kChunksPerPass =
-      L::kChunksPerPass < kChunks ? L::kChunksPerPass : kChunks;
+  static constexpr int kChunksPerPass = L::kChunksPerPass < kChunks ? L::kChunksPerPass : kChunks;
   static constexpr int kPasses = (kChunks + kChunksPerPass - 1) / kChunksPerPass;
   template <int kValue>
   using Int = std::integral_constant<int, kValue>;
@@ -146,6 +145,17 @@ struct FusedKernel {
     t = madd(L::mul(sign, y), inverse_m, half);
   }
 
+  // Elements [first, first + kWidth) of a stream; kTail: [first, first + valid) only (masked).
+  template <bool kTail>
+  [[gnu::always_inline]] static inline F loadBlock(const float* p, size_t first, size_t valid) {
+    if constexpr (kTail) {
+      return L::loadN(p + first, valid);
+    } else {
+      static_cast<void>(valid);
+      return L::load(p + first);
+    }
+  }
+
   // One block of kWidth vertices starting at `first`. kTail (masked lane types only): `valid` <
   // kWidth, and the masked loads and stores touch elements [first, first + valid) only.
   // Skinned: `staged` holds this block's influences when the previous block staged them (else
@@ -153,13 +163,7 @@ struct FusedKernel {
   template <bool kTail, class Staged>
   static void block(const FrameData& frame, const KernelArgs& args, const Call& call, size_t first,
                     size_t valid, const Staged* staged, Staged* stage_next) {
-    auto in = [&](const float* p) {
-      if constexpr (kTail) {
-        return L::loadN(p + first, valid);
-      } else {
-        return L::load(p + first);
-      }
-    };
+    auto in = [&](const float* p) { return loadBlock<kTail>(p, first, valid); };
     auto out = [&](float* p, F v) {
       if constexpr (kTail) {
         L::storeN(p + first, v, valid);
@@ -204,7 +208,8 @@ struct FusedKernel {
         stageBlock<kTail>(frame, args, call, first, valid, own);
         staged = &own;
       }
-      if (stage_next != nullptr) stageBlock<false>(frame, args, call, first + kWidth, kWidth, *stage_next);
+      if (stage_next != nullptr)
+        stageBlock<false>(frame, args, call, first + kWidth, kWidth, *stage_next);
       if constexpr (kOneAndHalf) {
         F full[kWidth], halves[kWidth / 2];
         blendOneAndHalf(frame.palette, *staged, full, halves);
@@ -212,14 +217,14 @@ struct FusedKernel {
         staticFor<kWidth>([&](auto k) __attribute__((always_inline)) { m[k] = full[k]; });
         finishRows(Int<0>{}, Int<1>{});
         L::transposeHalves(halves);
-        staticFor<kWidth / 2>([&](auto k) __attribute__((always_inline)) {
-          m[kWidth + k] = halves[k];
-        });
+        staticFor<kWidth / 2>([&](auto k)
+                                  __attribute__((always_inline)) { m[kWidth + k] = halves[k]; });
         finishRows(Int<1>{}, Int<2>{});
       } else {
         staticFor<kPasses>([&](auto pass) __attribute__((always_inline)) {
           constexpr int kFirst = pass * kChunksPerPass;
-          constexpr int kEnd = kFirst + kChunksPerPass < kChunks ? kFirst + kChunksPerPass : kChunks;
+          constexpr int kEnd =
+              kFirst + kChunksPerPass < kChunks ? kFirst + kChunksPerPass : kChunks;
           blendPass<kFirst, kEnd>(frame.palette, *staged, m);
           finishRows(Int<kFirst>{}, Int<kEnd>{});
         });
@@ -326,24 +331,17 @@ struct FusedKernel {
   template <bool kTail>
   static void stageBlock(const FrameData& frame, const KernelArgs& args, const Call& call,
                          size_t first, size_t valid, Influences& staged) {
-    auto in = [&](const float* p) {
-      if constexpr (kTail) {
-        return L::loadN(p + first, valid);
-      } else {
-        return L::load(p + first);
-      }
-    };
     if (call.index_u16) {
-      stage<kTail>(frame, args, call, args.index_u16, first, valid, in, staged);
+      stage<kTail>(frame, args, call, args.index_u16, first, valid, staged);
     } else {
-      stage<kTail>(frame, args, call, args.index_u8, first, valid, in, staged);
+      stage<kTail>(frame, args, call, args.index_u8, first, valid, staged);
     }
   }
 
-  template <bool kTail, class Index, class In>
+  template <bool kTail, class Index>
   static void stage(const FrameData& frame, const KernelArgs& args, const Call& call,
-                    const Index* const* indices, size_t first, size_t valid, const In& in,
-                    Influences& staged) {
+                    const Index* const* indices, size_t first, size_t valid, Influences& staged) {
+    auto in = [&](const float* p) { return loadBlock<kTail>(p, first, valid); };
     const uint32_t last_bone = frame.bone_count - 1;
     staticFor<kInfluences>([&](auto j) __attribute__((always_inline)) {
       if constexpr (kTail) {
@@ -380,6 +378,26 @@ struct FusedKernel {
     asm volatile("" : : "r"(&staged) : "memory");
   }
 
+  // The two steps of a lane's blend, from the first influence up: sum = w * record chunk, then
+  // sum += w * record chunk. A lane type may provide its own (L::kHasBlendSteps: AVX-512, where
+  // the compiler's own schedule of these loads spills, lane_avx512.h); the others measured
+  // best as plain loads and multiply-adds.
+  [[gnu::always_inline]] static inline F blendFirst(const float* weight, const float* record) {
+    if constexpr (L::kHasBlendSteps) {
+      return L::blendFirst(weight, record);
+    } else {
+      return L::mul(L::set1(*weight), L::load(record));
+    }
+  }
+  [[gnu::always_inline]] static inline F blendNext(F sum, const float* weight,
+                                                   const float* record) {
+    if constexpr (L::kHasBlendSteps) {
+      return L::template blendNext<kFma>(sum, weight, record);
+    } else {
+      return madd(L::set1(*weight), L::load(record), sum);
+    }
+  }
+
   // Chunks [kFirst, kEnd) of every lane's blended record (weights broadcast, one multiply-add
   // per influence, from the first influence up), transposed into the components they add to m.
   // One pass reads each lane's offsets and weights once for all its chunks: as many chunks as
@@ -392,15 +410,15 @@ struct FusedKernel {
     F rows[kCount][kWidth];
     staticFor<kWidth>([&](auto lane) __attribute__((always_inline)) {
       const float* record = palette + staged.offset[0][lane];
-      const F weight = L::set1(staged.weight[0][lane]);
+      const float* weight = &staged.weight[0][lane];
       staticFor<kCount>([&](auto c) __attribute__((always_inline)) {
-        rows[c][lane] = L::mul(weight, L::load(record + chunkStart(kFirst + c)));
+        rows[c][lane] = blendFirst(weight, record + chunkStart(kFirst + c));
       });
       staticFor<kInfluences - 1>([&](auto j) __attribute__((always_inline)) {
         const float* next = palette + staged.offset[j + 1][lane];
-        const F next_weight = L::set1(staged.weight[j + 1][lane]);
+        const float* next_weight = &staged.weight[j + 1][lane];
         staticFor<kCount>([&](auto c) __attribute__((always_inline)) {
-          rows[c][lane] = madd(next_weight, L::load(next + chunkStart(kFirst + c)), rows[c][lane]);
+          rows[c][lane] = blendNext(rows[c][lane], next_weight, next + chunkStart(kFirst + c));
         });
       });
     });
@@ -421,18 +439,12 @@ struct FusedKernel {
                                                             F* halves) {
     using H = typename L::H;
     auto blendLane = [&](auto lane, H& half) __attribute__((always_inline)) {
-      const float* record = palette + staged.offset[0][lane];
-      const F weight = L::set1(staged.weight[0][lane]);
-      F sum = L::mul(weight, L::load(record));
-      half = L::mulHalf(L::lowHalf(weight), L::loadHalf(record + kWidth));
+      L::blendFirstOneAndHalf(&staged.weight[0][lane], palette + staged.offset[0][lane], full[lane],
+                              half);
       staticFor<kInfluences - 1>([&](auto j) __attribute__((always_inline)) {
-        const float* next = palette + staged.offset[j + 1][lane];
-        const F next_weight = L::set1(staged.weight[j + 1][lane]);
-        sum = madd(next_weight, L::load(next), sum);
-        half = L::template maddHalf<kFma>(L::lowHalf(next_weight), L::loadHalf(next + kWidth),
-                                          half);
+        L::template blendNextOneAndHalf<kFma>(
+            &staged.weight[j + 1][lane], palette + staged.offset[j + 1][lane], full[lane], half);
       });
-      full[lane] = sum;
     };
     staticFor<kWidth / 2>([&](auto lane) __attribute__((always_inline)) {
       H low, high;

@@ -16,9 +16,11 @@ struct Lane {
   static constexpr int kWidth = 8;
   static constexpr bool kMaskedTail = false;  // tails go through a scratch (fused_body.h)
   static constexpr bool kHasFma = true;
-  // Record chunks blended per pass (fused_body.h): 8 accumulators per chunk: two chunks would take all 16 YMM registers.
+  // Record chunks blended per pass (fused_body.h): 8 accumulators per chunk: two chunks would take
+  // all 16 YMM registers.
   static constexpr int kChunksPerPass = 1;
-  static constexpr bool kHalfVectors = false;  // no half-width type (fused_body.h)
+  static constexpr bool kHalfVectors = false;    // no half-width type (fused_body.h)
+  static constexpr bool kHasBlendSteps = false;  // fused_body.h blends with load and madd
 
   struct F {
     __m256 v;

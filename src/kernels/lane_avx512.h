@@ -16,9 +16,11 @@ struct Lane {
   static constexpr int kWidth = 16;
   static constexpr bool kMaskedTail = true;  // loadN/storeN: masked, fault-suppressing
   static constexpr bool kHasFma = true;
-  // Record chunks blended per pass (fused_body.h): 16 accumulators per chunk: two would take all 32 ZMM registers (records with normals use the half vectors instead).
+  // Record chunks blended per pass (fused_body.h): 16 accumulators per chunk: two would take all 32
+  // ZMM registers (records with normals use the half vectors instead).
   static constexpr int kChunksPerPass = 1;
-  // Half vectors (8 floats): a 24-float record is one full and one half vector (fused_body.h).
+  // Half vectors (8 floats): a 24-float record is one full and one half vector (fused_body.h,
+  // blendFirstOneAndHalf below).
   static constexpr bool kHalfVectors = true;
 
   struct F {
@@ -38,15 +40,70 @@ struct Lane {
   static void store(float* p, F x) { _mm512_storeu_ps(p, x.v); }
   static void storeN(float* p, F x, size_t n) { _mm512_mask_storeu_ps(p, firstN(n), x.v); }
 
-  static H loadHalf(const float* p) { return H{_mm256_loadu_ps(p)}; }
-  static H lowHalf(F a) { return H{_mm512_castps512_ps256(a.v)}; }
-  static H mulHalf(H a, H b) { return H{_mm256_mul_ps(a.v, b.v)}; }
+  // The blend steps of fused_body.h, acc = w * record and acc += w * record, each one weight
+  // broadcast and one multiply(-add) per vector with the record as its memory operand, written
+  // as one asm statement. GCC 12 splits the loads out of the intrinsic multiply-adds and
+  // hoists them above the blend of earlier lanes, more live vectors than the 32 registers,
+  // so a positions-only blend spilled more than it computed: this form measured 1.75 times
+  // faster there, and 2 to 4 per cent with normals (docs/benchmark.md). kFused false: a
+  // multiply, then an add, as madd<false>.
+  static constexpr bool kHasBlendSteps = true;
+  static F blendFirst(const float* weight, const float* record) {
+    __m512 sum;
+    asm("vbroadcastss %[w], %[sum]\n\t"
+        "vmulps %[record], %[sum], %[sum]"
+        : [sum] "=&v"(sum)
+        : [w] "m"(*weight), [record] "m"(*reinterpret_cast<const __m512*>(record)));
+    return F{sum};
+  }
   template <bool kFused>
-  static H maddHalf(H a, H b, H c) {
+  static F blendNext(F sum, const float* weight, const float* record) {
+    __m512 w;
     if constexpr (kFused) {
-      return H{_mm256_fmadd_ps(a.v, b.v, c.v)};
+      asm("vbroadcastss %[w_in], %[w]\n\t"
+          "vfmadd231ps %[record], %[w], %[sum]"
+          : [sum] "+v"(sum.v), [w] "=&v"(w)
+          : [w_in] "m"(*weight), [record] "m"(*reinterpret_cast<const __m512*>(record)));
     } else {
-      return H{_mm256_add_ps(_mm256_mul_ps(a.v, b.v), c.v)};
+      asm("vbroadcastss %[w_in], %[w]\n\t"
+          "vmulps %[record], %[w], %[w]\n\t"
+          "vaddps %[w], %[sum], %[sum]"
+          : [sum] "+v"(sum.v), [w] "=&v"(w)
+          : [w_in] "m"(*weight), [record] "m"(*reinterpret_cast<const __m512*>(record)));
+    }
+    return sum;
+  }
+  // The same for a record of one and a half vectors (floats [0, 16) and [16, 24)) with one
+  // broadcast for both: %g and %t name the 512- and 256-bit views of one register.
+  static void blendFirstOneAndHalf(const float* weight, const float* record, F& full, H& half) {
+    __m512 w;
+    asm("vbroadcastss %[w_in], %g[w]\n\t"
+        "vmulps %[record], %g[w], %g[full]\n\t"
+        "vmulps %[record_half], %t[w], %t[half]"
+        : [full] "=&v"(full.v), [half] "=&v"(half.v), [w] "=&v"(w)
+        : [w_in] "m"(*weight), [record] "m"(*reinterpret_cast<const __m512*>(record)),
+          [record_half] "m"(*reinterpret_cast<const __m256*>(record + kWidth)));
+  }
+  template <bool kFused>
+  static void blendNextOneAndHalf(const float* weight, const float* record, F& full, H& half) {
+    __m512 w;
+    if constexpr (kFused) {
+      asm("vbroadcastss %[w_in], %g[w]\n\t"
+          "vfmadd231ps %[record], %g[w], %g[full]\n\t"
+          "vfmadd231ps %[record_half], %t[w], %t[half]"
+          : [full] "+v"(full.v), [half] "+v"(half.v), [w] "=&v"(w)
+          : [w_in] "m"(*weight), [record] "m"(*reinterpret_cast<const __m512*>(record)),
+            [record_half] "m"(*reinterpret_cast<const __m256*>(record + kWidth)));
+    } else {
+      __m512 product;
+      asm("vbroadcastss %[w_in], %g[w]\n\t"
+          "vmulps %[record], %g[w], %g[product]\n\t"
+          "vaddps %g[product], %g[full], %g[full]\n\t"
+          "vmulps %[record_half], %t[w], %t[product]\n\t"
+          "vaddps %t[product], %t[half], %t[half]"
+          : [full] "+v"(full.v), [half] "+v"(half.v), [w] "=&v"(w), [product] "=&v"(product)
+          : [w_in] "m"(*weight), [record] "m"(*reinterpret_cast<const __m512*>(record)),
+            [record_half] "m"(*reinterpret_cast<const __m256*>(record + kWidth)));
     }
   }
   // [low | high] (AVX-512F has no 32x8 insert; the 64x4 one moves the same bits).

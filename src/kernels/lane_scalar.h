@@ -23,9 +23,11 @@ struct Lane {
   static constexpr int kWidth = 1;
   static constexpr bool kMaskedTail = false;  // tails go through a scratch (fused_body.h)
   static constexpr bool kHasFma = false;
-  // Record chunks blended per pass (fused_body.h): every chunk in one pass: the compiler keeps one lane's offsets and weights in registers.
+  // Record chunks blended per pass (fused_body.h): every chunk in one pass: the compiler keeps one
+  // lane's offsets and weights in registers.
   static constexpr int kChunksPerPass = 32;
-  static constexpr bool kHalfVectors = false;  // no half-width type (fused_body.h)
+  static constexpr bool kHalfVectors = false;    // no half-width type (fused_body.h)
+  static constexpr bool kHasBlendSteps = false;  // fused_body.h blends with load and madd
 
   struct F {
     float v;
