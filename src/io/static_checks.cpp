@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <initializer_list>
 #include <locale>
 #include <map>
@@ -925,7 +926,8 @@ namespace {
 // 3 vertices allocates 2^64 faces, a node cycle recurses without end. The document is checked
 // here against the specification's structure (every index in range and of the right kind, every
 // accessor inside its buffer view, every view inside its buffer, every buffer backed by data),
-// plus the few valid things Assimp 5.2 cannot read, each named in its message.
+// plus the few valid things Assimp 5.2 cannot read, each named in its message. Buffer data is
+// read only where Assimp follows a value in it unchecked: the indices of line loops.
 
 using Json = nlohmann::json;
 
@@ -964,11 +966,13 @@ int jsonDepth(std::string_view text) {
 
 class GltfChecker {
  public:
-  GltfChecker(const Json& doc, uint64_t bin_size, bool has_bin, const std::string& directory,
+  // `bin` is the .glb's BIN chunk (nullptr when there is none).
+  GltfChecker(const Json& doc, const char* bin, uint64_t bin_size, const std::string& directory,
               bool from_memory)
       : doc_(doc),
+        bin_(bin),
         bin_size_(bin_size),
-        has_bin_(has_bin),
+        has_bin_(bin != nullptr),
         directory_(directory),
         from_memory_(from_memory) {}
 
@@ -1191,6 +1195,8 @@ class GltfChecker {
           return fail(where + ".byteStride is not a multiple of 4 in [4, 252]");
         byte_stride = stride->get<uint64_t>();
       }
+      view_buffers_.push_back(static_cast<size_t>(buffer));
+      view_offsets_.push_back(start);
       view_sizes_.push_back(size);
       view_strides_.push_back(byte_stride);
     }
@@ -1202,6 +1208,9 @@ class GltfChecker {
     int component = 0;  // componentType
     bool normalized = false;
     uint64_t count = 0;
+    size_t view = 0;
+    uint64_t byte_offset = 0;  // inside the view
+    uint64_t stride = 0;       // between elements, as Assimp reads them
   };
 
   bool checkAccessors() {
@@ -1248,6 +1257,9 @@ class GltfChecker {
                     " bytes in a view of stride " + std::to_string(stride));
       const uint64_t start = offset == accessor.end() ? 0 : offset->get<uint64_t>();
       const uint64_t available = view_sizes_[static_cast<size_t>(view)];
+      info.view = static_cast<size_t>(view);
+      info.byte_offset = start;
+      info.stride = stride;
       // count is at most 2^63 and the view a few GB at most, so the product is checked first.
       if (start > available || info.count - 1 > (available - start) / stride ||
           (info.count - 1) * stride + element > available - start)
@@ -1423,6 +1435,7 @@ class GltfChecker {
                              &indices))
             return false;
           elements = indices->count;
+          if (mode == 2 && !lineLoopIndicesInRange(*indices, position->count, where)) return false;
         }
         // Assimp sizes strips and fans as count - 2 faces and loops as count - 1 edges.
         const uint64_t minimum = mode == 5 || mode == 6 ? 3 : (mode == 2 || mode == 3) ? 2 : 1;
@@ -1432,6 +1445,75 @@ class GltfChecker {
       }
     }
     return true;
+  }
+
+  // Assimp 5.2 drops each segment of an indexed line loop that names a vertex past the vertex
+  // count, then closes the loop to the first vertex of the first segment it kept: with none kept
+  // that is a read through a null face. The specification requires every index to name a
+  // vertex, so a line loop's indices are all checked, not only the ones that would crash.
+  bool lineLoopIndicesInRange(const AccessorInfo& indices, uint64_t vertices,
+                              const std::string& where) {
+    const uint64_t element = componentSize(indices.component);
+    const uint64_t first = view_offsets_[indices.view] + indices.byte_offset;
+    const uint64_t length = (indices.count - 1) * indices.stride + element;
+    std::string bytes;
+    if (!readBuffer(view_buffers_[indices.view], first, length, where + ".indices", &bytes))
+      return false;
+    for (uint64_t i = 0; i < indices.count; ++i) {
+      uint32_t value = 0;  // little-endian, as on x86
+      std::memcpy(&value, bytes.data() + i * indices.stride, element);
+      if (value >= vertices)
+        return fail(where + ": line loop index " + std::to_string(value) + " (element " +
+                    std::to_string(i) + ") is past the " + std::to_string(vertices) +
+                    " vertices, which Assimp 5.2 cannot close the loop over");
+    }
+    return true;
+  }
+
+  // Bytes [offset, offset + length) of buffer `b`, which checkBuffers and checkAccessors proved
+  // to exist: the BIN chunk, a data URI's base64 payload, or a file next to the .gltf.
+  bool readBuffer(size_t b, uint64_t offset, uint64_t length, const std::string& where,
+                  std::string* out) {
+    const Json& buffer = (*buffers_)[b];
+    const auto uri = buffer.find("uri");
+    if (uri == buffer.end()) {
+      out->assign(bin_ + offset, length);
+      return true;
+    }
+    const std::string& text = uri->get_ref<const std::string&>();
+    if (text.rfind("data:", 0) == 0) {
+      decodeBase64Range(text.substr(text.find(',') + 1), offset, length, out);
+      return true;
+    }
+    std::ifstream file(std::filesystem::path(directory_) / text, std::ios::binary);
+    out->resize(length);
+    if (!file.seekg(static_cast<std::streamoff>(offset)) ||
+        !file.read(out->data(), static_cast<std::streamsize>(length)))
+      return fail(where + ": '" + text + "' cannot be read");
+    return true;
+  }
+
+  // Bytes [offset, offset + length) of the data `payload` encodes; base64Length proved it
+  // valid and long enough. Only the groups of 4 characters covering the range are decoded.
+  static void decodeBase64Range(std::string_view payload, uint64_t offset, uint64_t length,
+                                std::string* out) {
+    const auto sextet = [](char c) -> uint32_t {
+      if (c >= 'A' && c <= 'Z') return static_cast<uint32_t>(c - 'A');
+      if (c >= 'a' && c <= 'z') return static_cast<uint32_t>(c - 'a' + 26);
+      if (c >= '0' && c <= '9') return static_cast<uint32_t>(c - '0' + 52);
+      return c == '+' ? 62 : c == '/' ? 63 : 0;  // '=' padding decodes as zero bits
+    };
+    out->clear();
+    const uint64_t first_group = offset / 3, end = offset + length;
+    for (uint64_t group = first_group; group * 3 < end; ++group) {
+      uint32_t bits = 0;
+      for (int k = 0; k < 4; ++k) bits = (bits << 6) | sextet(payload[group * 4 + k]);
+      for (int k = 0; k < 3; ++k) {
+        const uint64_t at = group * 3 + k;
+        if (at >= offset && at < end)
+          out->push_back(static_cast<char>((bits >> (16 - 8 * k)) & 255));
+      }
+    }
   }
 
   bool checkSkins() {
@@ -1595,6 +1677,7 @@ class GltfChecker {
   }
 
   const Json& doc_;
+  const char* const bin_;
   const uint64_t bin_size_;
   const bool has_bin_;
   const std::string directory_;
@@ -1613,7 +1696,8 @@ class GltfChecker {
   const Json* nodes_ = nullptr;
   const Json* scenes_ = nullptr;
   const Json* animations_ = nullptr;
-  std::vector<uint64_t> buffer_lengths_, view_sizes_, view_strides_;
+  std::vector<uint64_t> buffer_lengths_, view_offsets_, view_sizes_, view_strides_;
+  std::vector<size_t> view_buffers_;
   std::vector<AccessorInfo> accessor_info_;
   std::vector<int64_t> node_parents_;
 };
@@ -1664,8 +1748,8 @@ bool parseGltfJson(std::string_view text, Json* out, std::string* problem) {
 std::string checkGltf(const char* data, size_t size, bool binary, const std::string& directory,
                       bool from_memory) {
   std::string_view json(data, size);
+  const char* bin = nullptr;
   uint64_t bin_size = 0;
-  bool has_bin = false;
   if (binary) {
     if (std::string problem = checkGlb(data, size); !problem.empty()) return problem;
     // checkGlb proved the chunk lengths; the first chunk must be the JSON, a second the BIN.
@@ -1674,14 +1758,16 @@ std::string checkGltf(const char* data, size_t size, bool binary, const std::str
     std::memcpy(&type, data + 16, 4);
     if (type != 0x4E4F534Au) return "the first chunk is not JSON";
     json = std::string_view(data + 20, length);
-    const size_t next = 20 + size_t{length};
+    // Assimp looks for the BIN chunk after the JSON padded to 4 bytes (padding the format
+    // requires), and reads its data from there.
+    const size_t next = 20 + ((size_t{length} + 3) & ~size_t{3});
     uint32_t total = 0;
     std::memcpy(&total, data + 8, 4);
     if (total >= next + 8) {
       std::memcpy(&length, data + next, 4);
       std::memcpy(&type, data + next + 4, 4);
-      if (type == 0x004E4942u) {
-        has_bin = true;
+      if (type == 0x004E4942u && length <= total - (next + 8)) {
+        bin = data + next + 8;
         bin_size = length;
       }
     }
@@ -1689,7 +1775,7 @@ std::string checkGltf(const char* data, size_t size, bool binary, const std::str
   Json doc;
   std::string problem;
   if (!parseGltfJson(json, &doc, &problem)) return problem;
-  return GltfChecker(doc, bin_size, has_bin, directory, from_memory).run();
+  return GltfChecker(doc, bin, bin_size, directory, from_memory).run();
 }
 
 namespace {

@@ -249,6 +249,82 @@ TEST(SkinnedMalformed, GltfStructureIsCheckedBeforeAssimp) {
                      R"("channels":[{"sampler":0,"target":{"node":0,"path":"rotation"}}]}])"}}),
       "animations[0].samplers[0].input: accessor 0 is VEC3");
   rejected(std::string(200, '[') + std::string(200, ']'), "JSON nested deeper than 64 levels");
+  // Index data is read out of the data URI: bytes 28..35 are the floats 1.0 and 0.0.
+  rejected(
+      triangleGltf({{R"("type":"VEC3"})", R"("type":"VEC3"},{"bufferView":0,"byteOffset":28,)"
+                                          R"("componentType":5125,"count":2,"type":"SCALAR"})"},
+                    {R"("mode":4)", R"("indices":1,"mode":2)"}}),
+      "meshes[0].primitives[0]: line loop index 1065353216 (element 0) is past the 3 "
+      "vertices");
+}
+
+// A triangle and an indexed line loop over its corners: one 48-byte buffer, the positions then
+// three uint32 indices (lineLoopBin), at `uri` (empty: the .glb's BIN chunk). The loader keeps
+// the triangle only; Assimp 5.2 crashes on an indexed line loop none of whose segments it can
+// keep, so a line loop's indices past the vertices are refused.
+std::string lineLoopGltf(const std::string& uri) {
+  std::string buffer = R"({"byteLength":48)";
+  if (!uri.empty()) buffer += R"(,"uri":")" + uri + R"(")";
+  return R"({"asset":{"version":"2.0"},"buffers":[)" + buffer +
+         R"(}],"bufferViews":[{"buffer":0,"byteLength":36},)"
+         R"({"buffer":0,"byteOffset":36,"byteLength":12}],)"
+         R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"},)"
+         R"({"bufferView":1,"componentType":5125,"count":3,"type":"SCALAR"}],)"
+         R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"mode":4},)"
+         R"({"attributes":{"POSITION":0},"indices":1,"mode":2}]}],)"
+         R"("nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0})";
+}
+
+std::string lineLoopBin(const std::vector<uint32_t>& loop) {
+  const float positions[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  std::string bytes(reinterpret_cast<const char*>(positions), sizeof(positions));
+  bytes.append(reinterpret_cast<const char*>(loop.data()), loop.size() * sizeof(uint32_t));
+  return bytes;
+}
+
+std::string lineLoopGlb(const std::vector<uint32_t>& loop) {
+  std::string json = lineLoopGltf("");
+  json.resize((json.size() + 3) / 4 * 4, ' ');
+  const std::string bin = lineLoopBin(loop);
+  const auto word = [](uint32_t v) { return std::string(reinterpret_cast<const char*>(&v), 4); };
+  const uint32_t total = static_cast<uint32_t>(12 + 8 + json.size() + 8 + bin.size());
+  return "glTF" + word(2) + word(total) + word(static_cast<uint32_t>(json.size())) + "JSON" + json +
+         word(static_cast<uint32_t>(bin.size())) + std::string("BIN\0", 4) + bin;
+}
+
+TEST(SkinnedMalformed, LineLoopIndicesPastTheVerticesAreRefused) {
+  const std::vector<uint32_t> in_range = {0, 1, 2}, past = {0, 3, 1};
+  const std::string message =
+      "meshes[0].primitives[1]: line loop index 3 (element 1) is past the 3 vertices";
+  // In the BIN chunk of a .glb.
+  for (const auto& loop : {in_range, past}) {
+    const std::string glb = lineLoopGlb(loop);
+    LoadedMesh loaded;
+    const Result r = loadMeshFromMemory(glb.data(), glb.size(), "loop.glb", {}, &loaded);
+    if (loop == in_range) {
+      ASSERT_TRUE(r.ok()) << r.error;
+      EXPECT_EQ(loaded.mesh.vertexCount(), 3u);
+      EXPECT_EQ(loaded.mesh.triangles.size(), 3u);
+    } else {
+      ASSERT_FALSE(r.ok());
+      EXPECT_EQ(r.error, "loop.glb: " + message + ", which Assimp 5.2 cannot close the loop over");
+    }
+  }
+  // In a file next to the .gltf.
+  const std::string dir = workDir();
+  for (const auto& loop : {in_range, past}) {
+    writeText(dir + "/loop.bin", lineLoopBin(loop));
+    writeText(dir + "/loop.gltf", lineLoopGltf("loop.bin"));
+    LoadedMesh loaded;
+    const Result r = loadMesh(dir + "/loop.gltf", LoadOptions{}, &loaded);
+    if (loop == in_range) {
+      ASSERT_TRUE(r.ok()) << r.error;
+      EXPECT_EQ(loaded.mesh.triangles.size(), 3u);
+    } else {
+      ASSERT_FALSE(r.ok());
+      EXPECT_NE(r.error.find(message), std::string::npos) << r.error;
+    }
+  }
 }
 
 // The inputs that crashed Assimp under the fuzzers (tests/fuzz/regressions) are refused first.
@@ -272,6 +348,10 @@ TEST(SkinnedMalformed, FuzzRegressionsAreRefusedWithTheirReason) {
            "header gives a length of 0 bytes");
   rejected(dir + "/fuzz_mesh_glb/json_chunk_length_4gb_allocation.glb",
            "chunk 0 gives a length of 4160754344 bytes, 6136 remain");
+  // A mutation wrote text over the index data of the tube's primitive, made a line loop.
+  rejected(
+      dir + "/fuzz_mesh_glb/line_loop_indices_past_the_vertices_null_face_segv.glb",
+      "meshes[0].primitives[0]: line loop index 975336549 (element 0) is past the 12 vertices");
   rejected(dir + "/fuzz_mesh_x/mesh_vertex_count_240_million_oom.x",
            "line 12: 240000000 vertices in 3459 bytes of file");
   rejected(dir + "/fuzz_mesh_x/declared_count_allocated_before_reading_oom.x",
