@@ -74,13 +74,15 @@ struct Lane {
     return sum;
   }
   // The same for a record of one and a half vectors (floats [0, 16) and [16, 24)) with one
-  // broadcast for both: %g and %t name the 512- and 256-bit views of one register.
+  // broadcast for both: %g and %t name the 512- and 256-bit views of one register. Registers used
+  // at 256 bits are held to ymm0-15 ("x"): ymm16-31 need AVX-512VL, which the plan does not
+  // require.
   static void blendFirstOneAndHalf(const float* weight, const float* record, F& full, H& half) {
     __m512 w;
     asm("vbroadcastss %[w_in], %g[w]\n\t"
         "vmulps %[record], %g[w], %g[full]\n\t"
         "vmulps %[record_half], %t[w], %t[half]"
-        : [full] "=&v"(full.v), [half] "=&v"(half.v), [w] "=&v"(w)
+        : [full] "=&v"(full.v), [half] "=&x"(half.v), [w] "=&x"(w)
         : [w_in] "m"(*weight), [record] "m"(*reinterpret_cast<const __m512*>(record)),
           [record_half] "m"(*reinterpret_cast<const __m256*>(record + kWidth)));
   }
@@ -91,7 +93,7 @@ struct Lane {
       asm("vbroadcastss %[w_in], %g[w]\n\t"
           "vfmadd231ps %[record], %g[w], %g[full]\n\t"
           "vfmadd231ps %[record_half], %t[w], %t[half]"
-          : [full] "+v"(full.v), [half] "+v"(half.v), [w] "=&v"(w)
+          : [full] "+v"(full.v), [half] "+x"(half.v), [w] "=&x"(w)
           : [w_in] "m"(*weight), [record] "m"(*reinterpret_cast<const __m512*>(record)),
             [record_half] "m"(*reinterpret_cast<const __m256*>(record + kWidth)));
     } else {
@@ -101,7 +103,7 @@ struct Lane {
           "vaddps %g[product], %g[full], %g[full]\n\t"
           "vmulps %[record_half], %t[w], %t[product]\n\t"
           "vaddps %t[product], %t[half], %t[half]"
-          : [full] "+v"(full.v), [half] "+v"(half.v), [w] "=&v"(w), [product] "=&v"(product)
+          : [full] "+v"(full.v), [half] "+x"(half.v), [w] "=&x"(w), [product] "=&x"(product)
           : [w_in] "m"(*weight), [record] "m"(*reinterpret_cast<const __m512*>(record)),
             [record_half] "m"(*reinterpret_cast<const __m256*>(record + kWidth)));
     }
