@@ -95,7 +95,7 @@ void runReference(CaseResult* r, Context& context) {
   reference::OutputBuffers<float> buffers;
   buffers.allocate(spec.scene, r->vertices);
   const reference::OutputArrays<float> arrays = buffers.arrays();
-  const OutputStreams out = streamsOf(buffers);
+  const OutputStreams out = meshdata::outputStreamsOf(buffers);
   r->stages = "reference<float> (GLM, one function per stage)";
   r->bytes_per_vertex = bytesPerVertex(in, out);
   const auto run = [&] {

@@ -96,44 +96,6 @@ const reference::OutputBuffers<double>& BenchMesh::referenceOutputs(const SceneD
   return *slot;
 }
 
-void BenchOutputs::allocate(const SceneDesc& scene, size_t n) {
-  auto size = [n](AlignedVector<float>* v, int count, bool wanted) {
-    for (int c = 0; c < count; ++c) v[c].assign(wanted ? n : 0, 0.0f);
-  };
-  size(position, 3, (scene.outputs & kOutputPosition) != 0);
-  size(clip, 4, (scene.outputs & kOutputClip) != 0);
-  size(normal, 3, (scene.outputs & kOutputNormal) != 0);
-  const int texcoords =
-      (scene.outputs & kOutputTexcoord) != 0 ? static_cast<int>(scene.texcoord_count) : 0;
-  for (int c = 0; c < 4; ++c) texcoord[c].assign(c < texcoords ? n : 0, 0.0f);
-}
-
-OutputStreams BenchOutputs::streams() {
-  OutputStreams out;
-  auto bind = [](AlignedVector<float>* v, Stream<float>* s, int count) {
-    for (int c = 0; c < count; ++c)
-      if (!v[c].empty()) s[c] = {v[c].data(), v[c].size()};
-  };
-  bind(position, out.position, 3);
-  bind(clip, out.clip, 4);
-  bind(normal, out.normal, 3);
-  bind(texcoord, out.texcoord, 4);
-  return out;
-}
-
-OutputStreams streamsOf(reference::OutputBuffers<float>& buffers) {
-  OutputStreams out;
-  auto bind = [](std::vector<float>* v, Stream<float>* s, int count) {
-    for (int c = 0; c < count; ++c)
-      if (!v[c].empty()) s[c] = {v[c].data(), v[c].size()};
-  };
-  bind(buffers.position, out.position, 3);
-  bind(buffers.clip, out.clip, 4);
-  bind(buffers.normal, out.normal, 3);
-  bind(buffers.texcoord, out.texcoord, 4);
-  return out;
-}
-
 std::string sceneKey(const SceneDesc& s, const glm::mat4& texture) {
   std::ostringstream k;
   k << s.influences << ',' << int(s.weight_mode) << ',' << int(s.index_type) << ',' << s.bone_count

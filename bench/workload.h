@@ -45,11 +45,7 @@ class BenchMesh {
 };
 
 // Aligned output storage for every output `scene` writes.
-struct BenchOutputs {
-  AlignedVector<float> position[3], clip[4], normal[3], texcoord[4];
-  void allocate(const SceneDesc& scene, size_t vertex_count);
-  OutputStreams streams();
-};
+using BenchOutputs = meshdata::OutputBuffersOf<AlignedVector<float>>;
 
 // A stable text key of everything in `scene` and `texture` that changes the reference's result.
 std::string sceneKey(const SceneDesc& scene, const glm::mat4& texture);
@@ -77,9 +73,6 @@ struct Accuracy {
 // rounding without bound where the reflection approaches the forward axis (m -> 0).
 Accuracy checkAccuracy(const SceneDesc& scene, Precision precision, const OutputStreams& got,
                        const reference::OutputBuffers<double>& ref, size_t count);
-
-// Output streams of reference float buffers, for the same comparisons.
-OutputStreams streamsOf(reference::OutputBuffers<float>& buffers);
 
 // An order-dependent checksum of every output value's bits: consumes the outputs and lets two
 // runs be compared at a glance.

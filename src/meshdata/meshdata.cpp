@@ -87,33 +87,6 @@ InputStreams MeshData::streams(const SceneDesc& scene) const {
   return in;
 }
 
-void OutputData::allocate(const SceneDesc& scene, size_t n) {
-  auto size = [n](std::vector<float>* v, int count, bool wanted) {
-    for (int c = 0; c < count; ++c) v[c].assign(wanted ? n : 0, 0.0f);
-  };
-  size(position, 3, (scene.outputs & kOutputPosition) != 0);
-  size(clip, 4, (scene.outputs & kOutputClip) != 0);
-  size(normal, 3, (scene.outputs & kOutputNormal) != 0);
-  for (int c = 0; c < 4; ++c)
-    texcoord[c].assign(
-        (scene.outputs & kOutputTexcoord) != 0 && c < static_cast<int>(scene.texcoord_count) ? n
-                                                                                          : 0,
-        0.0f);
-}
-
-OutputStreams OutputData::streams() {
-  OutputStreams out;
-  auto bind = [](std::vector<float>* v, Stream<float>* s, int count) {
-    for (int c = 0; c < count; ++c)
-      if (!v[c].empty()) s[c] = {v[c].data(), v[c].size()};
-  };
-  bind(position, out.position, 3);
-  bind(clip, out.clip, 4);
-  bind(normal, out.normal, 3);
-  bind(texcoord, out.texcoord, 4);
-  return out;
-}
-
 MeshData makeTorus(float major, float minor, uint32_t rings, uint32_t sides) {
   MeshData m;
   m.name = "torus";

@@ -26,13 +26,13 @@ struct MeshData {
   // Bone indices of each influence, in both widths (u8 only filled when bone_count <= 256).
   std::vector<uint8_t> index_u8[4];
   std::vector<uint16_t> index_u16[4];
-  std::vector<float> weight[4];      // all `influences` weights stored (explicit)
+  std::vector<float> weight[4];  // all `influences` weights stored (explicit)
   // 3 indices per triangle; may be empty (point clouds). The procedural meshes wind them
   // counter-clockwise seen from outside, (b - a) x (c - a) pointing out, as OpenGL, OBJ, PLY
   // and glTF take front faces (Direct3D's left-handed camera space then sees them clockwise,
   // its own front-face default).
   std::vector<uint32_t> triangles;
-  std::vector<glm::mat4> palette;    // object-to-world bone matrices for the mesh's frame
+  std::vector<glm::mat4> palette;  // object-to-world bone matrices for the mesh's frame
 
   size_t vertexCount() const { return position[0].size(); }
   // Input streams for `scene`: only what the scene uses (the other streams stay empty), with
@@ -40,21 +40,52 @@ struct MeshData {
   InputStreams streams(const SceneDesc& scene) const;
 };
 
+// The output streams of per-component buffers (members position[3], clip[4], normal[3],
+// texcoord[4] of any contiguous float container, e.g. reference::OutputBuffers<float>): every
+// non-empty buffer is bound, the empty ones are outputs not asked for.
+template <class Buffers>
+OutputStreams outputStreamsOf(Buffers& buffers) {
+  OutputStreams out;
+  auto bind = [](auto* v, Stream<float>* s, int count) {
+    for (int c = 0; c < count; ++c) {
+      if (!v[c].empty()) s[c] = {v[c].data(), v[c].size()};
+    }
+  };
+  bind(buffers.position, out.position, 3);
+  bind(buffers.clip, out.clip, 4);
+  bind(buffers.normal, out.normal, 3);
+  bind(buffers.texcoord, out.texcoord, 4);
+  return out;
+}
+
 // Owning output storage with the streams a scene needs.
-struct OutputData {
-  std::vector<float> position[3], clip[4], normal[3], texcoord[4];
-  void allocate(const SceneDesc& scene, size_t vertex_count);
-  OutputStreams streams();
+// Buffer: any contiguous container of float (std::vector, the benchmark's aligned vector).
+template <class Buffer>
+struct OutputBuffersOf {
+  Buffer position[3], clip[4], normal[3], texcoord[4];
+  // vertex_count zeros for every output `scene` writes; the others stay empty.
+  void allocate(const SceneDesc& scene, size_t vertex_count) {
+    auto size = [vertex_count](Buffer* v, int count, bool wanted) {
+      for (int c = 0; c < count; ++c) v[c].assign(wanted ? vertex_count : 0, 0.0f);
+    };
+    size(position, 3, (scene.outputs & kOutputPosition) != 0);
+    size(clip, 4, (scene.outputs & kOutputClip) != 0);
+    size(normal, 3, (scene.outputs & kOutputNormal) != 0);
+    const bool texcoords = (scene.outputs & kOutputTexcoord) != 0;
+    for (uint32_t c = 0; c < 4; ++c) size(texcoord + c, 1, texcoords && c < scene.texcoord_count);
+  }
+  OutputStreams streams() { return outputStreamsOf(*this); }
 };
+using OutputData = OutputBuffersOf<std::vector<float>>;
 
 // A small deterministic generator (splitmix64): identical sequences everywhere.
 class Rng {
  public:
   explicit Rng(uint64_t seed) : state_(seed) {}
   uint64_t next();
-  float uniform();                   // [0, 1)
+  float uniform();                    // [0, 1)
   float uniform(float lo, float hi);  // [lo, hi)
-  uint32_t below(uint32_t n);        // [0, n)
+  uint32_t below(uint32_t n);         // [0, n)
 
  private:
   uint64_t state_;
