@@ -7,6 +7,7 @@ find_package(nlohmann_json 3 REQUIRED)
 
 add_library(vertexpipe_io STATIC
   mesh_io.cpp openmesh_loader.cpp assimp_loader.cpp static_checks.cpp
+  collada_check.cpp
   scene.cpp outputs.cpp tube.cpp run_scene.cpp)
 target_include_directories(vertexpipe_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(vertexpipe_io

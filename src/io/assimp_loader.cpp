@@ -381,6 +381,10 @@ Result loadWithAssimp(const char* data, size_t size, const std::string& path,
     if (std::string problem = checkX(data, size, options.max_vertices); !problem.empty())
       return Result::failure(name + ": " + problem);
   }
+  if (extension == "dae") {
+    if (std::string problem = checkCollada(data, size); !problem.empty())
+      return Result::failure(name + ": " + problem);
+  }
   try {
     // Assimp logs nothing unless a logger is created (DefaultLogger stays the null logger).
     Assimp::Importer importer;

@@ -46,6 +46,9 @@ std::string checkGltf(const char* data, size_t size, bool binary, const std::str
 std::string checkX(const char* data, size_t size, size_t max_vertices);
 // Run before Assimp sees a .fbx (ASCII or binary): no skin binds two bones of one name.
 std::string checkFbx(const char* data, size_t size);
+// Run before Assimp sees a .dae (collada_check.cpp): the XML, then every cross-reference Assimp
+// follows (accessors against arrays, indices against inputs, skins against meshes and nodes).
+std::string checkCollada(const char* data, size_t size);
 
 Result loadWithOpenMesh(const char* data, size_t size, const std::string& name,
                         const std::string& extension, const LoadOptions& options, LoadedMesh* out);
