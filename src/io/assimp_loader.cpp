@@ -381,7 +381,8 @@ Result loadWithAssimp(const char* data, size_t size, const std::string& path,
     if (std::string problem = checkX(data, size, options.max_vertices); !problem.empty())
       return Result::failure(name + ": " + problem);
   }
-  if (extension == "dae") {
+  // .zae (a zip holding a .dae) goes to the same importer; the check refuses it as not text.
+  if (extension == "dae" || extension == "zae") {
     if (std::string problem = checkCollada(data, size); !problem.empty())
       return Result::failure(name + ": " + problem);
   }

@@ -85,13 +85,11 @@ if(TARGET vertexpipe_io)
   vertexpipe_add_fuzzer(fuzz_scene SOURCES fuzz_scene.cpp LIBS vertexpipe_io DICT scene.dict)
   # One target per format: each gets its own corpus and dictionary, and a crash names its
   # loader. The static formats go through OpenMesh, the rest through Assimp.
-  # Debian's Assimp 5.2 crashes inside its Collada importer within seconds of fuzzing on skins
-  # whose joints it cannot resolve (known_crashes/, docs/fuzzing.md), and the loader does not
-  # screen Collada yet: no bounded run for dae. Its target is still built, and the replay test
-  # runs its corpus. glb: the clean-clone run of the test command at the end of session 2 found a
-  # null read inside Assimp's glTF 2.0 importer that checkGlb/checkGltf do not screen yet
+  # glb: the clean-clone run of the test command at the end of session 2 found a null read
+  # inside Assimp's glTF 2.0 importer that checkGlb/checkGltf do not screen yet
   # (known_crashes/fuzz_mesh_glb/); the .gltf target, same importer and checks, still runs.
-  set(_vp_known_crash_formats dae glb)
+  # (dae had no bounded run until checkCollada screened Assimp's Collada importer.)
+  set(_vp_known_crash_formats glb)
   foreach(format obj off ply stl om gltf glb dae x fbx)
     set(extra)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dict/${format}.dict)

@@ -139,6 +139,12 @@ TEST(ColladaCheck, XmlIsReadSafely) {
   expectRefused("<?xml version=\"1.0\"?>\n<scene/>\n",
                 "the root element is <scene>, not <COLLADA>");
   expectRefused("<COLLADA><!DOCTYPE x></COLLADA>", "DOCTYPE");
+  // A .zae (zip) goes to the same importer, which opens the archive and reads the .dae inside.
+  const std::string zip("PK\x03\x04\x14\x00\x00\x00", 8);
+  LoadedMesh loaded;
+  const Result r = loadMeshFromMemory(zip.data(), zip.size(), "tube.zae", LoadOptions{}, &loaded);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error, "tube.zae: a NUL byte at offset 5 (a Collada file is text)");
 }
 
 // The check reads the XML as Assimp's reader does: comments, CRLF line ends and character
