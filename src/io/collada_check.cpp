@@ -11,9 +11,9 @@
 // Where Assimp reads something loosely (attributes through pugixml's as_int, which accepts signs,
 // hex and trailing junk; number lists through strtoul10, which stops without advancing on a
 // stray character) the check accepts only the plain form, so that both read the same values.
-// Constructs vertexpipe does not use and Assimp 5.2 reads unsafely are refused outright: morph
-// controllers, node instancing (<instance_node>, which can make the node tree a cycle) and
-// embedded <hex> images.
+// Constructs Assimp 5.2 crashes on whatever their content are refused outright: morph
+// controllers, embedded <hex> images, empty image paths. Node instancing is accepted when it
+// makes no cycle and builds a bounded tree.
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -225,8 +225,9 @@ class ColladaChecker {
     for (const Step check :
          {&ColladaChecker::checkIds, &ColladaChecker::checkUnsupported, &ColladaChecker::readArrays,
           &ColladaChecker::readAccessors, &ColladaChecker::readNodes,
-          &ColladaChecker::checkGeometries, &ColladaChecker::checkControllers,
-          &ColladaChecker::checkAnimations, &ColladaChecker::checkMaterialBindings}) {
+          &ColladaChecker::checkNodeInstances, &ColladaChecker::checkGeometries,
+          &ColladaChecker::checkControllers, &ColladaChecker::checkAnimations,
+          &ColladaChecker::checkMaterialBindings}) {
       if (std::string p = (this->*check)(); !p.empty()) return p;
     }
     return {};
@@ -493,8 +494,6 @@ class ColladaChecker {
   std::string checkUnsupported() {
     for (size_t e = 0; e < elements_.size(); ++e) {
       const std::string_view name = elements_[e].name;
-      if (name == "instance_node")
-        return at(e) + ": node instancing is not supported (Assimp 5.2 follows a cycle forever)";
       if (name == "hex")
         return at(e) + ": embedded <hex> images are not supported (Assimp 5.2 reads past them)";
       // Assimp 5.2 asserts that an image path is not empty after it strips "file://".
@@ -611,6 +610,75 @@ class ColladaChecker {
       if (const std::string* v = elements_[e].attribute("id")) node_ids_.insert(*v);
       if (const std::string* v = elements_[e].attribute("name")) node_names_.insert(*v);
       if (const std::string* v = elements_[e].attribute("sid")) node_sids_.insert(*v);
+    }
+    return {};
+  }
+
+  // Assimp 5.2 builds an instanced node's subtree again wherever an <instance_node> names it
+  // (found by id among the visual scenes and library nodes, else by name or id in the scene),
+  // recursively: a cycle recurses until the stack overflows, and chains of instances multiply
+  // the tree. Every node or visual scene an instance may name counts as its child here.
+  std::string checkNodeInstances() {
+    bool instancing = false;
+    std::map<std::string, std::vector<size_t>> candidates;  // what a url may name
+    size_t nodes = 0;
+    for (size_t e = 0; e < elements_.size(); ++e) {
+      const std::string_view name = elements_[e].name;
+      if (name == "instance_node") instancing = true;
+      if (name != "node" && name != "visual_scene") continue;
+      ++nodes;
+      if (const std::string* id = elements_[e].attribute("id")) candidates[*id].push_back(e);
+      const std::string* node_name = elements_[e].attribute("name");
+      if (name == "node" && node_name != nullptr) candidates[*node_name].push_back(e);
+    }
+    if (!instancing) return {};
+    const auto edges = [&](size_t e) {
+      std::vector<size_t> out;
+      for (const size_t c : children(e)) {
+        if (elements_[c].name == "node") out.push_back(c);
+        if (elements_[c].name != "instance_node") continue;
+        const std::string url = attributeOr(c, "url");
+        if (url.empty() || url[0] != '#') continue;  // Assimp logs and skips it
+        const auto it = candidates.find(url.substr(1));
+        if (it == candidates.end()) continue;
+        for (const size_t target : it->second) out.push_back(target);
+      }
+      return out;
+    };
+    // Nodes in the built tree, saturated at the limit: instancing may at most reach the size
+    // the file's own nodes have, or 100000 nodes (each aiNode holds a 1 KB name).
+    const uint64_t limit = std::max<uint64_t>(100000, nodes);
+    enum : char { kNew, kOpen, kDone };
+    std::vector<char> state(elements_.size(), kNew);
+    std::vector<uint64_t> size(elements_.size(), 0);
+    for (size_t root = 0; root < elements_.size(); ++root) {
+      if (elements_[root].name != "visual_scene" && elements_[root].name != "node") continue;
+      if (state[root] != kNew) continue;
+      // Depth-first without recursion: an instance chain can be as long as the file.
+      std::vector<std::pair<size_t, std::vector<size_t>>> stack;
+      stack.emplace_back(root, edges(root));
+      state[root] = kOpen;
+      while (!stack.empty()) {
+        auto& [e, pending] = stack.back();
+        if (!pending.empty()) {
+          const size_t next = pending.back();
+          pending.pop_back();
+          if (state[next] == kOpen)
+            return at(next) + ": node instancing makes a cycle through this element";
+          if (state[next] == kNew) {
+            state[next] = kOpen;
+            stack.emplace_back(next, edges(next));
+          }
+          continue;
+        }
+        uint64_t total = 1;
+        for (const size_t c : edges(e)) total = std::min(limit + 1, total + size[c]);
+        if (total > limit)
+          return at(e) + ": node instancing builds more than " + std::to_string(limit) + " nodes";
+        size[e] = total;
+        state[e] = kDone;
+        stack.pop_back();
+      }
     }
     return {};
   }

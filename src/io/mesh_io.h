@@ -18,12 +18,11 @@
 // Both entry points come in two forms: a path, and a byte buffer plus a name whose extension
 // picks the format (for fuzzing and for data already in memory). Malformed or unsupported input
 // returns a Result naming the file and the problem; nothing is printed (OpenMesh's and Assimp's
-// loggers are silenced). OBJ, PLY, STL, OM, glTF/.glb, text .x and FBX files are checked before
-// the library reads them (static_checks.cpp: structure, counts bounded by the file's size,
-// indices by what they index), which refuses every crash, hang and oversized allocation the
-// fuzzers found in OpenMesh 9 and Assimp 5.2; OFF is parsed here. Collada (.dae) goes to
-// Assimp unchecked, and Assimp 5.2's Collada importer is known to crash on malformed skins
-// (docs/fuzzing.md, tests/fuzz/known_crashes).
+// loggers are silenced). OBJ, PLY, STL, OM, glTF/.glb, text .x, FBX and Collada files are
+// checked before the library reads them (static_checks.cpp, collada_check.cpp: structure,
+// counts bounded by the file's size, indices by what they index), which refuses every crash,
+// hang and oversized allocation the fuzzers found in OpenMesh 9 and Assimp 5.2; OFF is parsed
+// here.
 #pragma once
 
 #include <cstddef>

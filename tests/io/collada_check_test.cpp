@@ -135,7 +135,17 @@ TEST(ColladaCheck, XmlIsReadSafely) {
                 "id 'bone0' is also the id of the element on line");
   expectRefused(
       edited(dae, "<node id=\"bone1\"", "<instance_node url=\"#bone0\"/><node id=\"bone1\""),
-      "node instancing is not supported");
+      "node instancing makes a cycle through this element");
+  // Twenty levels of two instances each: a million nodes built from a few lines.
+  std::string library = "<library_nodes><node id=\"n0\"/>";
+  for (int k = 1; k <= 20; ++k) {
+    const std::string prev = "#n" + std::to_string(k - 1);
+    library += "<node id=\"n" + std::to_string(k) + "\"><instance_node url=\"" + prev +
+               "\"/><instance_node url=\"" + prev + "\"/></node>";
+  }
+  library += "</library_nodes>";
+  expectRefused(edited(dae, "<library_visual_scenes>", library + "<library_visual_scenes>"),
+                "node instancing builds more than 100000 nodes");
   expectRefused("<?xml version=\"1.0\"?>\n<scene/>\n",
                 "the root element is <scene>, not <COLLADA>");
   expectRefused("<COLLADA><!DOCTYPE x></COLLADA>", "DOCTYPE");
@@ -163,6 +173,12 @@ TEST(ColladaCheck, ValidFilesWrittenOtherwiseStillLoad) {
       edited(dae, "<library_geometries>", "<!-- a comment --><library_geometries><?pi x?>"),
       edited(dae, "<node id=\"bone0\" sid=\"bone0\" name=\"bone0\"",
              "<node id=\"&#x62;one0\" sid=\"bone&#48;\" name=\"b&#111;ne0\""),
+      // A node instanced twice under bone0 (an extra, meshless subtree).
+      edited(edited(dae, "<library_visual_scenes>",
+                    "<library_nodes><node id=\"prop\" name=\"prop\"><node id=\"part\"/></node>"
+                    "</library_nodes><library_visual_scenes>"),
+             "<node id=\"bone1\"",
+             "<instance_node url=\"#prop\"/><instance_node url=\"#prop\"/><node id=\"bone1\""),
   };
   for (const std::string& text : variants) {
     LoadedMesh loaded;
