@@ -319,13 +319,12 @@ class ColladaChecker {
         if (open.empty()) return lineAt(i) + ": CDATA outside the root element";
         Element& e = elements_[open.back()];
         if (!e.has_text) {
-          // CDATA is not decoded, but its line ends are normalised like text's.
-          bool ignored = false;
-          std::string raw(data_.substr(i + 9, close - i - 9));
-          std::replace(raw.begin(), raw.end(), '&', '\x01');
-          decode(raw, false, &e.text, &ignored);
-          std::replace(e.text.begin(), e.text.end(), '\x01', '&');
-          e.text_has_reference = e.text.find('&') != std::string::npos;
+          // CDATA holds no references; its line ends are normalised like text's.
+          const std::string_view raw = data_.substr(i + 9, close - i - 9);
+          for (size_t k = 0; k < raw.size(); ++k) {
+            if (raw[k] == '\r' && k + 1 < raw.size() && raw[k + 1] == '\n') continue;
+            e.text.push_back(raw[k] == '\r' ? '\n' : raw[k]);
+          }
           e.has_text = true;
         }
         i = close + 3;

@@ -102,6 +102,9 @@ TEST(ColladaCheck, PolygonListsMatchTheirCountsAndInputs) {
   expectRefused(edited(dae, "<polylist count=\"384\"", "<polylist count=\"4000000000\""),
                 "count '4000000000' is not a decimal number below 2^31");
   expectRefused(edited(dae, "<vcount>3 3 ", "<vcount>0 3 "), "a polygon of 0 vertices");
+  // Assimp reads only the first text run of <p>: a comment cuts the list.
+  expectRefused(edited(dae, "<p>0 13 1 ", "<p>0 13 <!-- cut -->1 "),
+                "2 indices, 1152 vertices of 1 indices each expected");
   expectRefused(edited(dae, "<vcount>3 3 ", "<vcount>4 3 "),
                 "1152 indices, 1153 vertices of 1 indices each expected");
 }
@@ -170,6 +173,7 @@ TEST(ColladaCheck, ValidFilesWrittenOtherwiseStillLoad) {
   }
   const std::string variants[] = {
       crlf,
+      edited(edited(dae, "<p>", "<p><![CDATA["), "</p>", "]]></p>"),
       edited(dae, "<library_geometries>", "<!-- a comment --><library_geometries><?pi x?>"),
       edited(dae, "<node id=\"bone0\" sid=\"bone0\" name=\"bone0\"",
              "<node id=\"&#x62;one0\" sid=\"bone&#48;\" name=\"b&#111;ne0\""),
