@@ -382,7 +382,12 @@ Result loadWithAssimp(const char* data, size_t size, const std::string& path,
       return Result::failure(name + ": " + problem);
   }
   // .zae (a zip holding a .dae) goes to the same importer; the check refuses it as not text.
-  if (extension == "dae" || extension == "zae") {
+  // So does a file of an extension no importer claims (or .xml) whose first bytes say
+  // "<collada": Assimp then picks its importer by content.
+  const bool has_own_check =
+      extension == "gltf" || extension == "glb" || extension == "fbx" || extension == "x";
+  if (extension == "dae" || extension == "zae" ||
+      (!has_own_check && mayBeReadAsCollada(data, size))) {
     if (std::string problem = checkCollada(data, size); !problem.empty())
       return Result::failure(name + ": " + problem);
   }

@@ -1177,4 +1177,23 @@ class ColladaChecker {
 
 std::string checkCollada(const char* data, size_t size) { return ColladaChecker(data, size).run(); }
 
+bool mayBeReadAsCollada(const char* data, size_t size) {
+  // Assimp's signature test (SearchFileHeaderForToken): "<collada" in the first 200 bytes,
+  // lower-cased, NULs dropped.
+  std::string head;
+  for (size_t i = 0; i < std::min<size_t>(size, 200); ++i) {
+    const unsigned char c = static_cast<unsigned char>(data[i]);
+    if (c != 0) head.push_back(static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c));
+  }
+  if (head.find("<collada") != std::string::npos) return true;
+  // Or a zip archive naming a .dae (its entry names are stored uncompressed).
+  if (size < 4 || std::memcmp(data, "PK\x03\x04", 4) != 0) return false;
+  for (size_t i = 0; i + 4 <= size; ++i) {
+    if (data[i] == '.' && (data[i + 1] | 0x20) == 'd' && (data[i + 2] | 0x20) == 'a' &&
+        (data[i + 3] | 0x20) == 'e')
+      return true;
+  }
+  return false;
+}
+
 }  // namespace vertexpipe::io::detail

@@ -49,6 +49,8 @@ std::string checkFbx(const char* data, size_t size);
 // Run before Assimp sees a .dae (collada_check.cpp): the XML, then every cross-reference Assimp
 // follows (accessors against arrays, indices against inputs, skins against meshes and nodes).
 std::string checkCollada(const char* data, size_t size);
+// True if Assimp would hand these bytes to its Collada importer whatever their extension.
+bool mayBeReadAsCollada(const char* data, size_t size);
 
 Result loadWithOpenMesh(const char* data, size_t size, const std::string& name,
                         const std::string& extension, const LoadOptions& options, LoadedMesh* out);

@@ -158,6 +158,15 @@ TEST(ColladaCheck, XmlIsReadSafely) {
   const Result r = loadMeshFromMemory(zip.data(), zip.size(), "tube.zae", LoadOptions{}, &loaded);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error, "tube.zae: a NUL byte at offset 5 (a Collada file is text)");
+  // Assimp picks its Collada importer by content for an extension no importer claims.
+  const std::string bad = edited(dae, "<v>0 0 0 1 ", "<v>4 0 0 1 ");
+  for (const char* name : {"tube.xml", "tube.txt"}) {
+    LoadedMesh sniffed;
+    const Result s = loadMeshFromMemory(bad.data(), bad.size(), name, LoadOptions{}, &sniffed);
+    ASSERT_FALSE(s.ok()) << name;
+    EXPECT_NE(s.error.find("joint index 4 (pair 0) past the 4 joints"), std::string::npos)
+        << s.error;
+  }
 }
 
 // The check reads the XML as Assimp's reader does: comments, CRLF line ends and character
