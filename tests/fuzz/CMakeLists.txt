@@ -85,11 +85,10 @@ if(TARGET vertexpipe_io)
   vertexpipe_add_fuzzer(fuzz_scene SOURCES fuzz_scene.cpp LIBS vertexpipe_io DICT scene.dict)
   # One target per format: each gets its own corpus and dictionary, and a crash names its
   # loader. The static formats go through OpenMesh, the rest through Assimp.
-  # Debian's Assimp 5.2 crashes inside its Collada importer within seconds of fuzzing on skins
-  # whose joints it cannot resolve (known_crashes/, docs/fuzzing.md), and the loader does not
-  # screen Collada yet: no bounded run for dae. Its target is still built, and the replay test
-  # runs its corpus.
-  set(_vp_known_crash_formats dae)
+  # Formats whose bounded run is off because a known input still crashes the library behind the
+  # loader (known_crashes/): none since checkGltf screens glTF line loops (the glb SEGV of session
+  # 2) and checkCollada screens Collada; the targets are built and replayed either way.
+  set(_vp_known_crash_formats)
   foreach(format obj off ply stl om gltf glb dae x fbx)
     set(extra)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dict/${format}.dict)
