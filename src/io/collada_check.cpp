@@ -69,18 +69,6 @@ bool isNameChar(unsigned char c) { return isNameStart(c) || isDigit(c) || c == '
 
 bool isBlank(std::string_view s) { return std::all_of(s.begin(), s.end(), isXmlSpace); }
 
-std::vector<std::string_view> splitWords(std::string_view s) {
-  std::vector<std::string_view> words;
-  size_t i = 0;
-  while (i < s.size()) {
-    while (i < s.size() && isXmlSpace(s[i])) ++i;
-    const size_t start = i;
-    while (i < s.size() && !isXmlSpace(s[i])) ++i;
-    if (i > start) words.push_back(s.substr(start, i - start));
-  }
-  return words;
-}
-
 // Digits only (no sign: strtoul10 does not read one, and a negative <p> index is clamped to 0).
 bool parseUnsigned(std::string_view word, uint64_t* out) {
   if (word.empty() || word.size() > 10) return false;

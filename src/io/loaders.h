@@ -6,11 +6,17 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mesh_io.h"
 
 namespace vertexpipe::io::detail {
+
+// The words of `s`, separated by runs of space, tab, CR and LF: the separators of the text
+// formats once control characters are refused (what OpenMesh's `istream >>` skips) and XML's
+// whitespace (what Assimp's Collada lists are split on).
+std::vector<std::string_view> splitWords(std::string_view s);
 
 // Each returns an empty string when the bytes are acceptable, otherwise the problem (without
 // the file name, which the caller prefixes).

@@ -46,18 +46,6 @@ std::string_view trim(std::string_view s) {
 // locale adds only \v and \f, both rejected as control characters).
 bool isSeparator(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
 
-std::vector<std::string_view> splitWords(std::string_view s) {
-  std::vector<std::string_view> words;
-  size_t i = 0;
-  while (i < s.size()) {
-    while (i < s.size() && isSeparator(s[i])) ++i;
-    const size_t start = i;
-    while (i < s.size() && !isSeparator(s[i])) ++i;
-    if (i > start) words.push_back(s.substr(start, i - start));
-  }
-  return words;
-}
-
 // A text format holds no control characters but tab, line feed and carriage return. The checks
 // below split words the way OpenMesh's readers do only on such text: a NUL, a vertical tab or a
 // form feed is a separator to one and part of a word (or a skipped line) to the other, so a
@@ -136,6 +124,18 @@ bool objIndexValid(long long index, size_t defined) {
 }
 
 }  // namespace
+
+std::vector<std::string_view> splitWords(std::string_view s) {
+  std::vector<std::string_view> words;
+  size_t i = 0;
+  while (i < s.size()) {
+    while (i < s.size() && isSeparator(s[i])) ++i;
+    const size_t start = i;
+    while (i < s.size() && !isSeparator(s[i])) ++i;
+    if (i > start) words.push_back(s.substr(start, i - start));
+  }
+  return words;
+}
 
 std::string checkObj(const char* data, size_t size, size_t max_vertices) {
   if (std::string problem = textProblem(std::string_view(data, size)); !problem.empty())
