@@ -72,6 +72,12 @@ struct FusedKernel {
     bool index_u16;
   };
 
+  // P_c is needed: always when the texgen reads it (a compile-time constant, so those kernels
+  // carry no branch on it), else when an output asks for it.
+  static bool wantPosition(const Call& call) {
+    return texGenNeedsPosition(kTexGen) || call.want_position;
+  }
+
   static F madd(F a, F b, F c) { return L::template madd<kFma>(a, b, c); }
   static F nmadd(F a, F b, F c) { return L::template nmadd<kFma>(a, b, c); }
   static F dot3(F ax, F ay, F az, F bx, F by, F bz) {
@@ -186,7 +192,7 @@ struct FusedKernel {
       };
       staticFor<3>([&](auto r) __attribute__((always_inline)) {
         if constexpr (completed(4 * r + 3, before, after)) {
-          if (call.want_position) {
+          if (wantPosition(call)) {
             const F px = in(args.position[0]), py = in(args.position[1]);
             const F pz = in(args.position[2]);
             pc[r] =
@@ -231,7 +237,7 @@ struct FusedKernel {
       }
     }
 
-    if (call.want_position) {
+    if (wantPosition(call)) {
       if (args.out_position[0]) {
         for (int r = 0; r < 3; ++r) out(args.out_position[r], pc[r]);
       }
@@ -292,9 +298,13 @@ struct FusedKernel {
         kTexGen == TexGenStage::kSphereLocal || kTexGen == TexGenStage::kSphereOrthogonal;
     if constexpr (kSphere) sphereMap(call, g[0], g[1], g[2], g[0], g[1]);
 
-    F t[4];
+    // Rows 0 and 1 always, 2 and 3 when the count asks for them. Every index into t is a
+    // compile-time constant, so t stays in registers: loops to the run-time count kept it on
+    // the stack, and those stores and reloads competed with the blend's loads (docs/benchmark.md).
     const uint32_t count = call.texcoord_count;
-    for (uint32_t r = 0; r < count; ++r) {
+    F t[4] = {L::zero(), L::zero(), L::zero(), L::zero()};
+    staticFor<4>([&](auto r) __attribute__((always_inline)) {
+      if (r >= 2 && r >= count) return;
       const float* row = frame.texture + 4 * r;
       if constexpr (kTexGen == TexGenStage::kPassThrough) {
         t[r] = madd(L::set1(row[1]), g[1], madd(L::set1(row[0]), g[0], L::set1(row[2])));
@@ -304,12 +314,20 @@ struct FusedKernel {
         t[r] = madd(L::set1(row[2]), g[2],
                     madd(L::set1(row[1]), g[1], madd(L::set1(row[0]), g[0], L::set1(row[3]))));
       }
-    }
+    });
     if (call.divide_per_vertex) {
-      for (uint32_t r = 0; r + 1 < count; ++r) t[r] = L::div(t[r], t[count - 1]);
-      t[count - 1] = L::set1(1.0f);
+      // The first count - 1 components divided by the last, which becomes 1.
+      const F last = count == 2 ? t[1] : count == 3 ? t[2] : t[3];
+      staticFor<3>([&](auto r) __attribute__((always_inline)) {
+        if (r + 1 < count) t[r] = L::div(t[r], last);
+      });
+      staticFor<4>([&](auto r) __attribute__((always_inline)) {
+        if (r + 1 == count) t[r] = L::set1(1.0f);
+      });
     }
-    for (uint32_t r = 0; r < count; ++r) out(args.out_texcoord[r], t[r]);
+    staticFor<4>([&](auto r) __attribute__((always_inline)) {
+      if (r < count) out(args.out_texcoord[r], t[r]);
+    });
   }
 
   // The block's influences, staged once per block with vector loads (the chunks reuse them):
