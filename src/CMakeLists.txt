@@ -13,7 +13,7 @@ else()
 endif()
 add_library(vertexpipe::vertexpipe ALIAS vertexpipe)
 
-target_sources(vertexpipe PRIVATE plan.cpp cpu.cpp status.cpp threads.cpp scan.cpp spheremap.cpp)
+target_sources(vertexpipe PRIVATE plan.cpp pipeline.cpp cpu.cpp status.cpp threads.cpp scan.cpp spheremap.cpp)
 target_include_directories(vertexpipe
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

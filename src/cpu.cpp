@@ -116,7 +116,7 @@ bool cpuRunsIsa(Isa isa) {
   return false;
 }
 
-const kernels::KernelTable* kernelTable(Isa isa) {
+const kernels::StageTable* stageTable(Isa isa) {
   switch (isa) {
     case Isa::kScalar:
       return &kernels::tableScalar();
@@ -157,7 +157,7 @@ const char* isaName(Isa isa) {
 
 bool isaSupported(Isa isa) {
   if (isa == Isa::kAuto) return true;
-  return detail::kernelTable(isa) != nullptr && detail::cpuRunsIsa(isa);
+  return detail::stageTable(isa) != nullptr && detail::cpuRunsIsa(isa);
 }
 
 Isa bestIsa() {

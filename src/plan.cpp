@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// The plan: everything between the public API and the per-ISA kernels. create() validates the
-// scene and picks one kernel; setFrame() prepares the palette; bind() checks the streams once;
-// run() only checks the range, sets MXCSR and calls the kernel.
+// The plan: everything between the public API and the per-ISA stages. create() validates the
+// scene and picks its stages (src/pipeline.cpp); setFrame() prepares the palette; bind() checks
+// the streams once; run() only checks the range, sets MXCSR and runs the pipeline.
 #include <algorithm>
 #include <atomic>
 #include <cfloat>
@@ -13,7 +13,8 @@
 #include <new>
 
 #include "cpu.h"
-#include "kernels/kernel_table.h"
+#include "kernels/stage_table.h"
+#include "pipeline.h"
 #include "plan_streams.h"
 #include "vertexpipe/vertexpipe.h"
 
@@ -25,9 +26,7 @@
 namespace vertexpipe {
 namespace {
 
-using kernels::NormalStage;
-using kernels::PrecisionStage;
-using kernels::TexGenStage;
+using kernels::NormalSource;
 
 constexpr uint32_t kKnownOutputs = kOutputPosition | kOutputClip | kOutputNormal | kOutputTexcoord;
 
@@ -107,8 +106,7 @@ class StreamList {
 };
 
 void addInputs(const SceneDesc& scene, const InputStreams& in, StreamList* list) {
-  const detail::KernelKey key = detail::kernelKey(scene);
-  const bool normals = key.normal != NormalStage::kNone;
+  const bool normals = detail::stageKey(scene).normal_source != NormalSource::kNone;
   const bool u16 = scene.index_type == IndexType::kU16;
   const uint32_t weights = detail::storedWeights(scene);
   for (int c = 0; c < 3; ++c) list->add(in.position[c], kInPosition[c], true);
@@ -223,13 +221,15 @@ Affine multiply(const Affine& a, const Affine& b) {
   return r;
 }
 
-// Writes one palette record: the 3x4 rows, then the normal-matrix rows padded with a zero.
-void writeRecord(const Affine& m, NormalMatrixMode mode, float* record) {
+// Writes one palette record: the 3x4 rows, then (with_normal_rows) the normal-matrix rows
+// padded with a zero.
+void writeRecord(const Affine& m, NormalMatrixMode mode, bool with_normal_rows, float* record) {
   for (int row = 0; row < 3; ++row) {
     for (int col = 0; col < 4; ++col) {
       record[row * 4 + col] = static_cast<float>(m.m[row][col]);
     }
   }
+  if (!with_normal_rows) return;
   double n[3][3];
   if (mode == NormalMatrixMode::kBoneMatrix) {
     for (int r = 0; r < 3; ++r) {
@@ -261,7 +261,7 @@ void writeRecord(const Affine& m, NormalMatrixMode mode, float* record) {
       }
     }
   }
-  float* nm = record + kernels::kRecordPositionFloats;
+  float* nm = record + kernels::kNormalRowsOffset;
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) nm[r * 4 + c] = static_cast<float>(n[r][c]);
     nm[r * 4 + 3] = 0.0f;
@@ -341,7 +341,7 @@ class LineWriter {
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
-// Scene validation and the kernel key.
+// Scene validation.
 
 namespace detail {
 
@@ -424,41 +424,6 @@ Status validateScene(const SceneDesc& s) {
   return kOkStatus;
 }
 
-KernelKey kernelKey(const SceneDesc& scene) {
-  KernelKey key;
-  key.influences = scene.influences;
-  switch (scene.texgen) {
-    case TexGen::kNone:
-      key.texgen = TexGenStage::kNone;
-      break;
-    case TexGen::kPassThrough:
-      key.texgen = TexGenStage::kPassThrough;
-      break;
-    case TexGen::kCameraSpaceNormal:
-      key.texgen = TexGenStage::kCameraNormal;
-      break;
-    case TexGen::kCameraSpacePosition:
-      key.texgen = TexGenStage::kCameraPosition;
-      break;
-    case TexGen::kReflection:
-      key.texgen = scene.viewer == Viewer::kLocal ? TexGenStage::kReflectLocal
-                                                  : TexGenStage::kReflectOrthogonal;
-      break;
-    case TexGen::kSphereMap:
-      key.texgen = scene.viewer == Viewer::kLocal ? TexGenStage::kSphereLocal
-                                                  : TexGenStage::kSphereOrthogonal;
-      break;
-  }
-  const bool normals =
-      (scene.outputs & kOutputNormal) != 0 || kernels::texGenNeedsNormal(key.texgen);
-  if (normals) {
-    key.normal = scene.normalize ? NormalStage::kTransformNormalize : NormalStage::kTransform;
-  }
-  key.precision = kernels::canonicalPrecision(key.normal, key.texgen,
-                                              static_cast<PrecisionStage>(scene.precision));
-  return key;
-}
-
 uint32_t storedWeights(const SceneDesc& scene) {
   if (scene.influences == 0) return 0;
   return scene.weight_mode == WeightMode::kImplicitLast ? scene.influences - 1
@@ -489,9 +454,8 @@ Status checkStreams(const SceneDesc& scene, const InputStreams& in, const Output
 struct Plan::Impl {
   SceneDesc scene;
   Isa isa = Isa::kScalar;
-  detail::KernelKey key;
-  kernels::KernelFn kernel = nullptr;
-  uint32_t call_flags = 0;
+  detail::Pipeline pipeline;
+  int record_stride = 0;  // floats between palette records
   bool flush_denormals = false;
   bool frame_ready = false;
   uint64_t id = 0;
@@ -536,7 +500,7 @@ Status chooseIsa(const PlanOptions& options, Isa* chosen) {
     }
   }
   if (wanted == Isa::kAuto) wanted = bestIsa();
-  const kernels::KernelTable* table = detail::kernelTable(wanted);
+  const kernels::StageTable* table = detail::stageTable(wanted);
   if (table == nullptr) {
     return fail(ErrorCode::kIsaUnavailable, field, "ISA not built into this library",
                 static_cast<uint64_t>(wanted));
@@ -558,7 +522,7 @@ Status chooseIsa(const PlanOptions& options, Isa* chosen) {
 
 void describePlan(const Plan::Impl& p, char* buffer, size_t capacity) {
   const SceneDesc& s = p.scene;
-  const detail::KernelKey& k = p.key;
+  const detail::StageKey& k = p.pipeline.key;
   LineWriter line(buffer, capacity);
   const auto canonical = static_cast<Precision>(k.precision);
   line.append("%s %s", isaName(p.isa), precisionName(canonical));
@@ -574,11 +538,11 @@ void describePlan(const Plan::Impl& p, char* buffer, size_t capacity) {
                 s.weight_mode == WeightMode::kImplicitLast ? "implicit-last" : "explicit",
                 s.bone_count);
   }
-  if (k.normal == NormalStage::kNone) {
+  if (k.normal_source == NormalSource::kNone) {
     line.append(" no-normal");
   } else {
     line.append(" normal(%s)%s", normalMatrixName(s.normal_matrix),
-                k.normal == NormalStage::kTransformNormalize ? "+normalize" : "");
+                k.normalize ? "+normalize" : "");
   }
   switch (s.texgen) {
     case TexGen::kNone:
@@ -631,18 +595,15 @@ Status Plan::create(const SceneDesc& scene, const PlanOptions& options, Plan* ou
   Isa isa = Isa::kScalar;
   if (Status s = chooseIsa(options, &isa); !s) return s;
 
-  const detail::KernelKey key = detail::kernelKey(scene);
-  const kernels::KernelFn kernel =
-      detail::kernelTable(isa)->fn[key.influences][static_cast<int>(key.normal)]
-                                  [static_cast<int>(key.texgen)][static_cast<int>(key.precision)];
-  if (kernel == nullptr) {
-    return fail(ErrorCode::kInvalidScene, "scene", "no kernel for this stage combination");
-  }
+  const detail::StageKey key = detail::stageKey(scene);
+  const detail::Pipeline pipeline = detail::makePipeline(*detail::stageTable(isa), key, scene);
+  // Records carry the normal-matrix rows only where the transform reads them.
+  const int record_stride = kernels::recordStride(key.normal_source);
 
   Impl* impl = new (std::nothrow) Impl;
   if (impl == nullptr) return fail(ErrorCode::kOutOfMemory, "plan", "cannot allocate the plan");
   if (scene.influences > 0) {
-    const size_t bytes = size_t{scene.bone_count} * kernels::kRecordStride * sizeof(float);
+    const size_t bytes = size_t{scene.bone_count} * record_stride * sizeof(float);
     impl->palette =
         static_cast<float*>(::operator new(bytes, std::align_val_t{64}, std::nothrow));
     if (impl->palette == nullptr) {
@@ -655,20 +616,10 @@ Status Plan::create(const SceneDesc& scene, const PlanOptions& options, Plan* ou
   }
   impl->scene = scene;
   impl->isa = isa;
-  impl->key = key;
-  impl->kernel = kernel;
+  impl->pipeline = pipeline;
+  impl->record_stride = record_stride;
   impl->flush_denormals =
       scene.precision == Precision::kFast || scene.precision == Precision::kRefined;
-  if (scene.influences > 0) {
-    if (scene.index_type == IndexType::kU16) impl->call_flags |= kernels::kFlagIndexU16;
-    if (scene.weight_mode == WeightMode::kImplicitLast) {
-      impl->call_flags |= kernels::kFlagImplicitLast;
-    }
-  }
-  if (scene.handedness == Handedness::kRight) impl->call_flags |= kernels::kFlagRightHanded;
-  if (scene.projected && scene.divide_per_vertex) {
-    impl->call_flags |= kernels::kFlagDividePerVertex;
-  }
   impl->frame.palette = impl->palette;
   impl->frame.bone_count = scene.bone_count;
   impl->id = g_next_plan_id.fetch_add(1, std::memory_order_relaxed);
@@ -700,11 +651,12 @@ Status Plan::setFrame(const FrameConstants& frame) {
 
   const Affine view = affineOf(frame.view);
   kernels::FrameData& data = impl_->frame;
+  const bool normal_rows = impl_->pipeline.key.normal_source == NormalSource::kNormalMatrix;
   for (size_t i = 0; i < frame.bone_count; ++i) {
-    writeRecord(multiply(view, affineOf(frame.bones[i])), scene.normal_matrix,
-                impl_->palette + i * kernels::kRecordStride);
+    writeRecord(multiply(view, affineOf(frame.bones[i])), scene.normal_matrix, normal_rows,
+                impl_->palette + i * impl_->record_stride);
   }
-  writeRecord(multiply(view, affineOf(frame.world)), scene.normal_matrix, data.model_view);
+  writeRecord(multiply(view, affineOf(frame.world)), scene.normal_matrix, true, data.model_view);
   writeRows(frame.projection, data.projection);
   writeRows(frame.texture, data.texture);
   impl_->frame_ready = true;
@@ -756,25 +708,23 @@ Status Plan::run(const Binding& binding, size_t first, size_t count) const {
   }
   if (count == 0) return kOkStatus;
 
-  kernels::KernelArgs args;
+  detail::RunStreams streams;
   const InputStreams& in = binding.in;
   const OutputStreams& out = binding.out;
-  offsetStreams(in.position, first, args.position);
-  offsetStreams(in.normal, first, args.normal);
-  offsetStreams(in.texcoord, first, args.texcoord);
-  offsetStreams(in.bone_index_u8, first, args.index_u8);
-  offsetStreams(in.bone_index_u16, first, args.index_u16);
-  offsetStreams(in.weight, first, args.weight);
-  offsetStreams(out.position, first, args.out_position);
-  offsetStreams(out.clip, first, args.out_clip);
-  offsetStreams(out.normal, first, args.out_normal);
-  offsetStreams(out.texcoord, first, args.out_texcoord);
-  args.count = count;
-  args.texcoord_count = impl_->scene.texcoord_count;
-  args.flags = impl_->call_flags;
+  offsetStreams(in.position, first, streams.position);
+  offsetStreams(in.normal, first, streams.normal);
+  offsetStreams(in.texcoord, first, streams.texcoord);
+  offsetStreams(in.bone_index_u8, first, streams.index_u8);
+  offsetStreams(in.bone_index_u16, first, streams.index_u16);
+  offsetStreams(in.weight, first, streams.weight);
+  offsetStreams(out.position, first, streams.out_position);
+  offsetStreams(out.clip, first, streams.out_clip);
+  offsetStreams(out.normal, first, streams.out_normal);
+  offsetStreams(out.texcoord, first, streams.out_texcoord);
+  streams.count = count;
 
   ScopedMxcsr fp_state(impl_->flush_denormals);
-  impl_->kernel(impl_->frame, args);
+  detail::runPipeline(impl_->pipeline, impl_->frame, streams);
   return kOkStatus;
 }
 

@@ -1,26 +1,15 @@
 // SPDX-License-Identifier: MIT
-// Internal: scene validation, the scene's kernel key, and the stream checks shared by
-// Plan::bind() and scanSkinning().
+// Internal: scene validation and the stream checks shared by Plan::bind() and scanSkinning().
 #pragma once
 
 #include <cstddef>
 
-#include "kernels/kernel_table.h"
 #include "vertexpipe/vertexpipe.h"
 
 namespace vertexpipe::detail {
 
 // Checks every SceneDesc field; the error names the field ("scene.influences").
 Status validateScene(const SceneDesc& scene);
-
-// What the kernel runs for a valid scene.
-struct KernelKey {
-  uint32_t influences = 0;
-  kernels::NormalStage normal = kernels::NormalStage::kNone;
-  kernels::TexGenStage texgen = kernels::TexGenStage::kNone;
-  kernels::PrecisionStage precision = kernels::PrecisionStage::kExact;  // canonical
-};
-KernelKey kernelKey(const SceneDesc& scene);
 
 // Weights stored per vertex: influences (explicit) or influences - 1 (implicit last).
 uint32_t storedWeights(const SceneDesc& scene);

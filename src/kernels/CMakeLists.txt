@@ -1,21 +1,22 @@
 # SPDX-License-Identifier: MIT
-# The per-ISA kernels. Each kernel_<isa>.cpp is the fused body instantiated over one lane type
-# and compiled with that ISA's flags only, as an object library folded into vertexpipe. The
+# The per-ISA stages. Each kernel_<isa>.cpp is the stage bodies instantiated over one lane type
+# and compiled with that ISA's flags only, as object libraries folded into vertexpipe. The
 # scalar one is always built; the SIMD ones unless VERTEXPIPE_SCALAR_ONLY, each only if the
 # compiler takes its flags. -ffp-contract=off everywhere: FMA is used only where a lane type's
 # madd() asks for it, never where the compiler would contract on its own (deterministic mode).
 include(CheckCXXCompilerFlag)
 
-# vertexpipe_isa_<isa> is the table (baseline flags: it only copies pointers); one
-# vertexpipe_isa_<isa>_k<n> per influence count holds the kernels (the ISA's flags). Splitting
-# by influence count keeps each compile well under a minute and lets -j2 overlap them.
+# vertexpipe_isa_<isa> is the table (baseline flags: it only copies pointers); the parts hold
+# the stages with the ISA's flags: vertexpipe_isa_<isa>_k<n> the transform of n influences,
+# vertexpipe_isa_<isa>_shading the stages after it (part numbers as in kernel_slices.h).
 function(vertexpipe_kernel_library isa)
   cmake_parse_arguments(ARG "" "" "FLAGS" ${ARGN})
-  set(parts "")
+  set(parts table)
   foreach(influences RANGE 4)
     list(APPEND parts k${influences})
   endforeach()
-  foreach(part table ${parts})
+  list(APPEND parts shading)
+  foreach(part IN LISTS parts)
     if(part STREQUAL "table")
       set(target vertexpipe_isa_${isa})
     else()
@@ -28,10 +29,14 @@ function(vertexpipe_kernel_library isa)
     if(VERTEXPIPE_SANITIZE AND NOT VERTEXPIPE_SANITIZE_KERNELS)
       target_compile_options(${target} PRIVATE -fno-sanitize=all)
     endif()
+    if(part STREQUAL "shading")
+      set(number 5)
+    elseif(NOT part STREQUAL "table")
+      string(SUBSTRING ${part} 1 -1 number)
+    endif()
     if(NOT part STREQUAL "table")
-      string(SUBSTRING ${part} 1 -1 influences)
       target_compile_options(${target} PRIVATE ${ARG_FLAGS})
-      target_compile_definitions(${target} PRIVATE VERTEXPIPE_KERNEL_INFLUENCES=${influences})
+      target_compile_definitions(${target} PRIVATE VERTEXPIPE_KERNEL_PART=${number})
     endif()
     target_link_libraries(${target} PRIVATE vertexpipe_warnings)
     set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,31 +1,42 @@
 // SPDX-License-Identifier: MIT
-// How one ISA's KernelTable is put together. The fused body of each influence count is built in
-// its own object (the same kernel_<isa>.cpp compiled with -DVERTEXPIPE_KERNEL_INFLUENCES=k and
-// the ISA's flags), which keeps every compile short; each exports its slice of the table. The
-// table object (kernel_<isa>.cpp without that define) is built with baseline flags and only
-// copies the slices' function pointers, so looking up the table of an ISA the CPU lacks never
-// executes one of its instructions.
+// How one ISA's StageTable is put together. The stages are built in a few objects per ISA (the
+// same kernel_<isa>.cpp compiled with the ISA's flags and -DVERTEXPIPE_KERNEL_PART=p: one part
+// per influence count for the transform stage, one for the shading stages), which keeps every
+// compile short and lets -j2 overlap them; each part exports its slice of the table as a
+// constant. The table object (kernel_<isa>.cpp without that define) is built with baseline
+// flags and only copies the slices' function pointers, so looking up the table of an ISA the
+// CPU lacks never executes one of its instructions.
 #pragma once
 
-#include "kernels/kernel_table.h"
+#include "kernels/stage_table.h"
 
 namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 
-struct InfluenceSlice {
-  KernelFn fn[kNormalStages][kTexGenStages][kPrecisions];
+inline constexpr int kShadingPart = kMaxInfluences + 1;  // parts 0..4: transform of k influences
+
+struct TransformSlice {
+  StageFn fn[kNormalSources][2];
+};
+struct ShadingSlice {
+  int width;
+  StageFn normalize[kPrecisions];
+  StageFn reflection[kReflectionStages][kPrecisions];
+  StageFn texture_matrix[kTextureInputs][2];
+  StageFn clip[2];
 };
 
 template <int kInfluences>
-const InfluenceSlice& influenceSlice();
+const TransformSlice& transformSlice();
 template <>
-const InfluenceSlice& influenceSlice<0>();
+const TransformSlice& transformSlice<0>();
 template <>
-const InfluenceSlice& influenceSlice<1>();
+const TransformSlice& transformSlice<1>();
 template <>
-const InfluenceSlice& influenceSlice<2>();
+const TransformSlice& transformSlice<2>();
 template <>
-const InfluenceSlice& influenceSlice<3>();
+const TransformSlice& transformSlice<3>();
 template <>
-const InfluenceSlice& influenceSlice<4>();
+const TransformSlice& transformSlice<4>();
+const ShadingSlice& shadingSlice();
 
 }  // namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE

@@ -14,18 +14,56 @@ namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 
 struct Lane {
   static constexpr int kWidth = 8;
-  static constexpr bool kMaskedTail = false;  // tails go through a scratch (fused_body.h)
-  static constexpr bool kHasFma = true;
-  // Record chunks blended per pass (fused_body.h): 8 accumulators per chunk: two chunks would take
+    static constexpr bool kHasFma = true;
+  // Record chunks blended per pass (stage_transform.h): 8 accumulators per chunk: two chunks would take
   // all 16 YMM registers.
   static constexpr int kChunksPerPass = 1;
-  static constexpr bool kHalfVectors = false;    // no half-width type (fused_body.h)
-  static constexpr bool kHasBlendSteps = false;  // fused_body.h blends with load and madd
+  // Half vectors (4 floats): a 12-float bone record is one full and one half vector
+  // (stage_transform.h, blendFirstOneAndHalf below).
+  static constexpr bool kHalfVectors = true;
+  static constexpr bool kHasBlendSteps = false;  // stage_transform.h blends with load and madd
 
   struct F {
     __m256 v;
   };
+  struct H {
+    __m128 v;
+  };
   using Mask = __m256;
+
+  // The blend steps of a record of one and a half vectors (floats [0, 8) and [8, 12)), one
+  // broadcast for both; kFused false: a multiply, then an add, as madd<false>.
+  static void blendFirstOneAndHalf(const float* weight, const float* record, F& full, H& half) {
+    const __m256 w = _mm256_broadcast_ss(weight);
+    full.v = _mm256_mul_ps(w, _mm256_loadu_ps(record));
+    half.v = _mm_mul_ps(_mm256_castps256_ps128(w), _mm_loadu_ps(record + kWidth));
+  }
+  template <bool kFused>
+  static void blendNextOneAndHalf(const float* weight, const float* record, F& full, H& half) {
+    const __m256 w = _mm256_broadcast_ss(weight);
+    const __m128 w_half = _mm256_castps256_ps128(w);
+    if constexpr (kFused) {
+      full.v = _mm256_fmadd_ps(w, _mm256_loadu_ps(record), full.v);
+      half.v = _mm_fmadd_ps(w_half, _mm_loadu_ps(record + kWidth), half.v);
+    } else {
+      full.v = _mm256_add_ps(_mm256_mul_ps(w, _mm256_loadu_ps(record)), full.v);
+      half.v = _mm_add_ps(_mm_mul_ps(w_half, _mm_loadu_ps(record + kWidth)), half.v);
+    }
+  }
+  static F joinHalves(H low, H high) { return F{_mm256_set_m128(high.v, low.v)}; }
+
+  // Two 4x4 transposes side by side: rows[l] = [4 floats of lane l | 4 floats of lane l + 4]
+  // for l < 4 -> rows[c] = component c of lanes 0..7, in lane order.
+  [[gnu::always_inline]] static inline void transposeHalves(F* rows) {
+    const __m256 t0 = _mm256_unpacklo_ps(rows[0].v, rows[1].v);
+    const __m256 t1 = _mm256_unpackhi_ps(rows[0].v, rows[1].v);
+    const __m256 t2 = _mm256_unpacklo_ps(rows[2].v, rows[3].v);
+    const __m256 t3 = _mm256_unpackhi_ps(rows[2].v, rows[3].v);
+    rows[0].v = _mm256_shuffle_ps(t0, t2, 0x44);
+    rows[1].v = _mm256_shuffle_ps(t0, t2, 0xEE);
+    rows[2].v = _mm256_shuffle_ps(t1, t3, 0x44);
+    rows[3].v = _mm256_shuffle_ps(t1, t3, 0xEE);
+  }
 
   static F set1(float x) { return F{_mm256_set1_ps(x)}; }
   static F zero() { return F{_mm256_setzero_ps()}; }

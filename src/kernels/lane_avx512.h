@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// The 16-lane AVX-512F type. Same operations as lane_scalar.h, lane by lane; tails use masked
-// loads and stores (fault-suppressing: nothing past n is touched). rsqrt14 is the estimate.
+// The 16-lane AVX-512F type. Same operations as lane_scalar.h, lane by lane; rsqrt14 is the
+// estimate.
 #pragma once
 
 #include <cstddef>
@@ -14,12 +14,11 @@ namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 
 struct Lane {
   static constexpr int kWidth = 16;
-  static constexpr bool kMaskedTail = true;  // loadN/storeN: masked, fault-suppressing
   static constexpr bool kHasFma = true;
-  // Record chunks blended per pass (fused_body.h): 16 accumulators per chunk: two would take all 32
+  // Record chunks blended per pass (stage_transform.h): 16 accumulators per chunk: two would take all 32
   // ZMM registers (records with normals use the half vectors instead).
   static constexpr int kChunksPerPass = 1;
-  // Half vectors (8 floats): a 24-float record is one full and one half vector (fused_body.h,
+  // Half vectors (8 floats): a 24-float record is one full and one half vector (stage_transform.h,
   // blendFirstOneAndHalf below).
   static constexpr bool kHalfVectors = true;
 
@@ -31,16 +30,12 @@ struct Lane {
     __m256 v;
   };
 
-  static __mmask16 firstN(size_t n) { return static_cast<__mmask16>((1u << n) - 1u); }
-
   static F set1(float x) { return F{_mm512_set1_ps(x)}; }
   static F zero() { return F{_mm512_setzero_ps()}; }
   static F load(const float* p) { return F{_mm512_loadu_ps(p)}; }
-  static F loadN(const float* p, size_t n) { return F{_mm512_maskz_loadu_ps(firstN(n), p)}; }
   static void store(float* p, F x) { _mm512_storeu_ps(p, x.v); }
-  static void storeN(float* p, F x, size_t n) { _mm512_mask_storeu_ps(p, firstN(n), x.v); }
 
-  // The blend steps of fused_body.h, acc = w * record and acc += w * record, each one weight
+  // The blend steps of stage_transform.h, acc = w * record and acc += w * record, each one weight
   // broadcast and one multiply(-add) per vector with the record as its memory operand, written
   // as one asm statement. GCC 12 splits the loads out of the intrinsic multiply-adds and
   // hoists them above the blend of earlier lanes, more live vectors than the 32 registers,

@@ -21,13 +21,12 @@ namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 
 struct Lane {
   static constexpr int kWidth = 1;
-  static constexpr bool kMaskedTail = false;  // tails go through a scratch (fused_body.h)
   static constexpr bool kHasFma = false;
-  // Record chunks blended per pass (fused_body.h): every chunk in one pass: the compiler keeps one
+  // Record chunks blended per pass (stage_transform.h): every chunk in one pass: the compiler keeps one
   // lane's offsets and weights in registers.
   static constexpr int kChunksPerPass = 32;
-  static constexpr bool kHalfVectors = false;    // no half-width type (fused_body.h)
-  static constexpr bool kHasBlendSteps = false;  // fused_body.h blends with load and madd
+  static constexpr bool kHalfVectors = false;    // no half-width type (stage_transform.h)
+  static constexpr bool kHasBlendSteps = false;  // stage_transform.h blends with load and madd
 
   struct F {
     float v;
@@ -70,7 +69,7 @@ struct Lane {
   }
 
   // Bone indices -> record offsets: out[l] = min(indices[l], last) * kStride for the kWidth
-  // lanes. The blend then reads each lane's record at palette + out[l] (fused_body.h).
+  // lanes. The blend then reads each lane's record at palette + out[l] (stage_transform.h).
   template <uint32_t kStride, class Index>
   static void recordOffsets(const Index* indices, uint32_t last, uint32_t* out) {
     const uint32_t index = indices[0];

@@ -13,13 +13,12 @@ namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 
 struct Lane {
   static constexpr int kWidth = 4;
-  static constexpr bool kMaskedTail = false;  // tails go through a scratch (fused_body.h)
   static constexpr bool kHasFma = false;
-  // Record chunks blended per pass (fused_body.h): 3 chunks x 4 lanes = 12 of the 16 XMM registers
+  // Record chunks blended per pass (stage_transform.h): 3 chunks x 4 lanes = 12 of the 16 XMM registers
   // accumulate, the rest hold weights and temporaries.
   static constexpr int kChunksPerPass = 3;
-  static constexpr bool kHalfVectors = false;    // no half-width type (fused_body.h)
-  static constexpr bool kHasBlendSteps = false;  // fused_body.h blends with load and madd
+  static constexpr bool kHalfVectors = false;    // no half-width type (stage_transform.h)
+  static constexpr bool kHasBlendSteps = false;  // stage_transform.h blends with load and madd
 
   struct F {
     __m128 v;

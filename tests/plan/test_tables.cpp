@@ -7,7 +7,7 @@
 #include <cstdio>
 
 #include "cpu.h"
-#include "kernels/kernel_table.h"
+#include "kernels/stage_table.h"
 #include "vertexpipe/vertexpipe.h"
 
 namespace vertexpipe {
@@ -16,7 +16,7 @@ namespace {
 TEST(KernelTables, EachBuiltTableReportsItsIsa) {
   int built = 0;
   for (Isa isa : {Isa::kScalar, Isa::kSse41, Isa::kAvx2, Isa::kAvx512}) {
-    const kernels::KernelTable* table = detail::kernelTable(isa);
+    const kernels::StageTable* table = detail::stageTable(isa);
     if (table == nullptr) {
       std::printf("SKIPPED %s (not built into this library)\n", isaName(isa));
       EXPECT_FALSE(isaSupported(isa));
@@ -27,21 +27,29 @@ TEST(KernelTables, EachBuiltTableReportsItsIsa) {
     EXPECT_EQ(isaSupported(isa), detail::cpuRunsIsa(isa)) << isaName(isa);
   }
   EXPECT_GE(built, 1);
-  EXPECT_EQ(detail::kernelTable(Isa::kAuto), nullptr);
+  EXPECT_EQ(detail::stageTable(Isa::kAuto), nullptr);
 }
 
-TEST(KernelTables, ScalarTableCoversEveryValidCombination) {
-  const kernels::KernelTable& t = *detail::kernelTable(Isa::kScalar);
-  for (int k = 0; k <= kernels::kMaxInfluences; ++k) {
-    for (int n = 0; n < kernels::kNormalStages; ++n) {
-      for (int g = 0; g < kernels::kTexGenStages; ++g) {
-        for (int p = 0; p < kernels::kPrecisions; ++p) {
-          const bool valid = kernels::validCombination(static_cast<kernels::NormalStage>(n),
-                                                       static_cast<kernels::TexGenStage>(g));
-          EXPECT_EQ(t.fn[k][n][g][p] != nullptr, valid) << k << " " << n << " " << g << " " << p;
-        }
+// Every slot of every built table holds a stage: the plan looks stages up without checking.
+TEST(KernelTables, EveryBuiltTableIsComplete) {
+  for (Isa isa : {Isa::kScalar, Isa::kSse41, Isa::kAvx2, Isa::kAvx512}) {
+    const kernels::StageTable* table = detail::stageTable(isa);
+    if (table == nullptr) continue;
+    SCOPED_TRACE(isaName(isa));
+    EXPECT_TRUE(table->width == 1 || table->width == 4 || table->width == 8 || table->width == 16);
+    for (const auto& by_influences : table->transform) {
+      for (const auto& by_source : by_influences) {
+        for (kernels::StageFn fn : by_source) EXPECT_NE(fn, nullptr);
       }
     }
+    for (kernels::StageFn fn : table->normalize) EXPECT_NE(fn, nullptr);
+    for (const auto& by_mode : table->reflection) {
+      for (kernels::StageFn fn : by_mode) EXPECT_NE(fn, nullptr);
+    }
+    for (const auto& by_input : table->texture_matrix) {
+      for (kernels::StageFn fn : by_input) EXPECT_NE(fn, nullptr);
+    }
+    for (kernels::StageFn fn : table->clip) EXPECT_NE(fn, nullptr);
   }
 }
 

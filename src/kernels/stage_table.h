@@ -1,0 +1,138 @@
+// SPDX-License-Identifier: MIT
+// The contract between the plan (src/plan.cpp, src/pipeline.cpp) and the per-ISA stages. Plain
+// C++ only: this header is included by translation units built with different ISA flags, so it
+// holds types, constexpr functions and extern declarations, and no inline code that could be
+// emitted with AVX-512 instructions and then picked by the linker for everyone.
+//
+// A stage is one step of the vertex pipeline over a block of vertices: it reads the arrays the
+// earlier stages (or the caller's input streams) hold and writes its own. Each stage is
+// specialised at compile time on its own switches only, so a new stage, or a new variant of
+// one, adds its few instantiations to the total instead of multiplying the table
+// (docs/architecture.md).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace vertexpipe {
+enum class Isa : uint8_t;
+}
+
+namespace vertexpipe::kernels {
+
+inline constexpr int kMaxInfluences = 4;
+
+// Which rows transform the normal in the transform stage.
+enum class NormalSource : uint8_t {
+  kNone,          // no normal: the record is the 3x4 matrix alone
+  kBoneMatrix,    // the blended 3x4 matrix's own 3x3 (rigid bones): the record is the 3x4 alone
+  kNormalMatrix,  // a separate 3x3 per bone (the inverse transpose) stored after the 3x4
+};
+inline constexpr int kNormalSources = 3;
+
+// Same order and values as vertexpipe::Precision.
+enum class PrecisionStage : uint8_t { kFast, kRefined, kExact, kDeterministic };
+inline constexpr int kPrecisions = 4;
+
+// The reflection stage's modes: the reflection vector with a local or an orthogonal viewer, and
+// the sphere map of either.
+enum class ReflectionStage : uint8_t { kLocal, kOrthogonal, kSphereLocal, kSphereOrthogonal };
+inline constexpr int kReflectionStages = 4;
+
+// What the texture-matrix stage multiplies, as a 4-vector with compile-time constant tails.
+enum class TextureInput : uint8_t {
+  kUv,      // (u, v, 1, 0): the pass-through texture coordinate
+  kPoint,   // (x, y, z, 1): camera-space normal or position, or the reflection vector
+  kSphere,  // (s, t, 0, 1): the sphere map
+};
+inline constexpr int kTextureInputs = 3;
+
+// Per-bone records in the prepared palette, in floats, rows row-major so that one influence's
+// record is a few contiguous loads that the stages transpose in registers instead of gathering
+// component by component:
+//   [0..11]  rows 0..2 of the 3x4 matrix view * bone:  m00 m01 m02 m03  m10 ... m23
+//   [12..23] kNormalMatrix only: rows 0..2 of the normal matrix, each padded with a 0
+//   the rest of the stride: zeros, loaded by the wide lanes and never used in the math
+// A record without a normal matrix is one 64-byte cache line; with one, two. Records are
+// aligned to their stride in a 64-byte aligned palette, so no record load crosses a line.
+inline constexpr int kMatrixFloats = 12;
+inline constexpr int kNormalRowsOffset = 12;
+inline constexpr int kRecordFloatsWithNormalMatrix = 24;
+constexpr int recordFloats(NormalSource source) {
+  return source == NormalSource::kNormalMatrix ? kRecordFloatsWithNormalMatrix : kMatrixFloats;
+}
+constexpr int recordStride(NormalSource source) {
+  return source == NormalSource::kNormalMatrix ? 32 : 16;
+}
+
+// Prepared by Plan::setFrame() (or Plan::prepare()); read-only while the stages run.
+struct FrameData {
+  const float* palette = nullptr;  // bone_count records of recordStride() floats, 64-byte aligned
+  uint32_t bone_count = 0;         // >= 1 when skinning; indices clamp to bone_count - 1
+  // influences == 0: the record of view * world, with its normal-matrix rows
+  alignas(64) float model_view[32];
+  alignas(64) float projection[16];  // rows of the projection matrix, row-major
+  alignas(64) float texture[16];     // rows of the texture matrix, row-major
+};
+
+// Run-time flags of a call (bit set): each is a branch taken the same way for a whole call.
+enum CallFlags : uint32_t {
+  kFlagIndexU16 = 1u << 0,         // bone indices are uint16 (else uint8)
+  kFlagImplicitLast = 1u << 1,     // last weight = 1 - sum of the stored ones
+  kFlagRightHanded = 1u << 2,      // f = (0,0,-1), sphere map uses (Rz + 1) and t = 1/2 + Ry/m
+  kFlagDividePerVertex = 1u << 3,  // projected texcoords divided by component n-1 per vertex
+};
+
+// One block of `count` vertices, `count` a multiple of the ISA's width (the pipeline sends
+// tails through a padded scratch, src/pipeline.cpp). Every pointer points at the block's first
+// vertex; a stage reads and writes exactly elements [0, count) of the arrays it uses. An array
+// is either a caller's stream or the pipeline's block scratch: stages cannot tell, and need not.
+struct BlockArgs {
+  // The caller's inputs.
+  const float* position[3] = {};
+  const float* normal[3] = {};
+  const float* texcoord[2] = {};
+  const uint8_t* index_u8[kMaxInfluences] = {};
+  const uint16_t* index_u16[kMaxInfluences] = {};
+  const float* weight[kMaxInfluences] = {};
+  // Written by the transform stage: P_c (null when nothing needs it) and N_c (null without a
+  // normal); the normalize stage rewrites N_c in place.
+  float* camera_position[3] = {};
+  float* camera_normal[3] = {};
+  // Written by the reflection stage: R, or (s, t) of the sphere map.
+  float* generated[3] = {};
+  // Read by the texture-matrix stage: texcoord, N_c, P_c or `generated`, per TextureInput.
+  const float* texture_input[3] = {};
+  // The clip-space and texture-coordinate outputs (texcoord_count of them).
+  float* out_clip[4] = {};
+  float* out_texcoord[4] = {};
+  size_t count = 0;
+  uint32_t texcoord_count = 2;  // 2..4
+  uint32_t flags = 0;           // CallFlags
+};
+
+using StageFn = void (*)(const FrameData& frame, const BlockArgs& block);
+
+// The stages one ISA provides. A variant that does not exist (influences 0 with bone records)
+// holds the one that does the same work; a lane type without FMA points both FMA slots at its
+// only variant. Indexed by the enums above; `fma` is 1 where multiply-adds may be fused (every
+// precision but kDeterministic).
+struct StageTable {
+  Isa isa;    // the ISA this table's code was compiled for: a link-time self-check
+  int width;  // vertices per lane group: blocks are multiples of it
+  StageFn transform[kMaxInfluences + 1][kNormalSources][2];
+  StageFn normalize[kPrecisions];
+  StageFn reflection[kReflectionStages][kPrecisions];
+  StageFn texture_matrix[kTextureInputs][2];
+  StageFn clip[2];
+};
+
+// One getter per ISA translation unit. Only the ones built are defined: CMake sets
+// VERTEXPIPE_HAVE_SSE41 / _AVX2 / _AVX512 (to 1) on the core library for those it compiled,
+// and the plan references no other getter (VERTEXPIPE_SCALAR_ONLY builds the scalar one only).
+const StageTable& tableScalar();
+const StageTable& tableSse41();
+const StageTable& tableAvx2();
+const StageTable& tableAvx512();
+
+}  // namespace vertexpipe::kernels

@@ -1,0 +1,230 @@
+// SPDX-License-Identifier: MIT
+// The stage choice and the block loop. Built with baseline flags: it only moves pointers and
+// copies tails; every stage it calls was compiled for the ISA the plan chose.
+#include "pipeline.h"
+
+#include <algorithm>
+#include <cstring>
+
+namespace vertexpipe::detail {
+
+using kernels::NormalSource;
+using kernels::PrecisionStage;
+using kernels::ReflectionStage;
+using kernels::TextureInput;
+
+StageKey stageKey(const SceneDesc& scene) {
+  StageKey key;
+  key.influences = scene.influences;
+  const bool reflects = scene.texgen == TexGen::kReflection || scene.texgen == TexGen::kSphereMap;
+  const bool local = scene.viewer == Viewer::kLocal;
+  const bool normals = (scene.outputs & kOutputNormal) != 0 || reflects ||
+                       scene.texgen == TexGen::kCameraSpaceNormal;
+  if (normals) {
+    key.normal_source = scene.normal_matrix == NormalMatrixMode::kBoneMatrix
+                            ? NormalSource::kBoneMatrix
+                            : NormalSource::kNormalMatrix;
+    key.normalize = scene.normalize;
+  }
+  key.clip = (scene.outputs & kOutputClip) != 0;
+  key.position_needed = (scene.outputs & kOutputPosition) != 0 || key.clip ||
+                        scene.texgen == TexGen::kCameraSpacePosition || (reflects && local);
+  key.reflection = reflects;
+  if (scene.texgen == TexGen::kReflection) {
+    key.reflection_mode = local ? ReflectionStage::kLocal : ReflectionStage::kOrthogonal;
+  } else if (scene.texgen == TexGen::kSphereMap) {
+    key.reflection_mode = local ? ReflectionStage::kSphereLocal : ReflectionStage::kSphereOrthogonal;
+  }
+  switch (scene.texgen) {
+    case TexGen::kNone:
+      key.texture_source = TextureSource::kNone;
+      break;
+    case TexGen::kPassThrough:
+      key.texture_source = TextureSource::kTexcoord;
+      key.texture_input = TextureInput::kUv;
+      break;
+    case TexGen::kCameraSpaceNormal:
+      key.texture_source = TextureSource::kCameraNormal;
+      break;
+    case TexGen::kCameraSpacePosition:
+      key.texture_source = TextureSource::kCameraPosition;
+      break;
+    case TexGen::kReflection:
+      key.texture_source = TextureSource::kGenerated;
+      break;
+    case TexGen::kSphereMap:
+      key.texture_source = TextureSource::kGenerated;
+      key.texture_input = TextureInput::kSphere;
+      break;
+  }
+  // Stages with a square root or a divide, where the precision mode changes the math.
+  const bool root = key.normalize || (reflects && local) || scene.texgen == TexGen::kSphereMap;
+  const auto requested = static_cast<PrecisionStage>(scene.precision);
+  key.precision =
+      root || requested == PrecisionStage::kDeterministic ? requested : PrecisionStage::kExact;
+  key.fma = key.precision != PrecisionStage::kDeterministic;
+  return key;
+}
+
+Pipeline makePipeline(const kernels::StageTable& table, const StageKey& key,
+                      const SceneDesc& scene) {
+  Pipeline p;
+  p.width = table.width;
+  p.key = key;
+  const int fma = key.fma ? 1 : 0;
+  const int precision = static_cast<int>(key.precision);
+  p.transform =
+      table.transform[key.influences][static_cast<int>(key.normal_source)][fma];
+  if (key.normalize) p.normalize = table.normalize[precision];
+  if (key.clip) p.clip = table.clip[fma];
+  if (key.reflection) {
+    p.reflection = table.reflection[static_cast<int>(key.reflection_mode)][precision];
+  }
+  if (key.texture_source != TextureSource::kNone) {
+    p.texture_matrix = table.texture_matrix[static_cast<int>(key.texture_input)][fma];
+  }
+  p.texcoord_count = scene.texcoord_count;
+  if (scene.influences > 0) {
+    if (scene.index_type == IndexType::kU16) p.flags |= kernels::kFlagIndexU16;
+    if (scene.weight_mode == WeightMode::kImplicitLast) p.flags |= kernels::kFlagImplicitLast;
+  }
+  if (scene.handedness == Handedness::kRight) p.flags |= kernels::kFlagRightHanded;
+  if (scene.projected && scene.divide_per_vertex) p.flags |= kernels::kFlagDividePerVertex;
+  return p;
+}
+
+namespace {
+
+// Intermediate arrays of one block, for the results no output stream holds.
+struct BlockScratch {
+  alignas(64) float camera_position[3][kBlockVertices];
+  alignas(64) float camera_normal[3][kBlockVertices];
+  alignas(64) float generated[3][kBlockVertices];
+};
+
+template <class T, size_t N>
+void offsetInto(T* const (&from)[N], size_t first, T* (&to)[N]) {
+  for (size_t c = 0; c < N; ++c) to[c] = from[c] == nullptr ? nullptr : from[c] + first;
+}
+
+// The block [first, first + count) of `s`: inputs and outputs offset into the caller's streams,
+// P_c and N_c written straight into the output streams when the scene outputs them (the later
+// stages read them back from there, still in L1), else into the scratch.
+kernels::BlockArgs blockArgs(const Pipeline& p, const RunStreams& s, BlockScratch& scratch,
+                             size_t first, size_t count) {
+  kernels::BlockArgs b;
+  offsetInto(s.position, first, b.position);
+  offsetInto(s.normal, first, b.normal);
+  offsetInto(s.texcoord, first, b.texcoord);
+  offsetInto(s.index_u8, first, b.index_u8);
+  offsetInto(s.index_u16, first, b.index_u16);
+  offsetInto(s.weight, first, b.weight);
+  offsetInto(s.out_clip, first, b.out_clip);
+  offsetInto(s.out_texcoord, first, b.out_texcoord);
+  for (int c = 0; c < 3; ++c) {
+    if (p.key.position_needed) {
+      b.camera_position[c] =
+          s.out_position[c] != nullptr ? s.out_position[c] + first : scratch.camera_position[c];
+    }
+    if (p.key.normal_source != NormalSource::kNone) {
+      b.camera_normal[c] =
+          s.out_normal[c] != nullptr ? s.out_normal[c] + first : scratch.camera_normal[c];
+    }
+    b.generated[c] = scratch.generated[c];
+  }
+  switch (p.key.texture_source) {
+    case TextureSource::kNone:
+      break;
+    case TextureSource::kTexcoord:
+      b.texture_input[0] = b.texcoord[0];
+      b.texture_input[1] = b.texcoord[1];
+      break;
+    case TextureSource::kCameraNormal:
+      for (int c = 0; c < 3; ++c) b.texture_input[c] = b.camera_normal[c];
+      break;
+    case TextureSource::kCameraPosition:
+      for (int c = 0; c < 3; ++c) b.texture_input[c] = b.camera_position[c];
+      break;
+    case TextureSource::kGenerated:
+      for (int c = 0; c < 3; ++c) b.texture_input[c] = b.generated[c];
+      break;
+  }
+  b.count = count;
+  b.texcoord_count = p.texcoord_count;
+  b.flags = p.flags;
+  return b;
+}
+
+void runStages(const Pipeline& p, const kernels::FrameData& frame, const kernels::BlockArgs& b) {
+  p.transform(frame, b);
+  if (p.normalize != nullptr) p.normalize(frame, b);
+  if (p.clip != nullptr) p.clip(frame, b);
+  if (p.reflection != nullptr) p.reflection(frame, b);
+  if (p.texture_matrix != nullptr) p.texture_matrix(frame, b);
+}
+
+inline constexpr size_t kMaxWidth = 16;
+
+// The last count % width vertices: their inputs are copied into a zeroed lane group, the
+// stages run on it as on any block, and only the valid results are copied out. Padding lanes
+// read index 0 and weight 0 (finite values) and their results are dropped.
+void runTail(const Pipeline& p, const kernels::FrameData& frame, const RunStreams& s,
+             size_t first, size_t valid, BlockScratch& scratch) {
+  struct TailScratch {
+    float position[3][kMaxWidth], normal[3][kMaxWidth], texcoord[2][kMaxWidth];
+    float weight[kernels::kMaxInfluences][kMaxWidth];
+    uint8_t index_u8[kernels::kMaxInfluences][kMaxWidth];
+    uint16_t index_u16[kernels::kMaxInfluences][kMaxWidth];
+    float out_position[3][kMaxWidth], out_clip[4][kMaxWidth], out_normal[3][kMaxWidth];
+    float out_texcoord[4][kMaxWidth];
+  } tail{};
+  RunStreams padded;
+  auto copyIn = [&](auto* const* from, auto** to, auto (*buffer)[kMaxWidth], int n) {
+    for (int c = 0; c < n; ++c) {
+      if (from[c] == nullptr) continue;
+      std::memcpy(buffer[c], from[c] + first, valid * sizeof(buffer[c][0]));
+      to[c] = buffer[c];
+    }
+  };
+  copyIn(s.position, padded.position, tail.position, 3);
+  copyIn(s.normal, padded.normal, tail.normal, 3);
+  copyIn(s.texcoord, padded.texcoord, tail.texcoord, 2);
+  copyIn(s.weight, padded.weight, tail.weight, kernels::kMaxInfluences);
+  copyIn(s.index_u8, padded.index_u8, tail.index_u8, kernels::kMaxInfluences);
+  copyIn(s.index_u16, padded.index_u16, tail.index_u16, kernels::kMaxInfluences);
+  auto redirect = [&](float* const* to, float** padded_to, float (*buffer)[kMaxWidth], int n) {
+    for (int c = 0; c < n; ++c) {
+      if (to[c] != nullptr) padded_to[c] = buffer[c];
+    }
+  };
+  redirect(s.out_position, padded.out_position, tail.out_position, 3);
+  redirect(s.out_clip, padded.out_clip, tail.out_clip, 4);
+  redirect(s.out_normal, padded.out_normal, tail.out_normal, 3);
+  redirect(s.out_texcoord, padded.out_texcoord, tail.out_texcoord, 4);
+  runStages(p, frame, blockArgs(p, padded, scratch, 0, static_cast<size_t>(p.width)));
+  auto copyOut = [&](float* const* to, const float (*buffer)[kMaxWidth], int n) {
+    for (int c = 0; c < n; ++c) {
+      if (to[c] != nullptr) std::memcpy(to[c] + first, buffer[c], valid * sizeof(float));
+    }
+  };
+  copyOut(s.out_position, tail.out_position, 3);
+  copyOut(s.out_clip, tail.out_clip, 4);
+  copyOut(s.out_normal, tail.out_normal, 3);
+  copyOut(s.out_texcoord, tail.out_texcoord, 4);
+}
+
+}  // namespace
+
+void runPipeline(const Pipeline& p, const kernels::FrameData& frame, const RunStreams& s) {
+  static_assert(kBlockVertices % kMaxWidth == 0, "blocks hold whole lane groups of every ISA");
+  BlockScratch scratch;
+  const size_t width = static_cast<size_t>(p.width);
+  const size_t full = s.count - s.count % width;
+  for (size_t first = 0; first < full; first += kBlockVertices) {
+    const size_t count = std::min(kBlockVertices, full - first);
+    runStages(p, frame, blockArgs(p, s, scratch, first, count));
+  }
+  if (full < s.count) runTail(p, frame, s, full, s.count - full, scratch);
+}
+
+}  // namespace vertexpipe::detail
