@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: MIT
-# The fused kernels on every ISA this CPU runs (through the public Plan API) against the double
+# The stages on every ISA this CPU runs (through the public Plan API) against the double
 # reference: every stage combination, deterministic bit equality, tails, guard pages, clamping.
 vertexpipe_add_test(vertexpipe_kernel_tests
                     SOURCES kernel_test_util.cpp test_combinations.cpp test_bounds.cpp test_palettes.cpp
@@ -11,8 +11,8 @@ vertexpipe_add_test(vertexpipe_kernel_tests
 # asm blend steps of lane_avx512.h name registers themselves; 128- or 256-bit operations on
 # xmm16-31 / ymm16-31 are the VL instructions such asm can produce, and this test looks for them
 # in every AVX-512 kernel object.
-if(TARGET vertexpipe_isa_avx512_k4)
-  set(_vp_avx512_objects "")
+if(TARGET vertexpipe_isa_avx512_shading)
+  set(_vp_avx512_objects "$<TARGET_OBJECTS:vertexpipe_isa_avx512_shading>")
   foreach(influences RANGE 4)
     list(APPEND _vp_avx512_objects "$<TARGET_OBJECTS:vertexpipe_isa_avx512_k${influences}>")
   endforeach()

@@ -46,6 +46,9 @@ struct RuntimeSwitches {
   bool divide_per_vertex = false;
   bool out_position = true;
   bool out_clip = false;
+  // Normals by each bone's own 3x3 (NormalMatrixMode::kBoneMatrix): a transform stage of its
+  // own (12-float records), so the combinations test enumerates it rather than sampling it.
+  bool bone_matrix = false;
 };
 RuntimeSwitches sampleSwitches(uint64_t* rng_state);
 

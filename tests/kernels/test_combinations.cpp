@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
-// Every compile-time stage combination the plan can build (influences 0..4 x normal stage x
-// texgen stage x precision), on every ISA this CPU runs, against the double reference; the
+// Every compile-time stage combination the plan can build (influences 0..4 x normal stage and
+// its matrix mode x texgen stage x precision), on every ISA this CPU runs, against the double
+// reference; the
 // run-time switches (index width, weight mode, handedness, texcoord count, per-vertex divide,
 // outputs) are sampled with a fixed seed. Deterministic mode must match the scalar lane bit for
 // bit on every ISA.
@@ -37,8 +38,13 @@ std::vector<Case> allCases() {
         const auto normal = static_cast<NormalKind>(n);
         const auto texgen = static_cast<TexGenKind>(t);
         if (!validStages(normal, texgen)) continue;
-        for (Precision p : kAllPrecisions) {
-          cases.push_back({k, normal, texgen, p, sampleSwitches(&rng_state)});
+        for (int bone_matrix = 0; bone_matrix < (normal == NormalKind::kNone ? 1 : 2);
+             ++bone_matrix) {
+          for (Precision p : kAllPrecisions) {
+            RuntimeSwitches switches = sampleSwitches(&rng_state);
+            switches.bone_matrix = bone_matrix != 0;
+            cases.push_back({k, normal, texgen, p, switches});
+          }
         }
       }
     }
@@ -49,9 +55,10 @@ std::vector<Case> allCases() {
 std::string caseName(const Case& c, const SceneDesc& scene) {
   char buffer[256];
   std::snprintf(buffer, sizeof buffer,
-                "k=%u normal=%d texgen=%s %s u16=%d implicit=%d right=%d n=%u divide=%d "
+                "k=%u normal=%d%s texgen=%s %s u16=%d implicit=%d right=%d n=%u divide=%d "
                 "outputs=%u",
-                c.influences, static_cast<int>(c.normal), texGenKindName(c.texgen),
+                c.influences, static_cast<int>(c.normal),
+                c.switches.bone_matrix ? " (bone matrix)" : "", texGenKindName(c.texgen),
                 precisionName(c.precision), c.switches.index_u16, c.switches.implicit_last,
                 c.switches.right_handed, c.switches.texcoord_count, c.switches.divide_per_vertex,
                 scene.outputs);
