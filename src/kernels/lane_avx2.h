@@ -19,38 +19,53 @@ struct Lane {
   // all 16 YMM registers.
   static constexpr int kChunksPerPass = 1;
   // Half vectors (4 floats): a 12-float bone record is one full and one half vector
-  // (stage_transform.h, blendFirstOneAndHalf below).
+  // (stage_transform.h, loadHalves below).
   static constexpr bool kHalfVectors = true;
-  static constexpr bool kHasBlendSteps = false;  // stage_transform.h blends with load and madd
 
   struct F {
     __m256 v;
   };
-  struct H {
-    __m128 v;
-  };
   using Mask = __m256;
 
-  // The blend steps of a record of one and a half vectors (floats [0, 8) and [8, 12)), one
-  // broadcast for both; kFused false: a multiply, then an add, as madd<false>.
-  static void blendFirstOneAndHalf(const float* weight, const float* record, F& full, H& half) {
-    const __m256 w = _mm256_broadcast_ss(weight);
-    full.v = _mm256_mul_ps(w, _mm256_loadu_ps(record));
-    half.v = _mm_mul_ps(_mm256_castps256_ps128(w), _mm_loadu_ps(record + kWidth));
+  // Bone indices -> packed clamped indices (stage_transform.h): min(index, last) of lane l in
+  // bits [16 (l % 4), 16 (l % 4) + 16) of words[l / 4].
+  static void packIndices(const uint8_t* indices, uint32_t last, uint64_t* words) {
+    packClamped(_mm_cvtepu8_epi16(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(indices))),
+                last, words);
   }
-  template <bool kFused>
-  static void blendNextOneAndHalf(const float* weight, const float* record, F& full, H& half) {
-    const __m256 w = _mm256_broadcast_ss(weight);
-    const __m128 w_half = _mm256_castps256_ps128(w);
-    if constexpr (kFused) {
-      full.v = _mm256_fmadd_ps(w, _mm256_loadu_ps(record), full.v);
-      half.v = _mm_fmadd_ps(w_half, _mm_loadu_ps(record + kWidth), half.v);
-    } else {
-      full.v = _mm256_add_ps(_mm256_mul_ps(w, _mm256_loadu_ps(record)), full.v);
-      half.v = _mm_add_ps(_mm_mul_ps(w_half, _mm_loadu_ps(record + kWidth)), half.v);
-    }
+  static void packIndices(const uint16_t* indices, uint32_t last, uint64_t* words) {
+    packClamped(_mm_loadu_si128(reinterpret_cast<const __m128i*>(indices)), last, words);
   }
-  static F joinHalves(H low, H high) { return F{_mm256_set_m128(high.v, low.v)}; }
+  static void packClamped(__m128i indices, uint32_t last, uint64_t* words) {
+    const __m128i limit = _mm_set1_epi16(static_cast<int16_t>(static_cast<uint16_t>(last)));
+    const __m128i clamped = _mm_min_epu16(indices, limit);
+    words[0] = static_cast<uint64_t>(_mm_cvtsi128_si64(clamped));
+    words[1] = static_cast<uint64_t>(_mm_extract_epi64(clamped, 1));
+  }
+
+  // The weights of lanes 0..3 and of lanes 4..7, each in both 128-bit halves: then the weight of
+  // lane l in every lane is one in-lane shuffle (vpermps would take two cycles of an FMA pipe on
+  // Zen 2, docs/benchmark.md).
+  struct WeightSplats {
+    __m256 low, high;
+  };
+  static WeightSplats weightSplats(F weights) {
+    return {_mm256_permute2f128_ps(weights.v, weights.v, 0x00),
+            _mm256_permute2f128_ps(weights.v, weights.v, 0x11)};
+  }
+  template <int kLane>
+  static F splat(const WeightSplats& splats) {
+    return F{_mm256_permute_ps(kLane < 4 ? splats.low : splats.high, (kLane % 4) * 0x55)};
+  }
+  // [weight of lane p x 4 | weight of lane p + 4 x 4], for the half vectors of lanes p, p + 4.
+  template <int kPair>
+  static F splatPair(F weights, const WeightSplats& /*splats*/) {
+    return F{_mm256_permute_ps(weights.v, kPair * 0x55)};
+  }
+  // [4 floats at low | 4 floats at high]
+  static F loadHalves(const float* low, const float* high) {
+    return F{_mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(low)), _mm_loadu_ps(high), 1)};
+  }
 
   // Two 4x4 transposes side by side: rows[l] = [4 floats of lane l | 4 floats of lane l + 4]
   // for l < 4 -> rows[c] = component c of lanes 0..7, in lane order.
@@ -103,23 +118,6 @@ struct Lane {
     const __m256i scale_exponent =
         _mm256_max_epi32(_mm256_sub_epi32(_mm256_set1_epi32(254), exponent), _mm256_set1_epi32(1));
     return F{_mm256_castsi256_ps(_mm256_slli_epi32(scale_exponent, 23))};
-  }
-
-  template <uint32_t kStride>
-  static void recordOffsets(const uint8_t* indices, uint32_t last, uint32_t* out) {
-    const __m128i packed = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(indices));
-    storeOffsets<kStride>(_mm256_cvtepu8_epi32(packed), last, out);
-  }
-  template <uint32_t kStride>
-  static void recordOffsets(const uint16_t* indices, uint32_t last, uint32_t* out) {
-    const __m128i packed = _mm_loadu_si128(reinterpret_cast<const __m128i*>(indices));
-    storeOffsets<kStride>(_mm256_cvtepu16_epi32(packed), last, out);
-  }
-  template <uint32_t kStride>
-  static void storeOffsets(__m256i index, uint32_t last, uint32_t* out) {
-    const __m256i clamped = _mm256_min_epu32(index, _mm256_set1_epi32(static_cast<int>(last)));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out),
-                        _mm256_mullo_epi32(clamped, _mm256_set1_epi32(static_cast<int>(kStride))));
   }
 
   // 8x8 transpose: rows[l] = 8 floats of lane l -> rows[c] = component c of the 8 lanes.

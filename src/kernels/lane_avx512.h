@@ -19,94 +19,67 @@ struct Lane {
   // ZMM registers (records with normals use the half vectors instead).
   static constexpr int kChunksPerPass = 1;
   // Half vectors (8 floats): a 24-float record is one full and one half vector (stage_transform.h,
-  // blendFirstOneAndHalf below).
+  // loadHalves below).
   static constexpr bool kHalfVectors = true;
 
   struct F {
     __m512 v;
   };
   using Mask = __mmask16;
-  struct H {
-    __m256 v;
-  };
 
   static F set1(float x) { return F{_mm512_set1_ps(x)}; }
   static F zero() { return F{_mm512_setzero_ps()}; }
   static F load(const float* p) { return F{_mm512_loadu_ps(p)}; }
   static void store(float* p, F x) { _mm512_storeu_ps(p, x.v); }
 
-  // The blend steps of stage_transform.h, acc = w * record and acc += w * record, each one weight
-  // broadcast and one multiply(-add) per vector with the record as its memory operand, written
-  // as one asm statement. GCC 12 splits the loads out of the intrinsic multiply-adds and
-  // hoists them above the blend of earlier lanes, more live vectors than the 32 registers,
-  // so a positions-only blend spilled more than it computed: this form measured 1.75 times
-  // faster there, and 2 to 4 per cent with normals (docs/benchmark.md). kFused false: a
-  // multiply, then an add, as madd<false>.
-  static constexpr bool kHasBlendSteps = true;
-  static F blendFirst(const float* weight, const float* record) {
-    __m512 sum;
-    asm("vbroadcastss %[w], %[sum]\n\t"
-        "vmulps %[record], %[sum], %[sum]"
-        : [sum] "=&v"(sum)
-        : [w] "m"(*weight), [record] "m"(*reinterpret_cast<const __m512*>(record)));
-    return F{sum};
+  // Bone indices -> packed clamped indices (stage_transform.h): min(index, last) of lane l in
+  // bits [16 (l % 4), 16 (l % 4) + 16) of words[l / 4]. 256-bit AVX2 operations on ymm0-15, which
+  // every AVX-512F CPU has.
+  static void packIndices(const uint8_t* indices, uint32_t last, uint64_t* words) {
+    packClamped(_mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(indices))),
+                last, words);
   }
-  template <bool kFused>
-  static F blendNext(F sum, const float* weight, const float* record) {
-    __m512 w;
-    if constexpr (kFused) {
-      asm("vbroadcastss %[w_in], %[w]\n\t"
-          "vfmadd231ps %[record], %[w], %[sum]"
-          : [sum] "+v"(sum.v), [w] "=&v"(w)
-          : [w_in] "m"(*weight), [record] "m"(*reinterpret_cast<const __m512*>(record)));
-    } else {
-      asm("vbroadcastss %[w_in], %[w]\n\t"
-          "vmulps %[record], %[w], %[w]\n\t"
-          "vaddps %[w], %[sum], %[sum]"
-          : [sum] "+v"(sum.v), [w] "=&v"(w)
-          : [w_in] "m"(*weight), [record] "m"(*reinterpret_cast<const __m512*>(record)));
-    }
-    return sum;
+  static void packIndices(const uint16_t* indices, uint32_t last, uint64_t* words) {
+    packClamped(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(indices)), last, words);
   }
-  // The same for a record of one and a half vectors (floats [0, 16) and [16, 24)) with one
-  // broadcast for both: %g and %t name the 512- and 256-bit views of one register. Registers used
-  // at 256 bits are held to ymm0-15 ("x"): ymm16-31 need AVX-512VL, which the plan does not
-  // require.
-  static void blendFirstOneAndHalf(const float* weight, const float* record, F& full, H& half) {
-    __m512 w;
-    asm("vbroadcastss %[w_in], %g[w]\n\t"
-        "vmulps %[record], %g[w], %g[full]\n\t"
-        "vmulps %[record_half], %t[w], %t[half]"
-        : [full] "=&v"(full.v), [half] "=&x"(half.v), [w] "=&x"(w)
-        : [w_in] "m"(*weight), [record] "m"(*reinterpret_cast<const __m512*>(record)),
-          [record_half] "m"(*reinterpret_cast<const __m256*>(record + kWidth)));
+  static void packClamped(__m256i indices, uint32_t last, uint64_t* words) {
+    const __m256i limit = _mm256_set1_epi16(static_cast<int16_t>(static_cast<uint16_t>(last)));
+    const __m256i clamped = _mm256_min_epu16(indices, limit);
+    const __m128i low = _mm256_castsi256_si128(clamped);
+    const __m128i high = _mm256_extracti128_si256(clamped, 1);
+    words[0] = static_cast<uint64_t>(_mm_cvtsi128_si64(low));
+    words[1] = static_cast<uint64_t>(_mm_extract_epi64(low, 1));
+    words[2] = static_cast<uint64_t>(_mm_cvtsi128_si64(high));
+    words[3] = static_cast<uint64_t>(_mm_extract_epi64(high, 1));
   }
-  template <bool kFused>
-  static void blendNextOneAndHalf(const float* weight, const float* record, F& full, H& half) {
-    __m512 w;
-    if constexpr (kFused) {
-      asm("vbroadcastss %[w_in], %g[w]\n\t"
-          "vfmadd231ps %[record], %g[w], %g[full]\n\t"
-          "vfmadd231ps %[record_half], %t[w], %t[half]"
-          : [full] "+v"(full.v), [half] "+x"(half.v), [w] "=&x"(w)
-          : [w_in] "m"(*weight), [record] "m"(*reinterpret_cast<const __m512*>(record)),
-            [record_half] "m"(*reinterpret_cast<const __m256*>(record + kWidth)));
-    } else {
-      __m512 product;
-      asm("vbroadcastss %[w_in], %g[w]\n\t"
-          "vmulps %[record], %g[w], %g[product]\n\t"
-          "vaddps %g[product], %g[full], %g[full]\n\t"
-          "vmulps %[record_half], %t[w], %t[product]\n\t"
-          "vaddps %t[product], %t[half], %t[half]"
-          : [full] "+v"(full.v), [half] "+x"(half.v), [w] "=&x"(w), [product] "=&x"(product)
-          : [w_in] "m"(*weight), [record] "m"(*reinterpret_cast<const __m512*>(record)),
-            [record_half] "m"(*reinterpret_cast<const __m256*>(record + kWidth)));
-    }
+
+  // Each 128-bit block of the weights broadcast to all four: then the weight of lane l in every
+  // lane is one in-lane shuffle.
+  struct WeightSplats {
+    __m512 block[4];
+  };
+  static WeightSplats weightSplats(F weights) {
+    const __m512 w = weights.v;
+    return {{_mm512_shuffle_f32x4(w, w, 0x00), _mm512_shuffle_f32x4(w, w, 0x55),
+             _mm512_shuffle_f32x4(w, w, 0xAA), _mm512_shuffle_f32x4(w, w, 0xFF)}};
   }
-  // [low | high] (AVX-512F has no 32x8 insert; the 64x4 one moves the same bits).
-  static F joinHalves(H low, H high) {
-    return F{_mm512_castpd_ps(_mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_castps_pd(low.v)),
-                                                 _mm256_castps_pd(high.v), 1))};
+  template <int kLane>
+  static F splat(const WeightSplats& splats) {
+    return F{_mm512_permute_ps(splats.block[kLane / 4], (kLane % 4) * 0x55)};
+  }
+  // [weight of lane p x 8 | weight of lane p + 8 x 8], for the half vectors of lanes p, p + 8.
+  template <int kPair>
+  static F splatPair(F weights, const WeightSplats& /*splats*/) {
+    constexpr int kBlock = kPair / 4;
+    constexpr int kSelect = kBlock | kBlock << 2 | (kBlock + 2) << 4 | (kBlock + 2) << 6;
+    const __m512 blocks = _mm512_shuffle_f32x4(weights.v, weights.v, kSelect);
+    return F{_mm512_permute_ps(blocks, (kPair % 4) * 0x55)};
+  }
+  // [8 floats at low | 8 floats at high]
+  static F loadHalves(const float* low, const float* high) {
+    const __m512d low_half = _mm512_castpd256_pd512(_mm256_castps_pd(_mm256_loadu_ps(low)));
+    return F{_mm512_castpd_ps(
+        _mm512_insertf64x4(low_half, _mm256_castps_pd(_mm256_loadu_ps(high)), 1))};
   }
 
   static F add(F a, F b) { return F{_mm512_add_ps(a.v, b.v)}; }
@@ -142,23 +115,6 @@ struct Lane {
     const __m512i scale_exponent =
         _mm512_max_epi32(_mm512_sub_epi32(_mm512_set1_epi32(254), exponent), _mm512_set1_epi32(1));
     return F{_mm512_castsi512_ps(_mm512_slli_epi32(scale_exponent, 23))};
-  }
-
-  template <uint32_t kStride>
-  static void recordOffsets(const uint8_t* indices, uint32_t last, uint32_t* out) {
-    const __m128i packed = _mm_loadu_si128(reinterpret_cast<const __m128i*>(indices));
-    storeOffsets<kStride>(_mm512_cvtepu8_epi32(packed), last, out);
-  }
-  template <uint32_t kStride>
-  static void recordOffsets(const uint16_t* indices, uint32_t last, uint32_t* out) {
-    const __m256i packed = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(indices));
-    storeOffsets<kStride>(_mm512_cvtepu16_epi32(packed), last, out);
-  }
-  template <uint32_t kStride>
-  static void storeOffsets(__m512i index, uint32_t last, uint32_t* out) {
-    const __m512i clamped = _mm512_min_epu32(index, _mm512_set1_epi32(static_cast<int>(last)));
-    _mm512_storeu_si512(out,
-                        _mm512_mullo_epi32(clamped, _mm512_set1_epi32(static_cast<int>(kStride))));
   }
 
   // Two 8x8 transposes side by side: rows[l] = [8 floats of lane l | 8 floats of lane l + 8]

@@ -26,7 +26,6 @@ struct Lane {
   // lane's offsets and weights in registers.
   static constexpr int kChunksPerPass = 32;
   static constexpr bool kHalfVectors = false;    // no half-width type (stage_transform.h)
-  static constexpr bool kHasBlendSteps = false;  // stage_transform.h blends with load and madd
 
   struct F {
     float v;
@@ -68,12 +67,18 @@ struct Lane {
     return F{scale};
   }
 
-  // Bone indices -> record offsets: out[l] = min(indices[l], last) * kStride for the kWidth
-  // lanes. The blend then reads each lane's record at palette + out[l] (stage_transform.h).
-  template <uint32_t kStride, class Index>
-  static void recordOffsets(const Index* indices, uint32_t last, uint32_t* out) {
+  // Bone indices -> packed clamped indices (stage_transform.h): min(index, last) in the low 16
+  // bits of words[0]. Weights need no splat with one lane.
+  template <class Index>
+  static void packIndices(const Index* indices, uint32_t last, uint64_t* words) {
     const uint32_t index = indices[0];
-    out[0] = (index < last ? index : last) * kStride;
+    words[0] = index < last ? index : last;
+  }
+  using WeightSplats = F;
+  static WeightSplats weightSplats(F weights) { return weights; }
+  template <int kLane>
+  static F splat(WeightSplats weights) {
+    return weights;
   }
 
   // rows[l] holds kWidth consecutive floats of lane l's record; afterwards rows[c] holds

@@ -18,7 +18,6 @@ struct Lane {
   // accumulate, the rest hold weights and temporaries.
   static constexpr int kChunksPerPass = 3;
   static constexpr bool kHalfVectors = false;    // no half-width type (stage_transform.h)
-  static constexpr bool kHasBlendSteps = false;  // stage_transform.h blends with load and madd
 
   struct F {
     __m128 v;
@@ -57,22 +56,27 @@ struct Lane {
     return F{_mm_castsi128_ps(_mm_slli_epi32(scale_exponent, 23))};
   }
 
-  template <uint32_t kStride>
-  static void recordOffsets(const uint8_t* indices, uint32_t last, uint32_t* out) {
+  // Bone indices -> packed clamped indices (stage_transform.h): min(index, last) of lane l in
+  // bits [16 l, 16 l + 16) of words[0].
+  static void packIndices(const uint8_t* indices, uint32_t last, uint64_t* words) {
     int32_t packed;
     std::memcpy(&packed, indices, sizeof packed);
-    storeOffsets<kStride>(_mm_cvtepu8_epi32(_mm_cvtsi32_si128(packed)), last, out);
+    packClamped(_mm_cvtepu8_epi16(_mm_cvtsi32_si128(packed)), last, words);
   }
-  template <uint32_t kStride>
-  static void recordOffsets(const uint16_t* indices, uint32_t last, uint32_t* out) {
-    const __m128i packed = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(indices));
-    storeOffsets<kStride>(_mm_cvtepu16_epi32(packed), last, out);
+  static void packIndices(const uint16_t* indices, uint32_t last, uint64_t* words) {
+    packClamped(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(indices)), last, words);
   }
-  template <uint32_t kStride>
-  static void storeOffsets(__m128i index, uint32_t last, uint32_t* out) {
-    const __m128i clamped = _mm_min_epu32(index, _mm_set1_epi32(static_cast<int>(last)));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(out),
-                     _mm_mullo_epi32(clamped, _mm_set1_epi32(static_cast<int>(kStride))));
+  static void packClamped(__m128i indices, uint32_t last, uint64_t* words) {
+    const __m128i limit = _mm_set1_epi16(static_cast<int16_t>(static_cast<uint16_t>(last)));
+    words[0] = static_cast<uint64_t>(_mm_cvtsi128_si64(_mm_min_epu16(indices, limit)));
+  }
+
+  // Weight of lane l in every lane: one in-lane shuffle.
+  using WeightSplats = F;
+  static WeightSplats weightSplats(F weights) { return weights; }
+  template <int kLane>
+  static F splat(WeightSplats weights) {
+    return F{_mm_shuffle_ps(weights.v, weights.v, kLane * 0x55)};
   }
 
   // Always inlined: out of line, the rows would go through memory twice per block.

@@ -4,16 +4,20 @@
 // influence count, where the normal's rows come from (NormalSource) and the multiply-add
 // policy; index width and weight mode are run-time flags of the call.
 //
-// Skinning without gathers: the block's bone indices are turned into record offsets and its
-// weights staged with a few vector operations; then for each vertex (lane) the weighted bone
-// records are summed in their stored (AoS) layout, one full-width load and one multiply-add per
-// kWidth floats of record, with the weight broadcast and the offset read as a scalar. The kWidth
-// blended records are then transposed once per lane group into per-component vectors, so the
-// cost of the transpose does not grow with the influence count. The rest is plain SoA math.
-// How a record is cut depends on the register file: in passes of L::kChunksPerPass chunks, or,
-// where the lane type has half vectors and the record is one and a half vectors (AVX2 with 12
-// floats, AVX-512 with 24), in one pass of a full and a half vector per lane, the halves of two
-// lanes then sharing one vector for the transpose.
+// Skinning without gathers. For a lane group (kWidth vertices), each influence's bone indices
+// are read as one vector, clamped, and kept packed in general-purpose registers (four 16-bit
+// indices a word), and its weights are read as one vector and splat to each lane in registers.
+// Then, influence by influence, every lane adds its weighted bone record in its stored (AoS)
+// layout: one full-width load and one multiply-add per kWidth floats of record. The kWidth
+// blended records are transposed once per lane group into per-component vectors, so the cost
+// of the transpose does not grow with the influence count. The rest is plain SoA math.
+// Going influence by influence rather than lane by lane gives every step kWidth independent
+// multiply-adds instead of one dependent chain per lane.
+// How a record is cut depends on the register file: in passes of L::kChunksPerPass chunks (the
+// accumulators of one pass must fit in registers), or, where the lane type has half vectors and
+// the record is one and a half vectors (AVX2 with 12 floats, AVX-512 with 24), in one pass of a
+// full vector per lane and a half vector per lane shared by two lanes (lanes l and
+// l + kWidth / 2), whose halves then need no transposing of their own lane order.
 #pragma once
 
 #include <cstddef>
@@ -51,95 +55,77 @@ struct TransformStage {
   template <int kValue>
   using Int = std::integral_constant<int, kValue>;
 
-  // The influences of one lane group, staged with vector loads: for influence j and lane l, the
-  // offset of the lane's clamped bone record in the palette and its weight.
+  // The influences of one lane group, read with vector loads: each influence's clamped bone
+  // indices packed four 16-bit fields a word, and its weights.
+  static constexpr int kIndexWords = (kWidth + 3) / 4;
+  static constexpr int kStoredInfluences = kInfluences > 0 ? kInfluences : 1;
   struct Influences {
-    alignas(64) uint32_t offset[kInfluences > 0 ? kInfluences : 1][kWidth];
-    alignas(64) float weight[kInfluences > 0 ? kInfluences : 1][kWidth];
+    uint64_t index_words[kStoredInfluences][kIndexWords];
+    F weight[kStoredInfluences];
   };
 
-  template <class Index>
-  [[gnu::always_inline]] static inline void stage(const FrameData& frame, const BlockArgs& b,
-                                                  const Index* const* indices, size_t first,
-                                                  Influences& staged) {
+  [[gnu::always_inline]] static inline Influences readInfluences(const FrameData& frame,
+                                                                 const BlockArgs& b,
+                                                                 size_t first) {
+    Influences group;
     const uint32_t last_bone = frame.bone_count - 1;
+    const bool u16 = (b.flags & kFlagIndexU16) != 0;
     staticFor<kInfluences>([&](auto j) __attribute__((always_inline)) {
-      L::template recordOffsets<kStride>(indices[j] + first, last_bone, staged.offset[j]);
+      if (u16) {
+        L::packIndices(b.index_u16[j] + first, last_bone, group.index_words[j]);
+      } else {
+        L::packIndices(b.index_u8[j] + first, last_bone, group.index_words[j]);
+      }
     });
     if (b.flags & kFlagImplicitLast) {
       // The last weight is 1 - (w0 + w1 + ...), summed in stream order.
       F sum = L::zero();
       staticFor<kInfluences - 1>([&](auto j) __attribute__((always_inline)) {
-        const F weight = L::load(b.weight[j] + first);
-        L::store(staged.weight[j], weight);
-        sum = j == 0 ? weight : L::add(sum, weight);
+        group.weight[j] = L::load(b.weight[j] + first);
+        sum = j == 0 ? group.weight[j] : L::add(sum, group.weight[j]);
       });
-      L::store(staged.weight[kInfluences - 1], L::sub(L::set1(1.0f), sum));
+      group.weight[kInfluences - 1] = L::sub(L::set1(1.0f), sum);
     } else {
       staticFor<kInfluences>([&](auto j) __attribute__((always_inline)) {
-        L::store(staged.weight[j], L::load(b.weight[j] + first));
+        group.weight[j] = L::load(b.weight[j] + first);
       });
     }
+    return group;
   }
 
-  // Reading the influences far ahead of their use: read back right after they are stored, the
-  // vector stores of the offsets and weights cannot be forwarded to the scalar loads and
-  // broadcasts of the blend, which then wait for the stores to reach the cache.
-  static void stageGroup(const FrameData& frame, const BlockArgs& b, size_t first,
-                         Influences& staged) {
-    if (b.flags & kFlagIndexU16) {
-      stage(frame, b, b.index_u16, first, staged);
-    } else {
-      stage(frame, b, b.index_u8, first, staged);
-    }
+  // Lane kLane's record of influence j.
+  template <int kLane>
+  [[gnu::always_inline]] static inline const float* record(const float* palette,
+                                                            const uint64_t* words) {
+    const auto index = static_cast<uint32_t>(words[kLane / 4] >> (16 * (kLane % 4))) & 0xFFFFu;
+    return palette + size_t{index} * kStride;
   }
 
-  // A compiler barrier between passes: every offset and weight is then read again from
-  // `staged`, one scalar load or broadcast each. Left alone, the compiler keeps those of one
-  // pass alive for the next: kWidth x kInfluences values, more than the register file holds,
-  // so they spill, which costs more than the L1 loads.
-  [[gnu::always_inline]] static inline void rereadStaged(const Influences& staged) {
-    asm volatile("" : : "r"(&staged) : "memory");
-  }
-
-  // The two steps of a lane's blend, from the first influence up: sum = w * record chunk, then
-  // sum += w * record chunk. A lane type may provide its own (L::kHasBlendSteps, where the
-  // compiler's own schedule of these loads spills: lane_avx512.h).
-  [[gnu::always_inline]] static inline F blendFirst(const float* weight, const float* record) {
-    if constexpr (L::kHasBlendSteps) {
-      return L::blendFirst(weight, record);
+  // sum = w * x for the first influence, sum += w * x for the others: the same order on every
+  // lane type, so deterministic mode stays bit-identical.
+  template <int kInfluence>
+  [[gnu::always_inline]] static inline void accumulate(F& sum, F w, F x) {
+    if constexpr (kInfluence == 0) {
+      sum = L::mul(w, x);
     } else {
-      return L::mul(L::set1(*weight), L::load(record));
-    }
-  }
-  [[gnu::always_inline]] static inline F blendNext(F sum, const float* weight,
-                                                   const float* record) {
-    if constexpr (L::kHasBlendSteps) {
-      return L::template blendNext<kFma>(sum, weight, record);
-    } else {
-      return M::madd(L::set1(*weight), L::load(record), sum);
+      sum = M::madd(w, x, sum);
     }
   }
 
   // Chunks [kFirst, kEnd) of every lane's blended record, transposed into the components they
-  // add to m. One pass reads each lane's offsets and weights once for all its chunks.
+  // add to m.
   template <int kFirst, int kEnd>
   [[gnu::always_inline]] static inline void blendPass(const float* palette,
-                                                      const Influences& staged, F* m) {
+                                                      const Influences& group, F* m) {
     constexpr int kCount = kEnd - kFirst;
-    if constexpr (kWidth > 1 && kFirst > 0) rereadStaged(staged);
     F rows[kCount][kWidth];
-    staticFor<kWidth>([&](auto lane) __attribute__((always_inline)) {
-      const float* record = palette + staged.offset[0][lane];
-      const float* weight = &staged.weight[0][lane];
-      staticFor<kCount>([&](auto c) __attribute__((always_inline)) {
-        rows[c][lane] = blendFirst(weight, record + chunkStart(kFirst + c));
-      });
-      staticFor<kInfluences - 1>([&](auto j) __attribute__((always_inline)) {
-        const float* next = palette + staged.offset[j + 1][lane];
-        const float* next_weight = &staged.weight[j + 1][lane];
+    staticFor<kInfluences>([&](auto j) __attribute__((always_inline)) {
+      const auto splats = L::weightSplats(group.weight[j]);
+      staticFor<kWidth>([&](auto lane) __attribute__((always_inline)) {
+        const float* r = record<lane>(palette, group.index_words[j]);
+        const F w = L::template splat<lane>(splats);
         staticFor<kCount>([&](auto c) __attribute__((always_inline)) {
-          rows[c][lane] = blendNext(rows[c][lane], next_weight, next + chunkStart(kFirst + c));
+          accumulate<j>(rows[c][lane], w, L::load(r + chunkStart(kFirst + c)));
         });
       });
     });
@@ -152,34 +138,29 @@ struct TransformStage {
     });
   }
 
-  // The blend of kOneAndHalf records: full[l] = lane l's floats [0, kWidth); halves[l] = the
-  // floats [kWidth, kBlendFloats) of lane l (low half) and of lane l + kWidth / 2 (high half).
-  // Same operations, in the same order, as blendPass: deterministic mode stays bit-identical.
+  // The blend of kOneAndHalf records: full[l] = lane l's floats [0, kWidth); halves[p] = the
+  // floats [kWidth, kBlendFloats) of lane p (low half) and of lane p + kWidth / 2 (high half).
   [[gnu::always_inline]] static inline void blendOneAndHalf(const float* palette,
-                                                            const Influences& staged, F* full,
+                                                            const Influences& group, F* full,
                                                             F* halves) {
-    using H = typename L::H;
-    auto blendLane = [&](auto lane, H& half) __attribute__((always_inline)) {
-      L::blendFirstOneAndHalf(&staged.weight[0][lane], palette + staged.offset[0][lane], full[lane],
-                              half);
-      staticFor<kInfluences - 1>([&](auto j) __attribute__((always_inline)) {
-        L::template blendNextOneAndHalf<kFma>(
-            &staged.weight[j + 1][lane], palette + staged.offset[j + 1][lane], full[lane], half);
+    staticFor<kInfluences>([&](auto j) __attribute__((always_inline)) {
+      const auto splats = L::weightSplats(group.weight[j]);
+      staticFor<kWidth>([&](auto lane) __attribute__((always_inline)) {
+        const float* r = record<lane>(palette, group.index_words[j]);
+        accumulate<j>(full[lane], L::template splat<lane>(splats), L::load(r));
       });
-    };
-    staticFor<kWidth / 2>([&](auto lane) __attribute__((always_inline)) {
-      H low, high;
-      blendLane(lane, low);
-      blendLane(std::integral_constant<int, lane + kWidth / 2>{}, high);
-      halves[lane] = L::joinHalves(low, high);
+      staticFor<kWidth / 2>([&](auto pair) __attribute__((always_inline)) {
+        const float* low = record<pair>(palette, group.index_words[j]);
+        const float* high = record<pair + kWidth / 2>(palette, group.index_words[j]);
+        accumulate<j>(halves[pair], L::template splatPair<pair>(group.weight[j], splats),
+                      L::loadHalves(low + kWidth, high + kWidth));
+      });
     });
   }
 
-  // One lane group at `first`. `staged` holds its influences; `stage_next`, when not null,
-  // receives the next group's.
+  // One lane group at `first`.
   [[gnu::always_inline]] static inline void group(const FrameData& frame, const BlockArgs& b,
-                                                  size_t first, const Influences& staged,
-                                                  Influences* stage_next, bool want_position) {
+                                                  size_t first, bool want_position) {
     // Record components, SoA: m[0..11] the 3x4 rows, m[12..23] the normal rows (3 used of 4).
     // Indexed by compile-time constants only, so each m[c] is a register. A row of the output
     // is computed as soon as the pass that completes its components is transposed, which lets
@@ -214,15 +195,13 @@ struct TransformStage {
       });
     };
     if constexpr (kInfluences == 0) {
-      static_cast<void>(staged);
-      static_cast<void>(stage_next);
       staticFor<kBlendFloats>([&](auto c) { m[c] = L::set1(frame.model_view[c]); });
       finishRows(Int<0>{}, Int<kChunks>{});
     } else {
-      if (stage_next != nullptr) stageGroup(frame, b, first + kWidth, *stage_next);
+      const Influences influences = readInfluences(frame, b, first);
       if constexpr (kOneAndHalf) {
         F full[kWidth], halves[kWidth / 2];
-        blendOneAndHalf(frame.palette, staged, full, halves);
+        blendOneAndHalf(frame.palette, influences, full, halves);
         L::transposeSquare(full);
         staticFor<kWidth>([&](auto k) __attribute__((always_inline)) { m[k] = full[k]; });
         finishRows(Int<0>{}, Int<1>{});
@@ -235,7 +214,7 @@ struct TransformStage {
           constexpr int kFirst = pass * kChunksPerPass;
           constexpr int kEnd =
               kFirst + kChunksPerPass < kChunks ? kFirst + kChunksPerPass : kChunks;
-          blendPass<kFirst, kEnd>(frame.palette, staged, m);
+          blendPass<kFirst, kEnd>(frame.palette, influences, m);
           finishRows(Int<kFirst>{}, Int<kEnd>{});
         });
       }
@@ -250,22 +229,7 @@ struct TransformStage {
 
   static void run(const FrameData& frame, const BlockArgs& b) {
     const bool want_position = b.camera_position[0] != nullptr;
-    if constexpr (kInfluences > 0) {
-      // Each lane group stages the next one's influences (stageGroup says why).
-      Influences staged[2];
-      if (b.count > 0) stageGroup(frame, b, 0, staged[0]);
-      int current = 0;
-      for (size_t first = 0; first < b.count; first += kWidth) {
-        Influences* next = first + kWidth < b.count ? &staged[current ^ 1] : nullptr;
-        group(frame, b, first, staged[current], next, want_position);
-        current ^= 1;
-      }
-    } else {
-      const Influences none{};
-      for (size_t first = 0; first < b.count; first += kWidth) {
-        group(frame, b, first, none, nullptr, want_position);
-      }
-    }
+    for (size_t first = 0; first < b.count; first += kWidth) group(frame, b, first, want_position);
   }
 };
 
