@@ -158,9 +158,10 @@ struct TransformStage {
     });
   }
 
-  // One lane group at `first`.
+  // One lane group at `first`; kWantPosition: P_c is written.
+  template <bool kWantPosition>
   [[gnu::always_inline]] static inline void group(const FrameData& frame, const BlockArgs& b,
-                                                  size_t first, bool want_position) {
+                                                  size_t first) {
     // Record components, SoA: m[0..11] the 3x4 rows, m[12..23] the normal rows (3 used of 4).
     // Indexed by compile-time constants only, so each m[c] is a register. A row of the output
     // is computed as soon as the pass that completes its components is transposed, which lets
@@ -173,7 +174,7 @@ struct TransformStage {
       };
       staticFor<3>([&](auto r) __attribute__((always_inline)) {
         if constexpr (completed(4 * r + 3, before, after)) {
-          if (want_position) {
+          if constexpr (kWantPosition) {
             const F px = L::load(b.position[0] + first), py = L::load(b.position[1] + first);
             const F pz = L::load(b.position[2] + first);
             pc[r] = M::madd(m[4 * r + 2], pz,
@@ -219,7 +220,7 @@ struct TransformStage {
         });
       }
     }
-    if (want_position) {
+    if constexpr (kWantPosition) {
       staticFor<3>([&](auto r) { L::store(b.camera_position[r] + first, pc[r]); });
     }
     if constexpr (kHasNormal) {
@@ -228,8 +229,13 @@ struct TransformStage {
   }
 
   static void run(const FrameData& frame, const BlockArgs& b) {
-    const bool want_position = b.camera_position[0] != nullptr;
-    for (size_t first = 0; first < b.count; first += kWidth) group(frame, b, first, want_position);
+    // Whether P_c is written is a compile-time switch of the loop: as a run-time branch inside
+    // it, the compiler splits the blend's loads from its arithmetic around the branch and spills.
+    if (!kHasNormal || b.camera_position[0] != nullptr) {
+      for (size_t first = 0; first < b.count; first += kWidth) group<true>(frame, b, first);
+    } else {
+      for (size_t first = 0; first < b.count; first += kWidth) group<false>(frame, b, first);
+    }
   }
 };
 
