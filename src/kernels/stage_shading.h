@@ -17,7 +17,8 @@ namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 // N_c / |N_c| in place (D3DRS_NORMALIZENORMALS).
 template <class L, PrecisionStage P>
 struct NormalizeStage {
-  static void run(const FrameData& /*frame*/, const BlockArgs& b) {
+  static void run(const FrameData& /*frame*/, const BlockArgs& block) {
+    const BlockArgs b = block;  // see TransformStage::run
     using Math = PreciseMath<L, P>;
     for (size_t i = 0; i < b.count; i += L::kWidth) {
       auto x = L::load(b.camera_normal[0] + i), y = L::load(b.camera_normal[1] + i);
@@ -39,7 +40,8 @@ struct ReflectionStageKernel {
   static constexpr bool kSphere =
       kMode == ReflectionStage::kSphereLocal || kMode == ReflectionStage::kSphereOrthogonal;
 
-  static void run(const FrameData& /*frame*/, const BlockArgs& b) {
+  static void run(const FrameData& /*frame*/, const BlockArgs& block) {
+    const BlockArgs b = block;  // see TransformStage::run
     using Math = PreciseMath<L, P>;
     using F = typename L::F;
     const bool right_handed = (b.flags & kFlagRightHanded) != 0;
@@ -81,7 +83,8 @@ struct ReflectionStageKernel {
 // last per vertex (D3DTTFF_PROJECTED with the divide asked for).
 template <class L, TextureInput kInput, bool kFmaWanted>
 struct TextureMatrixStage {
-  static void run(const FrameData& frame, const BlockArgs& b) {
+  static void run(const FrameData& frame, const BlockArgs& block) {
+    const BlockArgs b = block;  // see TransformStage::run
     using M = VectorMath<L, kFmaWanted>;
     using F = typename L::F;
     const uint32_t count = b.texcoord_count;
@@ -124,7 +127,8 @@ struct TextureMatrixStage {
 // Clip-space position Proj * [P_c, 1].
 template <class L, bool kFmaWanted>
 struct ClipStage {
-  static void run(const FrameData& frame, const BlockArgs& b) {
+  static void run(const FrameData& frame, const BlockArgs& block) {
+    const BlockArgs b = block;  // see TransformStage::run
     using M = VectorMath<L, kFmaWanted>;
     for (size_t i = 0; i < b.count; i += L::kWidth) {
       const auto px = L::load(b.camera_position[0] + i), py = L::load(b.camera_position[1] + i);

@@ -228,7 +228,10 @@ struct TransformStage {
     }
   }
 
-  static void run(const FrameData& frame, const BlockArgs& b) {
+  static void run(const FrameData& frame, const BlockArgs& block) {
+    // A local copy: the stores to the output arrays cannot alias it, so its pointers stay in
+    // registers instead of being reloaded for every lane group.
+    const BlockArgs b = block;
     // Whether P_c is written is a compile-time switch of the loop: as a run-time branch inside
     // it, the compiler splits the blend's loads from its arithmetic around the branch and spills.
     if (!kHasNormal || b.camera_position[0] != nullptr) {
