@@ -136,9 +136,10 @@ enum class NormalMatrixMode : uint8_t {
   // Inverse transpose of each bone's (view * bone) 3x3: right under non-uniform scale. A
   // singular 3x3 uses its cofactor matrix (same direction, defined everywhere).
   kInverseTranspose,
-  // The bone's own 3x3, as Wine, DXVK and Gallium Nine ship: right only for rotations with
-  // uniform scale. Same cost as kInverseTranspose in vertexpipe (matrices are prepared per
-  // frame); offered for bit-compatibility with those implementations.
+  // The bone's own 3x3, as Wine, DXVK, Gallium Nine and ozz-animation's SkinningJob use: right
+  // only for rotations with uniform scale. The faster mode: the blend reads 12 floats per
+  // influence (the 3x4 matrix, one cache line) instead of 24, and the normal is transformed by
+  // the blended matrix's own 3x3.
   kBoneMatrix,
 };
 

@@ -104,8 +104,8 @@ def main():
                  "vector integer", "integer", "branch"]:
         print(f"  {kind:15s} {counts[kind] / args.width:7.2f} per vertex")
     if args.mca:
-        body = "\n".join(f"{m} {o}".split("#")[0] for _, m, o in loop[:-1])
-        body = re.sub(r"<[^>]*>", "", body)
+        # Branches and their symbolic targets mean nothing to llvm-mca's steady state.
+        body = "\n".join(f"{m} {o}".split("#")[0] for _, m, o in loop if not m.startswith("j"))
         result = subprocess.run(["llvm-mca", f"-mcpu={args.mca}", "-iterations=200",
                                  "--output-asm-variant=0"], input=".att_syntax\n" + body,
                                 capture_output=True, text=True)
