@@ -43,9 +43,8 @@ def main():
     parser.add_argument("old")
     parser.add_argument("new")
     parser.add_argument("--rounds", type=int, default=4)
-    parser.add_argument("bench_args", nargs="*")
-    args = parser.parse_args()
-    bench_args = args.bench_args or ["--sections", "main", "stages", "--budget", "0.2"]
+    args, bench_args = parser.parse_known_args()
+    bench_args = [a for a in bench_args if a != "--"] or ["--sections", "main", "stages", "--budget", "0.2"]
     ratios = {}
     for round_index in range(args.rounds):
         order = [args.old, args.new] if round_index % 2 == 0 else [args.new, args.old]
