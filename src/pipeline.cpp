@@ -10,8 +10,7 @@ namespace vertexpipe::detail {
 
 using kernels::NormalSource;
 using kernels::PrecisionStage;
-using kernels::ReflectionStage;
-using kernels::TextureInput;
+using kernels::TexGenStage;
 
 StageKey stageKey(const SceneDesc& scene) {
   StageKey key;
@@ -29,36 +28,28 @@ StageKey stageKey(const SceneDesc& scene) {
   key.clip = (scene.outputs & kOutputClip) != 0;
   key.position_needed = (scene.outputs & kOutputPosition) != 0 || key.clip ||
                         scene.texgen == TexGen::kCameraSpacePosition || (reflects && local);
-  key.reflection = reflects;
-  if (scene.texgen == TexGen::kReflection) {
-    key.reflection_mode = local ? ReflectionStage::kLocal : ReflectionStage::kOrthogonal;
-  } else if (scene.texgen == TexGen::kSphereMap) {
-    key.reflection_mode = local ? ReflectionStage::kSphereLocal : ReflectionStage::kSphereOrthogonal;
-  }
   switch (scene.texgen) {
     case TexGen::kNone:
-      key.texture_source = TextureSource::kNone;
+      key.texgen = TexGenStage::kNone;
       break;
     case TexGen::kPassThrough:
-      key.texture_source = TextureSource::kTexcoord;
-      key.texture_input = TextureInput::kUv;
+      key.texgen = TexGenStage::kPassThrough;
       break;
     case TexGen::kCameraSpaceNormal:
-      key.texture_source = TextureSource::kCameraNormal;
+      key.texgen = TexGenStage::kCameraNormal;
       break;
     case TexGen::kCameraSpacePosition:
-      key.texture_source = TextureSource::kCameraPosition;
+      key.texgen = TexGenStage::kCameraPosition;
       break;
     case TexGen::kReflection:
-      key.texture_source = TextureSource::kGenerated;
+      key.texgen = local ? TexGenStage::kReflectLocal : TexGenStage::kReflectOrthogonal;
       break;
     case TexGen::kSphereMap:
-      key.texture_source = TextureSource::kGenerated;
-      key.texture_input = TextureInput::kSphere;
+      key.texgen = local ? TexGenStage::kSphereLocal : TexGenStage::kSphereOrthogonal;
       break;
   }
-  // Stages with a square root or a divide, where the precision mode changes the math.
-  const bool root = key.normalize || (reflects && local) || scene.texgen == TexGen::kSphereMap;
+  key.shading = key.normalize || key.clip || key.texgen != TexGenStage::kNone;
+  const bool root = kernels::shadingTakesRoot(key.texgen, key.normalize);
   const auto requested = static_cast<PrecisionStage>(scene.precision);
   key.precision =
       root || requested == PrecisionStage::kDeterministic ? requested : PrecisionStage::kExact;
@@ -73,15 +64,13 @@ Pipeline makePipeline(const kernels::StageTable& table, const StageKey& key,
   p.key = key;
   const int fma = key.fma ? 1 : 0;
   const int precision = static_cast<int>(key.precision);
-  p.transform =
-      table.transform[key.influences][static_cast<int>(key.normal_source)][fma];
-  if (key.normalize) p.normalize = table.normalize[precision];
-  if (key.clip) p.clip = table.clip[fma];
-  if (key.reflection) {
-    p.reflection = table.reflection[static_cast<int>(key.reflection_mode)][precision];
+  // A scene that reads neither P_c nor N_c (a pass-through texture coordinate alone) needs no
+  // transform.
+  if (key.position_needed || key.normal_source != NormalSource::kNone) {
+    p.transform = table.transform[key.influences][static_cast<int>(key.normal_source)][fma];
   }
-  if (key.texture_source != TextureSource::kNone) {
-    p.texture_matrix = table.texture_matrix[static_cast<int>(key.texture_input)][fma];
+  if (key.shading) {
+    p.shading = table.shading[static_cast<int>(key.texgen)][key.normalize ? 1 : 0][precision];
   }
   p.texcoord_count = scene.texcoord_count;
   if (scene.influences > 0) {
@@ -90,6 +79,7 @@ Pipeline makePipeline(const kernels::StageTable& table, const StageKey& key,
   }
   if (scene.handedness == Handedness::kRight) p.flags |= kernels::kFlagRightHanded;
   if (scene.projected && scene.divide_per_vertex) p.flags |= kernels::kFlagDividePerVertex;
+  if ((scene.outputs & kOutputNormal) != 0) p.flags |= kernels::kFlagWriteNormal;
   return p;
 }
 
@@ -99,7 +89,6 @@ namespace {
 struct BlockScratch {
   alignas(64) float camera_position[3][kBlockVertices];
   alignas(64) float camera_normal[3][kBlockVertices];
-  alignas(64) float generated[3][kBlockVertices];
 };
 
 template <class T, size_t N>
@@ -108,8 +97,8 @@ void offsetInto(T* const (&from)[N], size_t first, T* (&to)[N]) {
 }
 
 // The block [first, first + count) of `s`: inputs and outputs offset into the caller's streams,
-// P_c and N_c written straight into the output streams when the scene outputs them (the later
-// stages read them back from there, still in L1), else into the scratch.
+// P_c and N_c written straight into the output streams when the scene outputs them (the shading
+// stage reads them back from there, still in L1), else into the scratch.
 kernels::BlockArgs blockArgs(const Pipeline& p, const RunStreams& s, BlockScratch& scratch,
                              size_t first, size_t count) {
   kernels::BlockArgs b;
@@ -130,24 +119,6 @@ kernels::BlockArgs blockArgs(const Pipeline& p, const RunStreams& s, BlockScratc
       b.camera_normal[c] =
           s.out_normal[c] != nullptr ? s.out_normal[c] + first : scratch.camera_normal[c];
     }
-    b.generated[c] = scratch.generated[c];
-  }
-  switch (p.key.texture_source) {
-    case TextureSource::kNone:
-      break;
-    case TextureSource::kTexcoord:
-      b.texture_input[0] = b.texcoord[0];
-      b.texture_input[1] = b.texcoord[1];
-      break;
-    case TextureSource::kCameraNormal:
-      for (int c = 0; c < 3; ++c) b.texture_input[c] = b.camera_normal[c];
-      break;
-    case TextureSource::kCameraPosition:
-      for (int c = 0; c < 3; ++c) b.texture_input[c] = b.camera_position[c];
-      break;
-    case TextureSource::kGenerated:
-      for (int c = 0; c < 3; ++c) b.texture_input[c] = b.generated[c];
-      break;
   }
   b.count = count;
   b.texcoord_count = p.texcoord_count;
@@ -156,11 +127,8 @@ kernels::BlockArgs blockArgs(const Pipeline& p, const RunStreams& s, BlockScratc
 }
 
 void runStages(const Pipeline& p, const kernels::FrameData& frame, const kernels::BlockArgs& b) {
-  p.transform(frame, b);
-  if (p.normalize != nullptr) p.normalize(frame, b);
-  if (p.clip != nullptr) p.clip(frame, b);
-  if (p.reflection != nullptr) p.reflection(frame, b);
-  if (p.texture_matrix != nullptr) p.texture_matrix(frame, b);
+  if (p.transform != nullptr) p.transform(frame, b);
+  if (p.shading != nullptr) p.shading(frame, b);
 }
 
 inline constexpr size_t kMaxWidth = 16;
@@ -220,8 +188,11 @@ void runPipeline(const Pipeline& p, const kernels::FrameData& frame, const RunSt
   BlockScratch scratch;
   const size_t width = static_cast<size_t>(p.width);
   const size_t full = s.count - s.count % width;
-  for (size_t first = 0; first < full; first += kBlockVertices) {
-    const size_t count = std::min(kBlockVertices, full - first);
+  // A transform alone writes only output streams: it needs no blocks, and their setup would be
+  // a fifth of the fastest paths' time.
+  const size_t block = p.shading != nullptr ? kBlockVertices : full;
+  for (size_t first = 0; first < full; first += block) {
+    const size_t count = std::min(block, full - first);
     runStages(p, frame, blockArgs(p, s, scratch, first, count));
   }
   if (full < s.count) runTail(p, frame, s, full, s.count - full, scratch);

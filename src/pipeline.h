@@ -11,15 +11,6 @@
 
 namespace vertexpipe::detail {
 
-// Where the texture-matrix stage takes its coordinate from.
-enum class TextureSource : uint8_t {
-  kNone,            // no texture coordinate output
-  kTexcoord,        // the input texture coordinate (pass-through)
-  kCameraNormal,    // N_c
-  kCameraPosition,  // P_c
-  kGenerated,       // the reflection stage's R or (s, t)
-};
-
 // The stages a valid scene needs, and their compile-time switches.
 struct StageKey {
   uint32_t influences = 0;
@@ -27,10 +18,8 @@ struct StageKey {
   bool normalize = false;
   bool position_needed = false;  // P_c: an output, the clip stage or the texgen reads it
   bool clip = false;
-  bool reflection = false;
-  kernels::ReflectionStage reflection_mode = kernels::ReflectionStage::kLocal;
-  TextureSource texture_source = TextureSource::kNone;
-  kernels::TextureInput texture_input = kernels::TextureInput::kPoint;
+  kernels::TexGenStage texgen = kernels::TexGenStage::kNone;
+  bool shading = false;  // anything after the transform: normalize, clip or a texgen
   // The scene's precision, or kExact where no stage takes a root or a divide and the mode
   // would change nothing but the name (kDeterministic stays: it turns fusing off).
   kernels::PrecisionStage precision = kernels::PrecisionStage::kExact;
@@ -43,10 +32,7 @@ struct Pipeline {
   int width = 1;  // the ISA's lanes: blocks are multiples of it
   StageKey key;
   kernels::StageFn transform = nullptr;
-  kernels::StageFn normalize = nullptr;
-  kernels::StageFn clip = nullptr;
-  kernels::StageFn reflection = nullptr;
-  kernels::StageFn texture_matrix = nullptr;
+  kernels::StageFn shading = nullptr;
   uint32_t texcoord_count = 2;
   uint32_t flags = 0;  // kernels::CallFlags
 };
@@ -69,9 +55,9 @@ struct RunStreams {
   size_t count = 0;
 };
 
-// Vertices per block: the stages' intermediate arrays (P_c, N_c, the generated coordinate:
-// 9 floats a vertex, 9 KiB) stay in L1 between one stage and the next.
-inline constexpr size_t kBlockVertices = 256;
+// Vertices per block when a shading stage follows the transform: the intermediate arrays (P_c
+// and N_c, 12 KiB) stay in L1 between the two.
+inline constexpr size_t kBlockVertices = 512;
 
 // Runs every stage of `pipeline` over `streams.count` vertices. Reads exactly elements
 // [0, count) of each non-null input and writes exactly those of each non-null output.

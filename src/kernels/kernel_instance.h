@@ -40,38 +40,33 @@ const TransformSlice& transformSlice<VERTEXPIPE_KERNEL_PART>() {
   }};
   return kSlice;
 }
-#else  // the shading stages
-template <int kMode, int... kP>
-constexpr void fillReflection(ShadingSlice& slice, std::integer_sequence<int, kP...>) {
-  ((slice.reflection[kMode][kP] =
-        &ReflectionStageKernel<Lane, static_cast<ReflectionStage>(kMode),
-                               distinctPrecision(kP)>::run),
+#else  // the shading stage
+// The precision a shading variant is built with: without a root or a divide the mode changes
+// nothing but fusing, so those variants are built exact (or deterministic) only.
+constexpr PrecisionStage shadingPrecision(int texgen, int normalize, int p) {
+  const auto precision = distinctPrecision(p);
+  if (shadingTakesRoot(static_cast<TexGenStage>(texgen), normalize != 0) ||
+      precision == PrecisionStage::kDeterministic) {
+    return precision;
+  }
+  return distinctPrecision(static_cast<int>(PrecisionStage::kExact));
+}
+template <int kTexGen, int kNormalize, int... kP>
+constexpr void fillShading(ShadingSlice& slice, std::integer_sequence<int, kP...>) {
+  ((slice.fn[kTexGen][kNormalize][kP] =
+        &ShadingStage<Lane, static_cast<TexGenStage>(kTexGen), kNormalize != 0,
+                      shadingPrecision(kTexGen, kNormalize, kP)>::run),
    ...);
 }
-template <int... kP>
-constexpr void fillNormalize(ShadingSlice& slice, std::integer_sequence<int, kP...>) {
-  ((slice.normalize[kP] = &NormalizeStage<Lane, distinctPrecision(kP)>::run), ...);
-}
-template <int kInput>
-constexpr void fillTextureMatrix(ShadingSlice& slice) {
-  constexpr auto input = static_cast<TextureInput>(kInput);
-  slice.texture_matrix[kInput][0] = &TextureMatrixStage<Lane, input, fused(0)>::run;
-  slice.texture_matrix[kInput][1] = &TextureMatrixStage<Lane, input, fused(1)>::run;
+template <int... kT>
+constexpr void fillTexGens(ShadingSlice& slice, std::integer_sequence<int, kT...>) {
+  const auto precisions = std::make_integer_sequence<int, kPrecisions>{};
+  ((fillShading<kT, 0>(slice, precisions), fillShading<kT, 1>(slice, precisions)), ...);
 }
 constexpr ShadingSlice makeShadingSlice() {
   ShadingSlice slice{};
   slice.width = Lane::kWidth;
-  const auto precisions = std::make_integer_sequence<int, kPrecisions>{};
-  fillNormalize(slice, precisions);
-  fillReflection<0>(slice, precisions);
-  fillReflection<1>(slice, precisions);
-  fillReflection<2>(slice, precisions);
-  fillReflection<3>(slice, precisions);
-  fillTextureMatrix<0>(slice);
-  fillTextureMatrix<1>(slice);
-  fillTextureMatrix<2>(slice);
-  slice.clip[0] = &ClipStage<Lane, fused(0)>::run;
-  slice.clip[1] = &ClipStage<Lane, fused(1)>::run;
+  fillTexGens(slice, std::make_integer_sequence<int, kTexGenStages>{});
   return slice;
 }
 
@@ -100,14 +95,11 @@ StageTable assembleTable() {
   }
   const ShadingSlice& shading = shadingSlice();
   table.width = shading.width;
-  for (int p = 0; p < kPrecisions; ++p) {
-    table.normalize[p] = shading.normalize[p];
-    for (int m = 0; m < kReflectionStages; ++m) table.reflection[m][p] = shading.reflection[m][p];
+  for (int t = 0; t < kTexGenStages; ++t) {
+    for (int n = 0; n < 2; ++n) {
+      for (int p = 0; p < kPrecisions; ++p) table.shading[t][n][p] = shading.fn[t][n][p];
+    }
   }
-  for (int i = 0; i < kTextureInputs; ++i) {
-    for (int fma = 0; fma < 2; ++fma) table.texture_matrix[i][fma] = shading.texture_matrix[i][fma];
-  }
-  for (int fma = 0; fma < 2; ++fma) table.clip[fma] = shading.clip[fma];
   return table;
 }
 }  // namespace

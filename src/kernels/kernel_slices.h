@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // How one ISA's StageTable is put together. The stages are built in a few objects per ISA (the
 // same kernel_<isa>.cpp compiled with the ISA's flags and -DVERTEXPIPE_KERNEL_PART=p: one part
-// per influence count for the transform stage, one for the shading stages), which keeps every
+// per influence count for the transform stage, one for the shading stage), which keeps every
 // compile short and lets -j2 overlap them; each part exports its slice of the table as a
 // constant. The table object (kernel_<isa>.cpp without that define) is built with baseline
 // flags and only copies the slices' function pointers, so looking up the table of an ISA the
@@ -19,10 +19,7 @@ struct TransformSlice {
 };
 struct ShadingSlice {
   int width;
-  StageFn normalize[kPrecisions];
-  StageFn reflection[kReflectionStages][kPrecisions];
-  StageFn texture_matrix[kTextureInputs][2];
-  StageFn clip[2];
+  StageFn fn[kTexGenStages][2][kPrecisions];
 };
 
 template <int kInfluences>

@@ -34,18 +34,33 @@ inline constexpr int kNormalSources = 3;
 enum class PrecisionStage : uint8_t { kFast, kRefined, kExact, kDeterministic };
 inline constexpr int kPrecisions = 4;
 
-// The reflection stage's modes: the reflection vector with a local or an orthogonal viewer, and
-// the sphere map of either.
-enum class ReflectionStage : uint8_t { kLocal, kOrthogonal, kSphereLocal, kSphereOrthogonal };
-inline constexpr int kReflectionStages = 4;
-
-// What the texture-matrix stage multiplies, as a 4-vector with compile-time constant tails.
-enum class TextureInput : uint8_t {
-  kUv,      // (u, v, 1, 0): the pass-through texture coordinate
-  kPoint,   // (x, y, z, 1): camera-space normal or position, or the reflection vector
-  kSphere,  // (s, t, 0, 1): the sphere map
+// The shading stage's texgen modes.
+enum class TexGenStage : uint8_t {
+  kNone,
+  kPassThrough,
+  kCameraNormal,
+  kCameraPosition,
+  kReflectLocal,
+  kReflectOrthogonal,
+  kSphereLocal,
+  kSphereOrthogonal,
 };
-inline constexpr int kTextureInputs = 3;
+inline constexpr int kTexGenStages = 8;
+
+constexpr bool texGenNeedsNormal(TexGenStage t) {
+  return t == TexGenStage::kCameraNormal || t == TexGenStage::kReflectLocal ||
+         t == TexGenStage::kReflectOrthogonal || t == TexGenStage::kSphereLocal ||
+         t == TexGenStage::kSphereOrthogonal;
+}
+constexpr bool texGenNeedsPosition(TexGenStage t) {
+  return t == TexGenStage::kCameraPosition || t == TexGenStage::kReflectLocal ||
+         t == TexGenStage::kSphereLocal;
+}
+// A square root or a divide, where the precision mode changes the math.
+constexpr bool shadingTakesRoot(TexGenStage t, bool normalize) {
+  return normalize || t == TexGenStage::kReflectLocal || t == TexGenStage::kSphereLocal ||
+         t == TexGenStage::kSphereOrthogonal;
+}
 
 // Per-bone records in the prepared palette, in floats, rows row-major so that one influence's
 // record is a few contiguous loads that the stages transpose in registers instead of gathering
@@ -81,6 +96,7 @@ enum CallFlags : uint32_t {
   kFlagImplicitLast = 1u << 1,     // last weight = 1 - sum of the stored ones
   kFlagRightHanded = 1u << 2,      // f = (0,0,-1), sphere map uses (Rz + 1) and t = 1/2 + Ry/m
   kFlagDividePerVertex = 1u << 3,  // projected texcoords divided by component n-1 per vertex
+  kFlagWriteNormal = 1u << 4,      // N_c is an output: the shading stage stores it normalized
 };
 
 // One block of `count` vertices, `count` a multiple of the ISA's width (the pipeline sends
@@ -96,13 +112,9 @@ struct BlockArgs {
   const uint16_t* index_u16[kMaxInfluences] = {};
   const float* weight[kMaxInfluences] = {};
   // Written by the transform stage: P_c (null when nothing needs it) and N_c (null without a
-  // normal); the normalize stage rewrites N_c in place.
+  // normal); the shading stage reads them and, normalizing an output N_c, rewrites it.
   float* camera_position[3] = {};
   float* camera_normal[3] = {};
-  // Written by the reflection stage: R, or (s, t) of the sphere map.
-  float* generated[3] = {};
-  // Read by the texture-matrix stage: texcoord, N_c, P_c or `generated`, per TextureInput.
-  const float* texture_input[3] = {};
   // The clip-space and texture-coordinate outputs (texcoord_count of them).
   float* out_clip[4] = {};
   float* out_texcoord[4] = {};
@@ -115,16 +127,13 @@ using StageFn = void (*)(const FrameData& frame, const BlockArgs& block);
 
 // The stages one ISA provides. A variant that does not exist (influences 0 with bone records)
 // holds the one that does the same work; a lane type without FMA points both FMA slots at its
-// only variant. Indexed by the enums above; `fma` is 1 where multiply-adds may be fused (every
-// precision but kDeterministic).
+// only variant, and a precision that changes nothing in a stage without a root at the exact one.
+// `fma` is 1 where multiply-adds may be fused (every precision but kDeterministic).
 struct StageTable {
   Isa isa;    // the ISA this table's code was compiled for: a link-time self-check
   int width;  // vertices per lane group: blocks are multiples of it
   StageFn transform[kMaxInfluences + 1][kNormalSources][2];
-  StageFn normalize[kPrecisions];
-  StageFn reflection[kReflectionStages][kPrecisions];
-  StageFn texture_matrix[kTextureInputs][2];
-  StageFn clip[2];
+  StageFn shading[kTexGenStages][2][kPrecisions];  // [texgen][normalize][precision]
 };
 
 // One getter per ISA translation unit. Only the ones built are defined: CMake sets

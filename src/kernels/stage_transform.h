@@ -152,16 +152,18 @@ struct TransformStage {
       staticFor<kWidth / 2>([&](auto pair) __attribute__((always_inline)) {
         const float* low = record<pair>(palette, group.index_words[j]);
         const float* high = record<pair + kWidth / 2>(palette, group.index_words[j]);
-        accumulate<j>(halves[pair], L::template splatPair<pair>(group.weight[j], splats),
-                      L::loadHalves(low + kWidth, high + kWidth));
+        const F w = L::template splatPair<pair>(group.weight[j], splats);
+        accumulate<j>(halves[pair], w, L::loadHalves(low + kWidth, high + kWidth));
       });
     });
   }
 
-  // One lane group at `first`; kWantPosition: P_c is written.
+  // One lane group at `first`; kWantPosition: P_c is written. `model_view` is the caller's
+  // local copy of the unskinned record (a local, the output stores cannot alias it, and its
+  // broadcasts stay out of the loop).
   template <bool kWantPosition>
   [[gnu::always_inline]] static inline void group(const FrameData& frame, const BlockArgs& b,
-                                                  size_t first) {
+                                                  const float* model_view, size_t first) {
     // Record components, SoA: m[0..11] the 3x4 rows, m[12..23] the normal rows (3 used of 4).
     // Indexed by compile-time constants only, so each m[c] is a register. A row of the output
     // is computed as soon as the pass that completes its components is transposed, which lets
@@ -196,7 +198,7 @@ struct TransformStage {
       });
     };
     if constexpr (kInfluences == 0) {
-      staticFor<kBlendFloats>([&](auto c) { m[c] = L::set1(frame.model_view[c]); });
+      staticFor<kBlendFloats>([&](auto c) { m[c] = L::set1(model_view[c]); });
       finishRows(Int<0>{}, Int<kChunks>{});
     } else {
       const Influences influences = readInfluences(frame, b, first);
@@ -234,10 +236,18 @@ struct TransformStage {
     const BlockArgs b = block;
     // Whether P_c is written is a compile-time switch of the loop: as a run-time branch inside
     // it, the compiler splits the blend's loads from its arithmetic around the branch and spills.
+    float model_view[kInfluences == 0 ? kBlendFloats : 1];
+    if constexpr (kInfluences == 0) {
+      for (int c = 0; c < kBlendFloats; ++c) model_view[c] = frame.model_view[c];
+    }
     if (!kHasNormal || b.camera_position[0] != nullptr) {
-      for (size_t first = 0; first < b.count; first += kWidth) group<true>(frame, b, first);
+      for (size_t first = 0; first < b.count; first += kWidth) {
+        group<true>(frame, b, model_view, first);
+      }
     } else {
-      for (size_t first = 0; first < b.count; first += kWidth) group<false>(frame, b, first);
+      for (size_t first = 0; first < b.count; first += kWidth) {
+        group<false>(frame, b, model_view, first);
+      }
     }
   }
 };

@@ -42,14 +42,11 @@ TEST(KernelTables, EveryBuiltTableIsComplete) {
         for (kernels::StageFn fn : by_source) EXPECT_NE(fn, nullptr);
       }
     }
-    for (kernels::StageFn fn : table->normalize) EXPECT_NE(fn, nullptr);
-    for (const auto& by_mode : table->reflection) {
-      for (kernels::StageFn fn : by_mode) EXPECT_NE(fn, nullptr);
+    for (const auto& by_texgen : table->shading) {
+      for (const auto& by_normalize : by_texgen) {
+        for (kernels::StageFn fn : by_normalize) EXPECT_NE(fn, nullptr);
+      }
     }
-    for (const auto& by_input : table->texture_matrix) {
-      for (kernels::StageFn fn : by_input) EXPECT_NE(fn, nullptr);
-    }
-    for (kernels::StageFn fn : table->clip) EXPECT_NE(fn, nullptr);
   }
 }
 
