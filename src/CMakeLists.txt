@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 # The core library: the plan, CPU detection, threads helper, skinning scan, sphere-map helpers,
-# and the per-ISA kernels (src/kernels). Depends on GLM headers only.
+# the stream allocation helper (MeshBuffers) and the per-ISA kernels (src/kernels). Depends on GLM headers only.
 if(VERTEXPIPE_SHARED)
   add_library(vertexpipe SHARED)
   set_target_properties(vertexpipe PROPERTIES CXX_VISIBILITY_PRESET hidden
@@ -13,7 +13,8 @@ else()
 endif()
 add_library(vertexpipe::vertexpipe ALIAS vertexpipe)
 
-target_sources(vertexpipe PRIVATE plan.cpp cpu.cpp status.cpp threads.cpp scan.cpp spheremap.cpp)
+target_sources(vertexpipe PRIVATE plan.cpp cpu.cpp status.cpp threads.cpp scan.cpp spheremap.cpp
+                                  stream_rules.cpp mesh_buffers.cpp)
 target_include_directories(vertexpipe
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

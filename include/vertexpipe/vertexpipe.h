@@ -89,6 +89,9 @@ VERTEXPIPE_API const char* errorCodeName(ErrorCode code);
 // A stream is a pointer and the number of elements it holds; the library never touches an
 // element at or past `size`, and only elements [first, first + count) of a run. Streams need
 // no alignment; 64-byte aligned streams avoid split cache lines and are slightly faster.
+// Where the streams start within their pages matters more on large meshes: MeshBuffers
+// (vertexpipe/mesh_buffers.h) allocates a scene's streams staggered in one block, and its
+// header says how to place streams you allocate yourself.
 
 template <class T>
 struct Stream {
