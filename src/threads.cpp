@@ -3,7 +3,14 @@
 // independently, so splitting the range cannot change a byte of the output; ranges start on
 // 64-vertex boundaries so each job's lane blocks (and cache lines of aligned streams) are the
 // ones a single run would use.
+#include "threads.h"
+
+#if defined(__linux__)
+#include <sched.h>
+#endif
+
 #include <algorithm>
+#include <atomic>
 #include <new>
 #include <system_error>
 #include <thread>
@@ -15,6 +22,34 @@ namespace vertexpipe {
 namespace {
 
 constexpr size_t kRangeAlignment = 64;
+
+std::atomic<detail::WorkerStartHook> g_worker_start_hook{nullptr};
+
+// A new std::thread inherits the affinity of the thread that creates it, so a caller pinned to
+// one CPU (as a benchmark's measuring thread or an engine's main thread often is) would get
+// every worker on that same CPU. The workers get the CPUs the process had at start-up instead:
+// the affinity of the thread that ran this file's static initialisers, the main thread before
+// main() for a linked library, which is what taskset, numactl or a container's cpuset gave the
+// process. sched_getaffinity of the process id at the time of the call would not do: it is the
+// main thread's own mask, and the main thread is often the pinned caller.
+#if defined(__linux__)
+struct StartupAffinity {
+  bool known = false;
+  cpu_set_t cpus;
+  StartupAffinity() { known = sched_getaffinity(0, sizeof cpus, &cpus) == 0; }
+};
+const StartupAffinity g_startup_affinity;
+
+// If the start-up mask could not be read (more CPUs than cpu_set_t holds) or no longer
+// intersects the CPUs the process may use, the worker keeps the inherited mask.
+void allowStartupCpus() {
+  if (g_startup_affinity.known) {
+    (void)sched_setaffinity(0, sizeof g_startup_affinity.cpus, &g_startup_affinity.cpus);
+  }
+}
+#else
+void allowStartupCpus() {}
+#endif
 
 struct ParallelRun {
   const Plan* plan;
@@ -32,7 +67,18 @@ struct ParallelRun {
     results[i] = plan->run(*binding, first, end - first);
   }
 
-  static void entry(void* context, size_t i) { static_cast<const ParallelRun*>(context)->runJob(i); }
+  static void entry(void* context, size_t i) {
+    static_cast<const ParallelRun*>(context)->runJob(i);
+  }
+
+  // The body of a thread created here.
+  void runOwnThread(size_t i) const {
+    allowStartupCpus();
+    if (const detail::WorkerStartHook hook = g_worker_start_hook.load(std::memory_order_acquire)) {
+      hook(i);
+    }
+    runJob(i);
+  }
 };
 
 // The caller's thread takes job 0; if the system refuses a thread, its jobs run here too.
@@ -42,7 +88,7 @@ void runOnOwnThreads(const ParallelRun& work) {
   try {
     threads.reserve(work.jobs - 1);
     for (; spawned_until < work.jobs; ++spawned_until) {
-      threads.emplace_back(&ParallelRun::runJob, &work, spawned_until);
+      threads.emplace_back(&ParallelRun::runOwnThread, &work, spawned_until);
     }
   } catch (const std::system_error&) {
   } catch (const std::bad_alloc&) {
@@ -54,8 +100,12 @@ void runOnOwnThreads(const ParallelRun& work) {
 
 }  // namespace
 
-Status runParallel(const Plan& plan, const Binding& binding, size_t job_count,
-                   JobSubmitter submit, void* user) {
+void detail::setWorkerStartHook(WorkerStartHook hook) {
+  g_worker_start_hook.store(hook, std::memory_order_release);
+}
+
+Status runParallel(const Plan& plan, const Binding& binding, size_t job_count, JobSubmitter submit,
+                   void* user) {
   // An empty range runs every check of run() (plan ready, binding from this plan) without
   // touching memory, so a bad call fails before any thread starts.
   if (Status s = plan.run(binding, 0, 0); !s) return s;
