@@ -4,12 +4,19 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 
-add_executable(vertexpipe-bench
-  main.cpp cases.cpp workload.cpp naive.cpp pool.cpp timer.cpp machine.cpp report.cpp
+# Everything but main() is a library, so that tests/bench can check the accuracy rules and the
+# choice of meshes without running a benchmark.
+add_library(vertexpipe_bench_core STATIC
+  cases.cpp workload.cpp sections.cpp naive.cpp pool.cpp timer.cpp machine.cpp report.cpp
   roofline.cpp roofline_scalar.cpp)
-target_link_libraries(vertexpipe-bench PRIVATE
+target_include_directories(vertexpipe_bench_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(vertexpipe_bench_core PUBLIC
   vertexpipe::vertexpipe vertexpipe_reference vertexpipe_meshdata vertexpipe_metrics
-  CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads vertexpipe_warnings)
+  nlohmann_json::nlohmann_json Threads::Threads PRIVATE vertexpipe_warnings)
+
+add_executable(vertexpipe-bench main.cpp)
+target_link_libraries(vertexpipe-bench PRIVATE vertexpipe_bench_core CLI11::CLI11
+                      vertexpipe_warnings)
 
 # The roofline's SIMD micro-kernels: one translation unit per ISA with that ISA's flags,
 # called only where vertexpipe::isaSupported() says the CPU runs it.
@@ -19,10 +26,10 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64" AND NOT MSVC)
     list(GET _entry 0 _isa)
     list(GET _entry 1 _flags)
     separate_arguments(_flags UNIX_COMMAND "${_flags}")
-    target_sources(vertexpipe-bench PRIVATE roofline_${_isa}.cpp)
+    target_sources(vertexpipe_bench_core PRIVATE roofline_${_isa}.cpp)
     set_source_files_properties(roofline_${_isa}.cpp PROPERTIES COMPILE_OPTIONS "${_flags}")
   endforeach()
-  target_compile_definitions(vertexpipe-bench PRIVATE VERTEXPIPE_BENCH_X86_KERNELS=1)
+  target_compile_definitions(vertexpipe_bench_core PRIVATE VERTEXPIPE_BENCH_X86_KERNELS=1)
 endif()
 
 # Scene files, when the I/O library is part of the build.
@@ -35,5 +42,5 @@ endif()
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _vp_build_type)
 set(_vp_bench_flags "${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_vp_build_type}}")
 string(STRIP "${_vp_bench_flags}" _vp_bench_flags)
-target_compile_definitions(vertexpipe-bench PRIVATE
+target_compile_definitions(vertexpipe_bench_core PRIVATE
   "VERTEXPIPE_BENCH_FLAGS=\"${_vp_bench_flags}\"")

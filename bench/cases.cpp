@@ -33,7 +33,14 @@ void fillSpeed(CaseResult* r, const Context& context) {
   r->roof_percent = r->roof_mvps > 0 ? 100.0 * r->mvps / r->roof_mvps : 0.0;
 }
 
-// Shared by the three kernels: time `run`, then consume and check what it wrote.
+// The plan is held to its precision mode's tolerances, the float baselines to float round-off
+// on this mesh.
+Tolerance toleranceOf(const CaseResult& r) {
+  if (r.spec.kernel == Kernel::kPlan) return kernelTolerance(r.spec.scene.precision);
+  return baselineTolerance(r.spec.mesh->blendCondition(r.spec.scene));
+}
+
+// Shared by the plan and the reference: time `run`, then consume and check what it wrote.
 void timeAndCheck(CaseResult* r, Context& context, const std::function<void()>& run,
                   const OutputStreams& out) {
   BenchMesh& mesh = *r->spec.mesh;
@@ -41,7 +48,7 @@ void timeAndCheck(CaseResult* r, Context& context, const std::function<void()>& 
   r->checksum = checksum(out, r->vertices);
   const reference::OutputBuffers<double>& ref =
       mesh.referenceOutputs(r->spec.scene, r->spec.texture);
-  r->accuracy = checkAccuracy(r->spec.scene, r->spec.scene.precision, out, ref, r->vertices);
+  r->accuracy = checkAccuracy(r->spec.scene, toleranceOf(*r), out, ref, r->vertices);
   r->ran = true;
   fillSpeed(r, context);
 }
@@ -55,10 +62,14 @@ void runPlan(CaseResult* r, Context& context) {
   options.honour_environment = false;
   Status s = Plan::create(spec.scene, options, &plan);
   if (s) s = plan.setFrame(mesh.frame(spec.scene, spec.texture));
-  const InputStreams in = mesh.streams(spec.scene);
-  BenchOutputs outputs;
-  outputs.allocate(spec.scene, r->vertices);
-  const OutputStreams out = outputs.streams();
+  CaseStreams streams;
+  if (const std::string error = streams.create(mesh, spec.scene, spec.placement); !error.empty()) {
+    r->error = error;
+    return;
+  }
+  r->page_offsets = streams.distinctPageOffsets();
+  const InputStreams& in = streams.in();
+  const OutputStreams& out = streams.out();
   Binding binding;
   if (s) s = plan.bind(in, out, r->vertices, &binding);
   if (!s) {
@@ -91,11 +102,19 @@ void runReference(CaseResult* r, Context& context) {
   BenchMesh& mesh = *spec.mesh;
   const reference::Frame<float> frame =
       reference::prepareFrame<float>(spec.scene, mesh.frame(spec.scene, spec.texture));
-  const InputStreams in = mesh.streams(spec.scene);
-  reference::OutputBuffers<float> buffers;
-  buffers.allocate(spec.scene, r->vertices);
-  const reference::OutputArrays<float> arrays = buffers.arrays();
-  const OutputStreams out = meshdata::outputStreamsOf(buffers);
+  CaseStreams streams;
+  if (const std::string error = streams.create(mesh, spec.scene, spec.placement); !error.empty()) {
+    r->error = error;
+    return;
+  }
+  r->page_offsets = streams.distinctPageOffsets();
+  const InputStreams& in = streams.in();
+  const OutputStreams& out = streams.out();
+  reference::OutputArrays<float> arrays;
+  for (int c = 0; c < 3; ++c) arrays.position[c] = out.position[c].data;
+  for (int c = 0; c < 4; ++c) arrays.clip[c] = out.clip[c].data;
+  for (int c = 0; c < 3; ++c) arrays.normal[c] = out.normal[c].data;
+  for (int c = 0; c < 4; ++c) arrays.texcoord[c] = out.texcoord[c].data;
   r->stages = "reference<float> (GLM, one function per stage)";
   r->bytes_per_vertex = bytesPerVertex(in, out);
   const auto run = [&] {
@@ -127,7 +146,7 @@ void runNaive(CaseResult* r, Context& context) {
   r->timing = measure(context.clock, run, context.timing);
   loop.copyOutputs(out);
   r->checksum = checksum(out, r->vertices);
-  r->accuracy = checkAccuracy(spec.scene, Precision::kExact, out,
+  r->accuracy = checkAccuracy(spec.scene, toleranceOf(*r), out,
                               mesh.referenceOutputs(spec.scene, spec.texture), r->vertices);
   r->ran = true;
   fillSpeed(r, context);
@@ -174,6 +193,36 @@ CaseResult runCase(const CaseSpec& spec, Context& context) {
       break;
   }
   return r;
+}
+
+std::string describeCase(const CaseResult& r) {
+  std::string what;
+  switch (r.spec.kernel) {
+    case Kernel::kPlan:
+      what = "plan " + r.isa + " " + r.precision;
+      break;
+    case Kernel::kReference:
+      what = "float reference";
+      break;
+    case Kernel::kNaive:
+      what = "naive loop";
+      break;
+  }
+  what += ", " + r.spec.section;
+  if (!r.spec.label.empty()) what += " '" + r.spec.label + "'";
+  what += ", " + r.workload + " " + std::to_string(r.vertices) + " vertices";
+  if (r.spec.threads > 1) what += ", " + std::to_string(r.spec.threads) + " threads";
+  if (r.spec.section == "placement") what += std::string(", ") + placementName(r.spec.placement);
+  return what;
+}
+
+std::string failureSummary(const std::vector<CaseResult>& results) {
+  std::string lines;
+  for (const CaseResult& r : results) {
+    if (!r.failed()) continue;
+    lines += "  " + describeCase(r) + ": " + (r.ran ? r.accuracy.failure : r.error) + "\n";
+  }
+  return lines;
 }
 
 void fillSpeedups(std::vector<CaseResult>& results) {

@@ -31,6 +31,7 @@ struct CaseSpec {
   Kernel kernel = Kernel::kPlan;
   Isa isa = Isa::kScalar;
   size_t threads = 1;
+  Placement placement = Placement::kStaggered;  // of the streams (the naive loop has its own)
 };
 
 struct CaseResult {
@@ -47,8 +48,19 @@ struct CaseResult {
   double roof_mvps = 0, roof_percent = 0;
   Accuracy accuracy;
   uint64_t checksum = 0;
+  size_t page_offsets = 0;  // distinct offsets in a 4 KiB page the case's streams start at
   bool passed() const { return ran && accuracy.passed; }
+  // Whether the run fails because of this case: a wrong result, or a plan that could not be
+  // set up (a baseline that does not cover a scene is merely not applicable).
+  bool failed() const { return !passed() && (ran || spec.kernel == Kernel::kPlan); }
 };
+
+// What the case is, for messages: "float reference", "naive loop" or "plan avx2 refined", then
+// the section, the table row's label, the workload and the vertex count.
+std::string describeCase(const CaseResult& r);
+
+// One line per failed case ("<describeCase>: <what failed>"), or an empty string.
+std::string failureSummary(const std::vector<CaseResult>& results);
 
 struct Context {
   Clock clock;

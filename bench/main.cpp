@@ -17,6 +17,7 @@
 #include "cases.h"
 #include "meshdata.h"
 #include "report.h"
+#include "sections.h"
 #include "vertexpipe/spheremap.h"
 #if defined(VERTEXPIPE_BENCH_HAVE_IO)
 #include "scene.h"
@@ -28,7 +29,6 @@ namespace {
 constexpr Isa kAllIsas[] = {Isa::kScalar, Isa::kSse41, Isa::kAvx2, Isa::kAvx512};
 constexpr Precision kAllPrecisions[] = {Precision::kFast, Precision::kRefined, Precision::kExact,
                                         Precision::kDeterministic};
-constexpr size_t kFullSize = 10'000'000;
 
 struct Options {
   size_t vertices = 100'000;
@@ -36,6 +36,7 @@ struct Options {
   uint32_t influences = 4;
   double budget = 0.2;
   std::vector<size_t> sizes;  // empty: chosen from the cache sizes
+  std::vector<size_t> placement_sizes = {100'000, 4'000'000};
   bool full = false;
   std::vector<std::string> isas, precisions, sections, scenes;
   size_t threads = 0;  // 0: every online CPU
@@ -231,17 +232,8 @@ void stageTable(Run& run) {
 // --- Sizes and threads ---------------------------------------------------------------------
 
 std::vector<size_t> defaultSizes(const Run& run) {
-  if (!run.options.sizes.empty()) return run.options.sizes;
-  // Bytes per vertex of the full 4-influence pipeline: 10 floats and 4 u8 in, 5 floats out.
-  constexpr size_t kBytes = 64;
   const Machine& m = run.context.machine;
-  const size_t l2 = m.l2_bytes != 0 ? m.l2_bytes : (1u << 20);
-  const size_t l3 = m.l3_bytes != 0 ? m.l3_bytes : (32u << 20);
-  auto round = [](size_t n) { return std::max<size_t>(n / 1024 * 1024, 1024); };
-  std::vector<size_t> sizes = {round(l2 / 2 / kBytes), round(l3 / 2 / kBytes),
-                               round(l3 * 4 / kBytes)};
-  if (run.options.full) sizes.push_back(kFullSize);
-  return sizes;
+  return sweepSizes(run.options.sizes, m.l2_bytes, m.l3_bytes, run.options.full);
 }
 
 // Keeps the largest mesh in `largest` for the thread table (generating it and its double
@@ -291,6 +283,52 @@ void threadTable(Run& run, const std::vector<BenchMesh*>& meshes) {
   std::fflush(stdout);
 }
 
+// --- Stream placement ----------------------------------------------------------------------
+
+// The skinned full pipeline, and positions + normals with 4 influences and bone-matrix normals
+// (ozz-animation's SkinningJob case), with the streams as users allocate them and staggered.
+void placementTable(Run& run) {
+  const Options& o = run.options;
+  for (size_t n : o.placement_sizes) {
+    BenchMesh mesh(meshdata::skinnedScene(n, o.bones, 4));
+    const meshdata::Workload& w = mesh.workload();
+    SceneDesc positions_normals = w.scene;
+    positions_normals.normal_matrix = NormalMatrixMode::kBoneMatrix;
+    positions_normals.normalize = false;
+    positions_normals.texgen = TexGen::kNone;
+    positions_normals.outputs = kOutputPosition | kOutputNormal;
+    const struct {
+      const char* label;
+      SceneDesc scene;
+      glm::mat4 texture;
+    } kScenes[] = {{"full pipeline", w.scene, w.texture},
+                   {"P+N 4 infl, bone-matrix", positions_normals, glm::mat4(1.0f)}};
+    for (const auto& scene : kScenes) {
+      for (Isa isa : run.isas) {
+        for (Placement placement : {Placement::kSeparate, Placement::kStaggered}) {
+          CaseSpec spec;
+          spec.section = "placement";
+          spec.group = "placement:" + sizeName(n) + ":" + scene.label + ":" + isaName(isa);
+          spec.label = scene.label;
+          spec.mesh = &mesh;
+          spec.scene = scene.scene;
+          spec.texture = scene.texture;
+          spec.isa = isa;
+          spec.placement = placement;
+          run.add(spec);
+        }
+      }
+    }
+  }
+  printPlacementTable(
+      "placement: separate allocations (each stream page-aligned, so all at one page offset, as "
+      "glibc's mmap places streams of 128 KiB and more) vs staggered in one MeshBuffers block; "
+      "4 influences, " +
+          std::to_string(o.bones) + " bones, refined, one core",
+      run.section("placement"));
+  std::fflush(stdout);
+}
+
 // --- Command line --------------------------------------------------------------------------
 
 template <class T, class Parse>
@@ -332,6 +370,11 @@ int benchMain(int argc, char** argv) {
       ->delimiter(',')
       ->check(CLI::Range(size_t{1}, size_t{1} << 32));
   app.add_flag("--full", o.full, "add 10,000,000 vertices to the size sweep and thread table");
+  app.add_option("--placement-sizes", o.placement_sizes,
+                 "vertex counts of the stream-placement table")
+      ->capture_default_str()
+      ->delimiter(',')
+      ->check(CLI::Range(size_t{1}, size_t{1} << 32));
   app.add_option("--isa", o.isas,
                  "ISAs to measure: scalar,sse4.1,avx2,avx512 (default: all "
                  "this CPU runs)")
@@ -340,9 +383,9 @@ int benchMain(int argc, char** argv) {
                  "precision modes: fast,refined,exact,deterministic (default: all)")
       ->delimiter(',');
   app.add_option("--sections", o.sections,
-                 "tables to run: main,stages,sizes,threads (default: all)")
+                 "tables to run: main,stages,sizes,threads,placement (default: all)")
       ->delimiter(',')
-      ->check(CLI::IsMember({"main", "stages", "sizes", "threads"}));
+      ->check(CLI::IsMember({"main", "stages", "sizes", "threads", "placement"}));
   app.add_option("--threads", o.threads,
                  "thread table from 1 to T threads (default: every online CPU)")
       ->check(CLI::Range(size_t{1}, size_t{256}));
@@ -369,7 +412,8 @@ int benchMain(int argc, char** argv) {
 
   Run run;
   run.options = o;
-  if (run.options.sections.empty()) run.options.sections = {"main", "stages", "sizes", "threads"};
+  if (run.options.sections.empty())
+    run.options.sections = {"main", "stages", "sizes", "threads", "placement"};
   // ISAs and precisions.
   std::vector<Isa> requested;
   if (!parseList(o.isas, "ISA", parseIsa, &requested)) return 2;
@@ -431,15 +475,15 @@ int benchMain(int argc, char** argv) {
   }
 #endif
   const std::vector<size_t> sizes = defaultSizes(run);
-  // Threads: the synthetic mesh, and the largest of the sweep when the sweep runs.
-  const size_t thread_meshes = run.wants("sizes") ? 2 : 1;
+  const std::vector<size_t> thread_sizes = threadTableSizes(o.vertices, sizes, run.wants("sizes"));
 
   size_t total = 0;
   if (run.wants("main"))
     total += main_meshes.size() * (2 + run.isas.size() * run.precisions.size());
   if (run.wants("stages")) total += std::size(kStages) * (1 + run.isas.size());
   if (run.wants("sizes")) total += sizes.size();
-  if (run.wants("threads")) total += thread_meshes * run.options.threads;
+  if (run.wants("threads")) total += thread_sizes.size() * run.options.threads;
+  if (run.wants("placement")) total += o.placement_sizes.size() * 2 * run.isas.size() * 2;
   run.progress = std::make_unique<Progress>(total);
 
   const double start = steadySeconds();
@@ -449,10 +493,13 @@ int benchMain(int argc, char** argv) {
   std::unique_ptr<BenchMesh> largest;
   if (run.wants("sizes")) sizeTable(run, sizes, &largest);
   if (run.wants("threads")) {
-    std::vector<BenchMesh*> meshes = {main_meshes[1].get()};
-    if (largest) meshes.push_back(largest.get());
+    std::vector<BenchMesh*> meshes;
+    for (size_t n : thread_sizes)
+      meshes.push_back(n == o.vertices || !largest ? main_meshes[1].get() : largest.get());
     threadTable(run, meshes);
   }
+  largest.reset();
+  if (run.wants("placement")) placementTable(run);
   run.progress->finish();
 
   // Files, then the verdict.
@@ -473,13 +520,13 @@ int benchMain(int argc, char** argv) {
   size_t failed = 0, skipped = 0;
   for (const CaseResult& r : run.results) {
     if (!r.ran && r.spec.kernel != Kernel::kPlan) ++skipped;
-    if (!r.passed() && (r.ran || r.spec.kernel == Kernel::kPlan)) ++failed;
+    if (r.failed()) ++failed;
   }
   std::printf("\n%zu cases in %.1f s; %zu failed; %zu not applicable\n", run.results.size(),
               steadySeconds() - start, failed, skipped);
   if (failed > 0) {
-    std::fprintf(stderr, "vertexpipe-bench: %zu kernels gave wrong results (see FAIL rows)\n",
-                 failed);
+    std::fprintf(stderr, "vertexpipe-bench: %zu case%s failed (FAIL rows):\n%s", failed,
+                 failed == 1 ? "" : "s", failureSummary(run.results).c_str());
     return 1;
   }
   return status;

@@ -161,6 +161,41 @@ void printThreadTable(const std::string& title, const std::vector<const CaseResu
   }
 }
 
+void printPlacementTable(const std::string& title, const std::vector<const CaseResult*>& rows) {
+  std::printf("\n== %s\n", title.c_str());
+  std::printf("%10s %-24s %9s %16s %17s %10s %13s  %s\n", "vertices", "scene", "isa",
+              "separate Mvtx/s", "staggered Mvtx/s", "stag/sep", "page offsets", "check");
+  // Rows come in pairs of one group: separate, then staggered.
+  std::vector<std::string> groups;
+  std::map<std::string, std::pair<const CaseResult*, const CaseResult*>> pairs;
+  for (const CaseResult* r : rows) {
+    if (!pairs.count(r->spec.group)) groups.push_back(r->spec.group);
+    auto& pair = pairs[r->spec.group];
+    (r->spec.placement == Placement::kSeparate ? pair.first : pair.second) = r;
+  }
+  for (const std::string& g : groups) {
+    const CaseResult* separate = pairs[g].first;
+    const CaseResult* staggered = pairs[g].second;
+    const CaseResult* any = separate != nullptr ? separate : staggered;
+    auto mvps = [](const CaseResult* r) {
+      return r != nullptr && r->ran ? fixed(r->mvps, 1) : std::string("-");
+    };
+    auto offsets = [](const CaseResult* r) {
+      return r != nullptr && r->ran ? std::to_string(r->page_offsets) : std::string("-");
+    };
+    const bool both =
+        separate != nullptr && staggered != nullptr && separate->ran && staggered->ran;
+    std::string check = "ok";
+    for (const CaseResult* r : {separate, staggered})
+      if (r != nullptr && !r->passed())
+        check = std::string(placementName(r->spec.placement)) + ": " + checkText(*r);
+    std::printf("%10zu %-24s %9s %16s %17s %10s %13s  %s\n", any->vertices, any->spec.label.c_str(),
+                any->isa.c_str(), mvps(separate).c_str(), mvps(staggered).c_str(),
+                both ? ratio(staggered->mvps / separate->mvps).c_str() : "-",
+                (offsets(separate) + " / " + offsets(staggered)).c_str(), check.c_str());
+  }
+}
+
 std::string writeCsv(const std::string& path, const Context& c,
                      const std::vector<CaseResult>& results) {
   std::ofstream out(path);
@@ -182,7 +217,8 @@ std::string writeCsv(const std::string& path, const Context& c,
          "median_s,mad_s,min_s,max_s,samples,runs_per_sample,ns_per_vertex,mvertices_per_s,"
          "bytes_per_vertex,gb_per_s,speedup_reference,speedup_naive,ops_per_vertex,bound,"
          "roof_mvertices_per_s,roof_percent,position_rel_max,normal_angle_max,"
-         "reflection_angle_max,uv_max,uv_p999,texels1024_max,checksum,passed,failure\n";
+         "reflection_angle_max,uv_max,uv_p999,texels1024_max,checksum,passed,failure,"
+         "placement,page_offsets\n";
   auto quoted = [](std::string s) {
     std::string q = "\"";
     for (char ch : s) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
@@ -202,7 +238,8 @@ std::string writeCsv(const std::string& path, const Context& c,
         << a.normal_angle << ',' << a.direction_angle << ',' << a.uv << ','
         << (a.errors.has_texcoord ? a.errors.texcoord.uv.p999 : std::nan("")) << ','
         << a.texels_1024 << ',' << r.checksum << ',' << r.passed() << ','
-        << quoted(r.ran ? a.failure : r.error) << '\n';
+        << quoted(r.ran ? a.failure : r.error) << ',' << placementName(r.spec.placement) << ','
+        << r.page_offsets << '\n';
   }
   return out ? std::string() : "error writing " + path;
 }
@@ -254,6 +291,8 @@ std::string writeJson(const std::string& path, const Context& c,
               {"stages", r.stages},
               {"vertices", r.vertices},
               {"threads", r.spec.threads},
+              {"placement", placementName(r.spec.placement)},
+              {"page_offsets", r.page_offsets},
               {"ran", r.ran},
               {"error", r.error}};
     if (r.ran) {

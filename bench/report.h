@@ -17,6 +17,8 @@ void printMainTable(const std::string& title, const std::vector<const CaseResult
 void printStageTable(const std::string& title, const std::vector<const CaseResult*>& rows);
 void printSizeTable(const std::string& title, const std::vector<const CaseResult*>& rows);
 void printThreadTable(const std::string& title, const std::vector<const CaseResult*>& rows);
+// One line per vertex count, scene and ISA: both placements side by side and their ratio.
+void printPlacementTable(const std::string& title, const std::vector<const CaseResult*>& rows);
 
 // Each returns an empty string on success, else what went wrong.
 std::string writeCsv(const std::string& path, const Context& context,

@@ -1,26 +1,18 @@
 // SPDX-License-Identifier: MIT
 #include "workload.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <set>
 #include <sstream>
+#include <type_traits>
+
+#include <glm/geometric.hpp>
 
 namespace vertexpipe::bench {
 namespace {
-
-template <class T>
-Stream<const T> alignedView(std::map<const void*, AlignedVector<unsigned char>>& copies,
-                            Stream<const T> s) {
-  if (s.data == nullptr) return s;
-  auto it = copies.find(s.data);
-  if (it == copies.end()) {
-    AlignedVector<unsigned char> bytes(s.size * sizeof(T));
-    std::memcpy(bytes.data(), s.data, bytes.size());
-    it = copies.emplace(s.data, std::move(bytes)).first;
-  }
-  return {reinterpret_cast<const T*>(it->second.data()), s.size};
-}
 
 template <class T>
 double streamBytes(const Stream<T>* streams, int count) {
@@ -30,23 +22,26 @@ double streamBytes(const Stream<T>* streams, int count) {
   return bytes;
 }
 
-struct Tolerance {
-  double position_rel, angle, length, uv;
-};
+// Calls f(from, to) for every input stream of `from`, `to` being the same stream of `to`.
+template <class F>
+void forEachInput(const InputStreams& from, WritableInputStreams& to, F&& f) {
+  auto group = [&f](const auto* a, auto* b, int count) {
+    for (int c = 0; c < count; ++c) f(a[c], b[c]);
+  };
+  group(from.position, to.position, 3);
+  group(from.normal, to.normal, 3);
+  group(from.texcoord, to.texcoord, 2);
+  group(from.bone_index_u8, to.bone_index_u8, 4);
+  group(from.bone_index_u16, to.bone_index_u16, 4);
+  group(from.weight, to.weight, 4);
+}
 
-// Float rounding through a dozen operations is about 1e-6; a kernel bug (a wrong lane, a
-// swapped row, a missed tail) is orders of magnitude above these.
-Tolerance toleranceFor(Precision p) {
-  switch (p) {
-    case Precision::kFast:  // 12-bit (rsqrtps) or 14-bit (rsqrt14) estimates
-      return {1e-5, 4e-3, 4e-3, 4e-3};
-    case Precision::kRefined:
-      return {1e-5, 2e-5, 2e-5, 2e-5};
-    case Precision::kExact:
-    case Precision::kDeterministic:
-      return {1e-5, 1e-5, 1e-5, 1e-5};
-  }
-  return {1e-5, 1e-5, 1e-5, 1e-5};
+// sum_j |w_j x_j| / |sum_j w_j x_j|; 1 where every term is zero.
+template <class Vec>
+double conditionOf(const Vec& sum, double sum_of_lengths) {
+  if (sum_of_lengths == 0) return 1.0;
+  const double length = glm::length(sum);
+  return length > 0 ? sum_of_lengths / length : std::numeric_limits<double>::infinity();
 }
 
 void require(Accuracy* a, const char* what, double value, double limit) {
@@ -62,14 +57,7 @@ void require(Accuracy* a, const char* what, double value, double limit) {
 BenchMesh::BenchMesh(meshdata::Workload workload) : workload_(std::move(workload)) {}
 
 InputStreams BenchMesh::streams(const SceneDesc& scene) const {
-  InputStreams in = workload_.mesh.streams(scene);
-  for (auto& s : in.position) s = alignedView(copies_, s);
-  for (auto& s : in.normal) s = alignedView(copies_, s);
-  for (auto& s : in.texcoord) s = alignedView(copies_, s);
-  for (auto& s : in.bone_index_u8) s = alignedView(copies_, s);
-  for (auto& s : in.bone_index_u16) s = alignedView(copies_, s);
-  for (auto& s : in.weight) s = alignedView(copies_, s);
-  return in;
+  return workload_.mesh.streams(scene);
 }
 
 FrameConstants BenchMesh::frame(const SceneDesc& scene, const glm::mat4& texture) const {
@@ -94,6 +82,152 @@ const reference::OutputBuffers<double>& BenchMesh::referenceOutputs(const SceneD
     reference::run<double>(scene, f, streams(scene), 0, n, slot->arrays());
   }
   return *slot;
+}
+
+BlendCondition BenchMesh::blendCondition(const SceneDesc& scene) {
+  const std::string key = sceneKey(scene, glm::mat4(1.0f));
+  const auto known = conditions_.find(key);
+  if (known != conditions_.end()) return known->second;
+  BlendCondition c;
+  if (scene.influences > 0) {
+    const reference::Frame<double> f =
+        reference::prepareFrame<double>(scene, frame(scene, glm::mat4(1.0f)));
+    const InputStreams in = streams(scene);
+    const bool normals = reference::sceneNeedsNormal(scene);
+    for (size_t v = 0; v < vertexCount(); ++v) {
+      const reference::Influences<double> k =
+          reference::readInfluences<double>(scene, in, v, f.skin.size());
+      const glm::dvec4 p(in.position[0].data[v], in.position[1].data[v], in.position[2].data[v],
+                         1.0);
+      glm::dvec3 position(0.0), normal(0.0), n(0.0);
+      if (normals) n = glm::dvec3(in.normal[0].data[v], in.normal[1].data[v], in.normal[2].data[v]);
+      double position_terms = 0, normal_terms = 0;
+      for (uint32_t j = 0; j < k.count; ++j) {
+        const glm::dvec3 tp = k.weight[j] * glm::dvec3(f.skin[k.bone[j]] * p);
+        position += tp;
+        position_terms += glm::length(tp);
+        if (normals) {
+          const glm::dvec3 tn = k.weight[j] * (f.normal[k.bone[j]] * n);
+          normal += tn;
+          normal_terms += glm::length(tn);
+        }
+      }
+      c.position = std::max(c.position, conditionOf(position, position_terms));
+      if (normals) c.normal = std::max(c.normal, conditionOf(normal, normal_terms));
+    }
+  }
+  conditions_[key] = c;
+  return c;
+}
+
+const char* placementName(Placement placement) {
+  return placement == Placement::kSeparate ? "separate" : "staggered";
+}
+
+std::string CaseStreams::create(const BenchMesh& mesh, const SceneDesc& scene,
+                                Placement placement) {
+  const size_t n = mesh.vertexCount();
+  const InputStreams source = mesh.streams(scene);
+  if (placement == Placement::kStaggered) {
+    Status s = MeshBuffers::create(scene, n, &block_);
+    if (s) s = block_.copyInputs(source);
+    if (!s) return std::string("MeshBuffers: ") + s.field + ": " + s.message;
+    in_ = block_.inputs();
+    out_ = block_.outputs();
+    return {};
+  }
+  // The same streams as the block holds, each in its own zeroed, page-aligned allocation.
+  MeshBuffers shape;
+  if (Status s = MeshBuffers::create(scene, 0, &shape); !s) {
+    return std::string("MeshBuffers: ") + s.field + ": " + s.message;
+  }
+  auto allocate = [this, n](auto& stream) -> bool {
+    if (stream.data == nullptr) return true;
+    using Element = std::remove_reference_t<decltype(*stream.data)>;
+    const size_t bytes = (std::max<size_t>(n * sizeof(Element), 1) + kStreamPageBytes - 1) /
+                         kStreamPageBytes * kStreamPageBytes;
+    void* p = std::aligned_alloc(kStreamPageBytes, bytes);
+    if (p == nullptr) return false;
+    std::memset(p, 0, bytes);
+    separate_.emplace_back(p);
+    stream = {static_cast<Element*>(p), n};
+    return true;
+  };
+  WritableInputStreams to = shape.writableInputs();
+  OutputStreams out = shape.outputs();
+  std::string error;
+  forEachInput(source, to, [&](const auto& from, auto& stream) {
+    if (!error.empty() || stream.data == nullptr) return;
+    if (from.data == nullptr || from.size < n) {
+      error = "the mesh lacks a stream the scene reads";
+    } else if (!allocate(stream)) {
+      error = "out of memory for the separate streams";
+    } else {
+      std::memcpy(stream.data, from.data, n * sizeof(*from.data));
+    }
+  });
+  bool ok = error.empty();
+  for (auto* group : {out.position, out.normal})
+    for (int c = 0; c < 3 && ok; ++c) ok = allocate(group[c]);
+  for (auto* group : {out.clip, out.texcoord})
+    for (int c = 0; c < 4 && ok; ++c) ok = allocate(group[c]);
+  if (!error.empty()) return error;
+  if (!ok) return "out of memory for the separate streams";
+  auto view = [](const auto* from, auto* into, int count) {
+    for (int c = 0; c < count; ++c) into[c] = {from[c].data, from[c].size};
+  };
+  view(to.position, in_.position, 3);
+  view(to.normal, in_.normal, 3);
+  view(to.texcoord, in_.texcoord, 2);
+  view(to.bone_index_u8, in_.bone_index_u8, 4);
+  view(to.bone_index_u16, in_.bone_index_u16, 4);
+  view(to.weight, in_.weight, 4);
+  out_ = out;
+  return {};
+}
+
+size_t CaseStreams::distinctPageOffsets() const {
+  std::set<uintptr_t> offsets;
+  auto add = [&offsets](const auto* streams, int count) {
+    for (int c = 0; c < count; ++c)
+      if (streams[c].data != nullptr)
+        offsets.insert(reinterpret_cast<uintptr_t>(streams[c].data) % kStreamPageBytes);
+  };
+  add(in_.position, 3);
+  add(in_.normal, 3);
+  add(in_.texcoord, 2);
+  add(in_.bone_index_u8, 4);
+  add(in_.bone_index_u16, 4);
+  add(in_.weight, 4);
+  add(out_.position, 3);
+  add(out_.clip, 4);
+  add(out_.normal, 3);
+  add(out_.texcoord, 4);
+  return offsets.size();
+}
+
+Tolerance kernelTolerance(Precision p) {
+  switch (p) {
+    case Precision::kFast:  // 12-bit (rsqrtps) or 14-bit (rsqrt14) estimates
+      return {1e-5, 4e-3, 4e-3, 4e-3};
+    case Precision::kRefined:
+      return {1e-5, 2e-5, 2e-5, 2e-5};
+    case Precision::kExact:
+    case Precision::kDeterministic:
+      return {1e-5, 1e-5, 1e-5, 1e-5};
+  }
+  return {1e-5, 1e-5, 1e-5, 1e-5};
+}
+
+Tolerance baselineTolerance(const BlendCondition& condition) {
+  const Tolerance exact = kernelTolerance(Precision::kExact);
+  // Directions and texcoords depend on the normal and, for a local viewer, on the position.
+  const double direction = std::max(condition.position, condition.normal);
+  auto bound = [](double floor, double amplification) {
+    return std::min(kBaselineCeiling, std::max(floor, kRoundoffUnits * 0x1p-24 * amplification));
+  };
+  return {bound(exact.position_rel, condition.position), bound(exact.angle, direction),
+          bound(exact.length, direction), bound(exact.uv, direction)};
 }
 
 std::string sceneKey(const SceneDesc& s, const glm::mat4& texture) {
@@ -153,13 +287,12 @@ double opsPerVertex(const SceneDesc& scene) {
   return ops;
 }
 
-Accuracy checkAccuracy(const SceneDesc& scene, Precision precision, const OutputStreams& got,
+Accuracy checkAccuracy(const SceneDesc& scene, const Tolerance& tol, const OutputStreams& got,
                        const reference::OutputBuffers<double>& ref, size_t count) {
   Accuracy a;
   const bool direction = scene.texcoord_count >= 3 && (scene.texgen == TexGen::kReflection ||
                                                        scene.texgen == TexGen::kCameraSpaceNormal);
   a.errors = metrics::compareOutputs(scene, got, ref, count, direction);
-  const Tolerance tol = toleranceFor(precision);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   a.position_rel = a.normal_angle = a.direction_angle = a.uv = a.texels_1024 = nan;
   const metrics::OutputErrors& e = a.errors;

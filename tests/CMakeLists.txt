@@ -15,7 +15,7 @@ function(vertexpipe_add_test name)
   endif()
 endfunction()
 
-foreach(area reference kernels plan accuracy io consumer fuzz render meshes)
+foreach(area reference kernels plan accuracy io consumer fuzz render meshes bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

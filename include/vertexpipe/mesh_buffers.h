@@ -13,10 +13,10 @@
 // input is read and vertex i of every output is written within a few instructions. glibc gives
 // each allocation of 128 KiB or more its own mmap, so separately allocated streams all start
 // at the same offset within a 4 KiB page. Then element i of every stream has the same address
-// bits 0-11: the streams' current cache lines all map to one L1 set (16 or more streams, 8 or
-// 12 ways), and the CPU's store-to-load check, which compares those bits first, makes loads of
-// one stream wait on stores to another ("4K aliasing"). vertexpipe-bench's placement table
-// measures what that costs on a machine.
+// bits 0-11: the streams' current cache lines all map to one L1 set (a skinned mesh has 15 to
+// 30 streams, a set 8 or 12 ways), and the CPU's store-to-load check, which compares those bits
+// first, makes loads of one stream wait on stores to another ("4K aliasing"). vertexpipe-bench's
+// placement table measures what that costs on a machine.
 //
 // Streams you allocate yourself: give each a 64-byte aligned start (no vector load splits a
 // cache line) and stagger the starts within the page, as this class does: stream k of a mesh at

@@ -1,0 +1,184 @@
+// SPDX-License-Identifier: MIT
+// vertexpipe-bench's rules, checked without timing: the float baselines are judged by float
+// round-off on the mesh at hand (a mesh whose skinning blend nearly cancels made the float
+// reference fail the kernels' 1e-5 at 4M vertices), failures are named for what failed, the
+// thread table does not repeat the synthetic mesh, and both stream placements run alike.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <glm/ext/matrix_transform.hpp>
+
+#include "cases.h"
+#include "meshdata.h"
+#include "sections.h"
+#include "vertexpipe/reference.h"
+#include "workload.h"
+
+namespace vertexpipe::bench {
+namespace {
+
+// Two bones 179.9 degrees apart about z, every normal in the xy plane, weights 1/2 each: the
+// blended normal is about 1e-3 of its two terms, so float keeps about three digits fewer of it.
+meshdata::Workload cancellingWorkload(size_t n) {
+  meshdata::Workload w = meshdata::skinnedScene(n, 2, 2);
+  meshdata::MeshData& m = w.mesh;
+  m.palette = {glm::mat4(1.0f),
+               glm::rotate(glm::mat4(1.0f), glm::radians(179.9f), glm::vec3(0, 0, 1))};
+  for (size_t v = 0; v < n; ++v) {
+    const float a = 0.37f * static_cast<float>(v);
+    m.normal[0][v] = std::cos(a);
+    m.normal[1][v] = std::sin(a);
+    m.normal[2][v] = 0.0f;
+    m.index_u8[0][v] = 0;
+    m.index_u8[1][v] = 1;
+    m.index_u16[0][v] = 0;
+    m.index_u16[1][v] = 1;
+    m.weight[0][v] = 0.5f;
+    m.weight[1][v] = 0.5f;
+  }
+  // The stage-cost row that failed: orthogonal reflection, R out.
+  w.scene.viewer = Viewer::kOrthogonal;
+  w.scene.texcoord_count = 3;
+  return w;
+}
+
+// The float reference's outputs for `scene` on `mesh`.
+reference::OutputBuffers<float> floatReference(BenchMesh& mesh, const SceneDesc& scene) {
+  reference::OutputBuffers<float> out;
+  out.allocate(scene, mesh.vertexCount());
+  const reference::Frame<float> f =
+      reference::prepareFrame<float>(scene, mesh.frame(scene, glm::mat4(1.0f)));
+  reference::run<float>(scene, f, mesh.streams(scene), 0, mesh.vertexCount(), out.arrays());
+  return out;
+}
+
+TEST(BaselineTolerance, GrowsWithTheBlendConditionUpToTheCeiling) {
+  const Tolerance exact = kernelTolerance(Precision::kExact);
+  const Tolerance well = baselineTolerance({1.0, 1.0});
+  EXPECT_EQ(well.position_rel, exact.position_rel);
+  EXPECT_EQ(well.angle, exact.angle);
+  const Tolerance ill = baselineTolerance({1.0, 400.0});
+  EXPECT_EQ(ill.position_rel, exact.position_rel);  // positions do not read the normal
+  EXPECT_DOUBLE_EQ(ill.angle, kRoundoffUnits * 0x1p-24 * 400.0);
+  EXPECT_DOUBLE_EQ(ill.uv, ill.angle);
+  EXPECT_EQ(baselineTolerance({1.0, 1e12}).angle, kBaselineCeiling);
+}
+
+TEST(BaselineTolerance, FloatReferenceOnACancellingBlendPasses) {
+  BenchMesh mesh(cancellingWorkload(2000));
+  const SceneDesc scene = mesh.workload().scene;
+  const BlendCondition condition = mesh.blendCondition(scene);
+  EXPECT_GT(condition.normal, 500.0);
+  EXPECT_LT(condition.position, 10.0);
+
+  reference::OutputBuffers<float> got = floatReference(mesh, scene);
+  const reference::OutputBuffers<double>& ref = mesh.referenceOutputs(scene, glm::mat4(1.0f));
+  const size_t n = mesh.vertexCount();
+  const OutputStreams out = meshdata::outputStreamsOf(got);
+  // The kernels' exact-mode limit is beyond what float round-off allows here ...
+  const Accuracy as_kernel = checkAccuracy(scene, kernelTolerance(Precision::kExact), out, ref, n);
+  EXPECT_FALSE(as_kernel.passed);
+  // ... and the baseline rule accepts the same outputs,
+  const Tolerance tol = baselineTolerance(condition);
+  const Accuracy as_baseline = checkAccuracy(scene, tol, out, ref, n);
+  EXPECT_TRUE(as_baseline.passed) << as_baseline.failure;
+  // but not a reflection off by a real error.
+  got.texcoord[0][777] += 0.01f;
+  const Accuracy broken = checkAccuracy(scene, tol, meshdata::outputStreamsOf(got), ref, n);
+  EXPECT_FALSE(broken.passed);
+  EXPECT_NE(broken.failure.find("reflection angle"), std::string::npos) << broken.failure;
+}
+
+TEST(BaselineTolerance, SyntheticMeshConditionIsModest) {
+  // The benchmark's own workload at a small size: the rule stays near the kernels' limit.
+  BenchMesh mesh(meshdata::skinnedScene(5000));
+  const BlendCondition c = mesh.blendCondition(mesh.workload().scene);
+  EXPECT_GE(c.normal, 1.0);
+  EXPECT_LT(c.position, 2.0);
+  EXPECT_LE(baselineTolerance(c).position_rel, 1e-5);
+}
+
+CaseResult result(Kernel kernel, const std::string& section, const std::string& label, bool ran,
+                  bool passed) {
+  CaseResult r;
+  r.spec.kernel = kernel;
+  r.spec.section = section;
+  r.spec.label = label;
+  r.workload = "skinned synthetic";
+  r.vertices = 4'000'000;
+  r.isa = kernel == Kernel::kPlan ? "avx2" : kernelName(kernel);
+  r.precision = kernel == Kernel::kPlan ? "refined" : "float";
+  r.ran = ran;
+  r.accuracy.passed = passed;
+  if (!passed) r.accuracy.failure = "reflection angle 1.8e-05 > 1e-05";
+  if (!ran) r.error = "the naive loop does not cover this scene";
+  return r;
+}
+
+TEST(FailureSummary, NamesWhatFailed) {
+  std::vector<CaseResult> results = {
+      result(Kernel::kReference, "stages", "+ orthogonal reflection (R out)", true, false),
+      result(Kernel::kPlan, "stages", "+ orthogonal reflection (R out)", true, true),
+      result(Kernel::kNaive, "stages", "+ local reflection (R out)", false, false)};
+  EXPECT_TRUE(results[0].failed());
+  EXPECT_FALSE(results[1].failed());
+  EXPECT_FALSE(results[2].failed());  // not applicable is not a failure
+  const std::string summary = failureSummary(results);
+  EXPECT_EQ(summary,
+            "  float reference, stages '+ orthogonal reflection (R out)', skinned synthetic "
+            "4000000 vertices: reflection angle 1.8e-05 > 1e-05\n");
+  // A plan that could not be set up fails, and says so.
+  CaseResult unbuilt = result(Kernel::kPlan, "main", "", false, false);
+  unbuilt.error = "isa-unavailable options.isa: ISA not built into this library";
+  EXPECT_TRUE(unbuilt.failed());
+  EXPECT_NE(failureSummary({unbuilt}).find("plan avx2 refined, main, skinned synthetic"),
+            std::string::npos);
+}
+
+TEST(Sections, ThreadTableDoesNotRepeatTheSyntheticMesh) {
+  EXPECT_EQ(threadTableSizes(100'000, {1'000, 100'000}, true), (std::vector<size_t>{100'000}));
+  EXPECT_EQ(threadTableSizes(100'000, {1'000, 4'000'000}, true),
+            (std::vector<size_t>{100'000, 4'000'000}));
+  EXPECT_EQ(threadTableSizes(100'000, {4'000'000}, false), (std::vector<size_t>{100'000}));
+  EXPECT_EQ(threadTableSizes(100'000, {}, true), (std::vector<size_t>{100'000}));
+}
+
+TEST(Sections, SweepSizesKeepTheirOrderWithoutRepeats) {
+  EXPECT_EQ(sweepSizes({5000, 100, 5000}, 0, 0, false), (std::vector<size_t>{5000, 100}));
+  const std::vector<size_t> chosen = sweepSizes({}, 1u << 20, 32u << 20, true);
+  EXPECT_EQ(chosen, (std::vector<size_t>{8192, 262144, 2097152, 10'000'000}));
+}
+
+// Both placements give the plan the same data: byte-identical outputs. Only the page offsets
+// of the streams differ.
+TEST(CaseStreams, PlacementsHoldTheSameStreams) {
+  BenchMesh mesh(meshdata::skinnedScene(3000));
+  SceneDesc scene = mesh.workload().scene;
+  scene.outputs |= kOutputNormal | kOutputClip;
+  CaseStreams staggered, separate;
+  ASSERT_EQ(staggered.create(mesh, scene, Placement::kStaggered), "");
+  ASSERT_EQ(separate.create(mesh, scene, Placement::kSeparate), "");
+  // 3 positions, 3 normals, 4 indices, 4 weights; 3 + 4 + 3 + 2 outputs.
+  EXPECT_EQ(staggered.distinctPageOffsets(), 26u);
+  EXPECT_EQ(separate.distinctPageOffsets(), 1u);
+
+  PlanOptions options;
+  options.isa = Isa::kScalar;
+  options.honour_environment = false;
+  Plan plan;
+  ASSERT_TRUE(Plan::create(scene, options, &plan));
+  ASSERT_TRUE(plan.setFrame(mesh.frame(scene, mesh.workload().texture)));
+  const size_t n = mesh.vertexCount();
+  ASSERT_TRUE(plan.run(staggered.in(), staggered.out(), n));
+  ASSERT_TRUE(plan.run(separate.in(), separate.out(), n));
+  EXPECT_EQ(checksum(staggered.out(), n), checksum(separate.out(), n));
+  EXPECT_EQ(0, std::memcmp(staggered.in().weight[3].data, mesh.streams(scene).weight[3].data,
+                           n * sizeof(float)));
+}
+
+}  // namespace
+}  // namespace vertexpipe::bench
