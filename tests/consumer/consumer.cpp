@@ -7,8 +7,9 @@
 #include <cstdlib>
 #include <vector>
 
-#include <glm/ext/matrix_transform.hpp>
+#include <vertexpipe/mesh_buffers.h>
 #include <vertexpipe/vertexpipe.h>
+#include <glm/ext/matrix_transform.hpp>
 
 namespace {
 
@@ -95,6 +96,29 @@ int main() {
       if (!near(out[c][v], expected[c])) {
         std::fprintf(stderr, "vertex %zu output %d: %g, expected %g\n", v, c, out[c][v],
                      expected[c]);
+        ++failures;
+      }
+    }
+  }
+  // The same strip in one MeshBuffers block (the installed allocation helper): the same bytes.
+  vertexpipe::MeshBuffers buffers;
+  if (vertexpipe::Status s = vertexpipe::MeshBuffers::create(scene, kVertices, &buffers); !s) {
+    std::fprintf(stderr, "MeshBuffers::create: %s: %s\n", s.field, s.message);
+    return EXIT_FAILURE;
+  }
+  if (vertexpipe::Status s = buffers.copyInputs(in); !s) {
+    std::fprintf(stderr, "copyInputs: %s: %s\n", s.field, s.message);
+    return EXIT_FAILURE;
+  }
+  if (vertexpipe::Status s = plan.run(buffers.inputs(), buffers.outputs(), kVertices); !s) {
+    std::fprintf(stderr, "run on MeshBuffers: %s: %s\n", s.field, s.message);
+    return EXIT_FAILURE;
+  }
+  const vertexpipe::OutputStreams placed = buffers.outputs();
+  for (size_t v = 0; v < kVertices; ++v) {
+    for (int c = 0; c < 3; ++c) {
+      if (placed.position[c].data[v] != out[c][v] || placed.normal[c].data[v] != out[3 + c][v]) {
+        std::fprintf(stderr, "MeshBuffers: vertex %zu component %d differs\n", v, c);
         ++failures;
       }
     }

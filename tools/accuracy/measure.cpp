@@ -7,6 +7,8 @@
 #include <ctime>
 #include <fstream>
 
+#include "vertexpipe/mesh_buffers.h"
+
 namespace vertexpipe::accuracy_tool {
 namespace {
 
@@ -75,12 +77,15 @@ double medianNsPerVertex(const SceneDesc& scene, const FrameConstants& frame,
                          double min_sample_seconds, std::string* error) {
   Plan plan;
   if (!createPlan(scene, frame, isa, &plan, error)) return -1.0;
-  meshdata::OutputData out;
-  out.allocate(scene, mesh.vertexCount());
+  // Timed on streams placed as the library advises (one staggered block), not on the mesh's
+  // separately allocated vectors, whose equal page offsets would slow large meshes down.
+  MeshBuffers buffers;
+  Status s = MeshBuffers::create(scene, mesh.vertexCount(), &buffers);
+  if (s) s = buffers.copyInputs(mesh.streams(scene));
   Binding binding;
-  Status s = plan.bind(mesh.streams(scene), out.streams(), mesh.vertexCount(), &binding);
+  if (s) s = plan.bind(buffers.inputs(), buffers.outputs(), mesh.vertexCount(), &binding);
   if (!s) {
-    *error = std::string("bind: ") + s.field + ": " + s.message;
+    *error = std::string("streams: ") + s.field + ": " + s.message;
     return -1.0;
   }
   const size_t n = mesh.vertexCount();
