@@ -3,7 +3,7 @@
 // independently, so splitting the range cannot change a byte of the output; ranges start on
 // 64-vertex boundaries so each job's lane blocks (and cache lines of aligned streams) are the
 // ones a single run would use.
-#include "threads.h"
+#include "thread_hooks.h"
 
 #if defined(__linux__)
 #include <sched.h>

@@ -16,7 +16,7 @@
 #include "plan_test_util.h"
 #include "vertexpipe/vertexpipe.h"
 #if !defined(VERTEXPIPE_SHARED)
-#include "threads.h"  // the worker hook; a shared library hides it
+#include "thread_hooks.h"  // the worker hook; a shared library hides it
 #endif
 
 namespace vertexpipe {
