@@ -350,8 +350,8 @@ int benchMain(int argc, char** argv) {
   CLI::App app{
       "vertexpipe-bench: speed, roofline and accuracy of every vertexpipe kernel on this "
       "machine.\nWith no arguments: the default torus scene and the synthetic skinned mesh on "
-      "every ISA and precision mode, the stage-cost table, a size sweep (L2, L3, memory) and "
-      "thread scaling, in well under a minute.",
+      "every ISA and precision mode, the stage-cost table, a size sweep (L2, L3, memory), "
+      "thread scaling and stream placement (100k and 4M vertices), in about a minute.",
       "vertexpipe-bench"};
   app.add_option("--vertices", o.vertices, "vertices of the synthetic skinned mesh")
       ->capture_default_str()
