@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
 // vertexpipe-bench's rules, checked without timing: the float baselines are judged by float
-// round-off on the mesh at hand (a mesh whose skinning blend nearly cancels made the float
-// reference fail the kernels' 1e-5 at 4M vertices), failures are named for what failed, the
-// thread table does not repeat the synthetic mesh, and both stream placements run alike.
+// round-off on the mesh at hand (where the skinning blend nearly cancels, plain float loses more
+// digits than the kernels' 1e-5 allows, and large meshes have such vertices), failures are named
+// for what failed, the thread table does not repeat the synthetic mesh, and both stream
+// placements run alike.
 #include <gtest/gtest.h>
 
 #include <cmath>
