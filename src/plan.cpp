@@ -16,6 +16,7 @@
 #include "kernels/stage_table.h"
 #include "pipeline.h"
 #include "plan_streams.h"
+#include "stream_rules.h"
 #include "vertexpipe/vertexpipe.h"
 
 #if defined(__SSE__) || defined(_M_X64)
@@ -105,35 +106,25 @@ class StreamList {
   size_t count_ = 0;
 };
 
+// The streams the scene needs, from the one rule MeshBuffers uses too (stream_rules.h).
 void addInputs(const SceneDesc& scene, const InputStreams& in, StreamList* list) {
-  const bool normals = detail::stageKey(scene).normal_source != NormalSource::kNone;
-  const bool u16 = scene.index_type == IndexType::kU16;
-  const uint32_t weights = detail::storedWeights(scene);
-  for (int c = 0; c < 3; ++c) list->add(in.position[c], kInPosition[c], true);
-  for (int c = 0; c < 3; ++c) list->add(in.normal[c], kInNormal[c], normals);
-  for (int c = 0; c < 2; ++c) {
-    list->add(in.texcoord[c], kInTexcoord[c], scene.texgen == TexGen::kPassThrough);
+  const detail::InputNeeds need = detail::streamNeeds(scene).in;
+  for (int c = 0; c < 3; ++c) list->add(in.position[c], kInPosition[c], need.position[c]);
+  for (int c = 0; c < 3; ++c) list->add(in.normal[c], kInNormal[c], need.normal[c]);
+  for (int c = 0; c < 2; ++c) list->add(in.texcoord[c], kInTexcoord[c], need.texcoord[c]);
+  for (int j = 0; j < 4; ++j) list->add(in.bone_index_u8[j], kInIndexU8[j], need.bone_index_u8[j]);
+  for (int j = 0; j < 4; ++j) {
+    list->add(in.bone_index_u16[j], kInIndexU16[j], need.bone_index_u16[j]);
   }
-  for (uint32_t j = 0; j < 4; ++j) {
-    list->add(in.bone_index_u8[j], kInIndexU8[j], !u16 && j < scene.influences);
-  }
-  for (uint32_t j = 0; j < 4; ++j) {
-    list->add(in.bone_index_u16[j], kInIndexU16[j], u16 && j < scene.influences);
-  }
-  for (uint32_t j = 0; j < 4; ++j) list->add(in.weight[j], kInWeight[j], j < weights);
+  for (int j = 0; j < 4; ++j) list->add(in.weight[j], kInWeight[j], need.weight[j]);
 }
 
 void addOutputs(const SceneDesc& scene, const OutputStreams& out, StreamList* list) {
-  const uint32_t o = scene.outputs;
-  for (int c = 0; c < 3; ++c) {
-    list->add(out.position[c], kOutPosition[c], (o & kOutputPosition) != 0);
-  }
-  for (int c = 0; c < 4; ++c) list->add(out.clip[c], kOutClip[c], (o & kOutputClip) != 0);
-  for (int c = 0; c < 3; ++c) list->add(out.normal[c], kOutNormal[c], (o & kOutputNormal) != 0);
-  for (uint32_t c = 0; c < 4; ++c) {
-    list->add(out.texcoord[c], kOutTexcoord[c],
-              (o & kOutputTexcoord) != 0 && c < scene.texcoord_count);
-  }
+  const detail::OutputNeeds need = detail::streamNeeds(scene).out;
+  for (int c = 0; c < 3; ++c) list->add(out.position[c], kOutPosition[c], need.position[c]);
+  for (int c = 0; c < 4; ++c) list->add(out.clip[c], kOutClip[c], need.clip[c]);
+  for (int c = 0; c < 3; ++c) list->add(out.normal[c], kOutNormal[c], need.normal[c]);
+  for (int c = 0; c < 4; ++c) list->add(out.texcoord[c], kOutTexcoord[c], need.texcoord[c]);
 }
 
 // Presence and length of every stream, in catalogue order (so the first bad field is reported).

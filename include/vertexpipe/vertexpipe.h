@@ -89,6 +89,9 @@ VERTEXPIPE_API const char* errorCodeName(ErrorCode code);
 // A stream is a pointer and the number of elements it holds; the library never touches an
 // element at or past `size`, and only elements [first, first + count) of a run. Streams need
 // no alignment; 64-byte aligned streams avoid split cache lines and are slightly faster.
+// Where the streams start within their pages matters more on large meshes: MeshBuffers
+// (vertexpipe/mesh_buffers.h) allocates a scene's streams staggered in one block, and its
+// header says how to place streams you allocate yourself.
 
 template <class T>
 struct Stream {
@@ -326,6 +329,13 @@ using JobSubmitter = void (*)(void* user, size_t job_count, void (*job)(void* co
 // calling thread taking the first range). job_count 0 counts as 1. The output is byte-for-byte
 // that of one run(). Returns the error of the first failing range (in vertex order); a job the
 // submitter never ran is an error too (field "submit").
+// The threads created without a submitter may run on every CPU the process had at start-up,
+// not only on the caller's: a caller pinned to one CPU would otherwise have every thread share
+// that CPU and gain nothing. On Linux that is the affinity of the thread that loaded the
+// library (the main thread before main(), unless the library was dlopen()ed): what taskset,
+// numactl or a container gave the process. The calling thread keeps its own affinity. To
+// choose the CPUs (or to stay within CPUs narrowed after start-up), pass a submitter that runs
+// the jobs on threads of your own.
 VERTEXPIPE_API Status runParallel(const Plan& plan, const Binding& binding, size_t job_count,
                                   JobSubmitter submit = nullptr, void* user = nullptr);
 
