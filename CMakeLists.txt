@@ -8,6 +8,9 @@ project(vertexpipe VERSION 0.1.0
 # that add_subdirectory()s it builds the library alone. Parent-set values win (CMP0077 is NEW).
 option(VERTEXPIPE_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
 option(VERTEXPIPE_BUILD_BENCH "Build vertexpipe-bench" ${PROJECT_IS_TOP_LEVEL})
+# vertexpipe-bench --peer ozz: fetches ozz-animation (pinned commit; FETCHCONTENT_SOURCE_DIR_OZZ
+# for a local tree). Only the bench uses it.
+option(VERTEXPIPE_BENCH_OZZ "Build vertexpipe-bench --peer ozz (fetches ozz-animation)" OFF)
 option(VERTEXPIPE_BUILD_TOOLS "Build the mesh I/O library and the vertexpipe tool" ${PROJECT_IS_TOP_LEVEL})
 option(VERTEXPIPE_INSTALL "Generate install and package-config rules" ${PROJECT_IS_TOP_LEVEL})
 option(VERTEXPIPE_SCALAR_ONLY "Build only the portable scalar kernel (no SIMD)" OFF)

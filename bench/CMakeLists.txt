@@ -25,6 +25,11 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64" AND NOT MSVC)
   target_compile_definitions(vertexpipe-bench PRIVATE VERTEXPIPE_BENCH_X86_KERNELS=1)
 endif()
 
+# --peer ozz: ozz-animation's SkinningJob in the same process (off by default; peer_ozz.cmake).
+if(VERTEXPIPE_BENCH_OZZ)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/peer_ozz.cmake)
+endif()
+
 # Scene files, when the I/O library is part of the build.
 if(TARGET vertexpipe_io)
   target_link_libraries(vertexpipe-bench PRIVATE vertexpipe_io)

@@ -21,6 +21,9 @@
 #if defined(VERTEXPIPE_BENCH_HAVE_IO)
 #include "scene.h"
 #endif
+#if defined(VERTEXPIPE_BENCH_HAVE_OZZ)
+#include "peer_ozz.h"
+#endif
 
 namespace vertexpipe::bench {
 namespace {
@@ -42,6 +45,7 @@ struct Options {
   int cpu = -1;        // -1: the first CPU this process may use
   bool no_pin = false;
   std::string csv, json, plot;
+  std::string peer;  // --peer: instead of the tables
 };
 
 // Progress on stderr: a rewritten line on a terminal, an occasional line otherwise.
@@ -361,11 +365,26 @@ int benchMain(int argc, char** argv) {
   app.add_option("--json", o.json, "write every figure and the machine as JSON to FILE");
   app.add_option("--plot", o.plot,
                  "draw throughput against max texel error per ISA and precision (PNG, gnuplot)");
+  app.add_option("--peer", o.peer,
+                 "instead of the tables: vertexpipe against a peer library on the same data, in "
+                 "this process (ozz: ozz-animation's SkinningJob, needs a build with "
+                 "-DVERTEXPIPE_BENCH_OZZ=ON); --sizes (default 4096,100000,4000000), --bones, "
+                 "--isa, --budget, --cpu apply")
+      ->check(CLI::IsMember({"ozz"}));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+
+#if !defined(VERTEXPIPE_BENCH_HAVE_OZZ)
+  if (o.peer == "ozz") {
+    std::fprintf(stderr,
+                 "vertexpipe-bench: --peer ozz needs a build configured with "
+                 "-DVERTEXPIPE_BENCH_OZZ=ON\n");
+    return 2;
+  }
+#endif
 
   Run run;
   run.options = o;
@@ -413,6 +432,11 @@ int benchMain(int argc, char** argv) {
   c.roofline = measureRoofline(c.clock, std::max<size_t>(4 * l3, size_t{64} << 20));
   printMachine(c);
   std::fflush(stdout);
+#if defined(VERTEXPIPE_BENCH_HAVE_OZZ)
+  if (o.peer == "ozz")
+    return runOzzPeer(c,
+                      {o.sizes, o.isas.empty() ? std::vector<Isa>{} : run.isas, o.bones, o.budget});
+#endif
 
   // Workloads.
   std::vector<std::unique_ptr<BenchMesh>> main_meshes;
