@@ -38,9 +38,14 @@ constexpr size_t kMaxRounds = 2001;
 // A sample repeats a call until it lasts this long, so 4k vertices are not timed at the
 // clock's resolution (the same floor as the bench's other tables).
 constexpr double kMinSampleSeconds = 50e-6;
-// vertexpipe and ozz compute the same sums in other orders (and FMA or not): they differ by a
-// few float roundings, 1e-7 relative. A wrong lane, weight or matrix is far above this.
+// vertexpipe and ozz compute the same sums in other orders (and FMA or not): P and N differ by
+// a few float roundings, 1e-7 relative. A wrong lane, weight or matrix is far above this.
 constexpr double kAgreementTolerance = 5e-6;
+// uv goes through the normalize of the blended normal, which can be short where the bones'
+// rotations cancel: its rounding is amplified by 1 / |N|, and the shortest normal of a mesh gets
+// shorter with the vertex count (1e-6 at 100k vertices, 4e-6 at 4M). The limit is the bench's
+// own refined-precision uv tolerance against the double reference.
+constexpr double kUvAgreementTolerance = 2e-5;
 
 size_t roundUp(size_t v, size_t to) { return (v + to - 1) / to * to; }
 
@@ -252,6 +257,7 @@ struct Output {
   int components;
   float* ozz;
   float* const* vp;
+  double tolerance;  // relative to the output's largest magnitude
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -338,6 +344,7 @@ Agreement compare(const Contender& c, const std::vector<Output>& outputs, const 
                   size_t n) {
   Agreement a;
   double worst_rel = 0;
+  bool within = true;
   char text[64];
   for (size_t k = 0; k < outputs.size(); ++k) {
     const Output& o = outputs[k];
@@ -353,16 +360,18 @@ Agreement compare(const Contender& c, const std::vector<Output>& outputs, const 
     }
     const double rel = d / std::max(ref.magnitude[k], 1e-30);
     worst_rel = std::max(worst_rel, rel);
+    if (!(rel <= o.tolerance)) within = false;  // NaN fails too
     std::snprintf(text, sizeof text, "%s %.1e  ", o.label, d);
     a.text += text;
   }
-  a.passed = worst_rel <= kAgreementTolerance && !c.failed;
+  a.passed = within && !c.failed;
   std::snprintf(text, sizeof text, "rel %.1e  ", worst_rel);
   a.text += text;
   if (c.failed) {
     a.text += "FAIL (a call returned an error)";
   } else if (!a.passed) {
-    std::snprintf(text, sizeof text, "FAIL (above %.0e relative)", kAgreementTolerance);
+    std::snprintf(text, sizeof text, "FAIL (above %.0e relative, uv %.0e)", kAgreementTolerance,
+                  kUvAgreementTolerance);
     a.text += text;
   } else {
     a.text += "ok";
@@ -605,7 +614,7 @@ void PeerRun::runCase(Kind kind, const CaseData& d, const meshdata::Workload& w,
       break;
     case Kind::kThreads:
       title =
-          "2 threads vs 1, P+N 4 influences, bone-matrix normals (pinned pool: "
+          "2 threads vs 1, P+N 4 influences, bone-matrix normals (the bench's worker pool: "
           "vertexpipe::runParallel, ozz in two ranges)";
       case_name = "2 threads, P+N 4 infl";
       order = 8;
@@ -738,11 +747,11 @@ void PeerRun::runCase(Kind kind, const CaseData& d, const meshdata::Workload& w,
 
   // Agreement with the first ozz contender that ran.
   std::vector<Output> outputs;
-  outputs.push_back({"P", 3, d.ozz.out_positions, d.vp.out_position});
+  outputs.push_back({"P", 3, d.ozz.out_positions, d.vp.out_position, kAgreementTolerance});
   if (full)
-    outputs.push_back({"uv", 2, d.ozz.out_uv, d.vp.out_uv});
+    outputs.push_back({"uv", 2, d.ozz.out_uv, d.vp.out_uv, kUvAgreementTolerance});
   else if (d.normals)
-    outputs.push_back({"N", 3, d.ozz.out_normals, d.vp.out_normal});
+    outputs.push_back({"N", 3, d.ozz.out_normals, d.vp.out_normal, kAgreementTolerance});
   std::vector<Agreement> agreement(cs.size());
   int ref = -1;
   for (size_t i = 0; i < cs.size() && ref < 0; ++i)
@@ -809,7 +818,7 @@ void PeerRun::printCase(const std::string& title, const std::deque<Contender>& c
               options_.bones, rounds,
               prewarm ? ", each timed sample after one untimed call (cache-resident)"
                       : ", timed cold (larger than half the L3)");
-  std::printf("  %-22s %9s %9s   %-36s  %s\n", "contender", "best", "median",
+  std::printf("  %-22s %9s %9s   %-41s  %s\n", "contender", "best", "median",
               "ratio vp/ozz: median [q1, q3]", "agreement with ozz sse2: max |d|");
   std::printf("  %-22s %9s %9s\n", "", "Mvtx/s", "Mvtx/s");
   for (size_t i = 0; i < cs.size(); ++i) {
@@ -827,11 +836,11 @@ void PeerRun::printCase(const std::string& title, const std::deque<Contender>& c
         std::snprintf(ratio_text, sizeof ratio_text, "(its ozz build did not run)");
       } else {
         const RatioStats r = ratio(c, cs[c.versus]);
-        std::snprintf(ratio_text, sizeof ratio_text, "/ %-18s %5.2f [%.2f, %.2f]",
+        std::snprintf(ratio_text, sizeof ratio_text, "/ %-20s %5.2f [%.2f, %.2f]",
                       cs[c.versus].name.c_str(), r.median, r.q1, r.q3);
       }
     }
-    std::printf("  %-22s %9.1f %9.1f   %-36s  %s\n", c.name.c_str(),
+    std::printf("  %-22s %9.1f %9.1f   %-41s  %s\n", c.name.c_str(),
                 static_cast<double>(n) / best * 1e-6, static_cast<double>(n) / med * 1e-6,
                 ratio_text, agreement[i].text.c_str());
   }
