@@ -19,9 +19,8 @@ option(VERTEXPIPE_SHARED "Build a shared library with hidden symbols" OFF)
 option(VERTEXPIPE_WERROR "Treat warnings as errors (on in CI, off by default)" OFF)
 option(VERTEXPIPE_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 set(VERTEXPIPE_SANITIZE "" CACHE STRING "Sanitizers for the whole build, e.g. address;undefined")
-# The ~1200 kernel instantiations take minutes each to build under ASan. With this OFF they are
-# built uninstrumented inside an instrumented build; the guard-page tests still prove they read
-# and write nothing past their streams, and the fuzz leg keeps them instrumented.
+# With this OFF the stage objects are built uninstrumented inside an instrumented build (faster
+# to build; the guard-page tests still prove they read and write nothing past their streams).
 option(VERTEXPIPE_SANITIZE_KERNELS "Instrument the kernel objects too when sanitizing" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES AND PROJECT_IS_TOP_LEVEL)

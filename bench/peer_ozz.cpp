@@ -22,6 +22,7 @@
 #include "peer_ozz_side.h"
 #include "pool.h"
 #include "timer.h"
+#include "vertexpipe/mesh_buffers.h"
 #include "workload.h"
 
 #if !defined(VERTEXPIPE_BENCH_OZZ_VERSION)
@@ -50,15 +51,14 @@ constexpr double kUvAgreementTolerance = 2e-5;
 size_t roundUp(size_t v, size_t to) { return (v + to - 1) / to * to; }
 
 // ---------------------------------------------------------------------------------------------
-// LOCAL STAND-IN for the library's stream-allocation helper (issue 13, item 4): swap this class
-// for it when it lands. Large streams allocated one by one all start at the same offset within
-// a page (each gets its own mmap), so a block of vertices reads and writes every stream through
-// the same few L1 sets. Here every stream of one side of a case lives in one allocation, stream
-// k starting (k * 320) mod 4096 bytes past a page boundary: 64-byte aligned, in different sets.
+// Both sides' arrays, placed as MeshBuffers (vertexpipe/mesh_buffers.h) places a mesh's streams:
+// every stream of one side of a case in one allocation, stream k starting (k * 320) mod 4096
+// bytes past a page boundary, 64-byte aligned, in different L1 sets. A class of its own because
+// one block holds ozz's interleaved arrays, and vertexpipe's serve several scenes of a case.
 class StaggeredStreams {
  public:
-  static constexpr size_t kPage = 4096;
-  static constexpr size_t kStagger = 320;
+  static constexpr size_t kPage = kStreamPageBytes;
+  static constexpr size_t kStagger = kStreamStaggerBytes;
 
   StaggeredStreams() = default;
   // One stream per entry of `bytes`, zero-filled (so every page is faulted in before timing).

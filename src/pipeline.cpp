@@ -136,8 +136,8 @@ inline constexpr size_t kMaxWidth = 16;
 // The last count % width vertices: their inputs are copied into a zeroed lane group, the
 // stages run on it as on any block, and only the valid results are copied out. Padding lanes
 // read index 0 and weight 0 (finite values) and their results are dropped.
-void runTail(const Pipeline& p, const kernels::FrameData& frame, const RunStreams& s,
-             size_t first, size_t valid, BlockScratch& scratch) {
+void runTail(const Pipeline& p, const kernels::FrameData& frame, const RunStreams& s, size_t first,
+             size_t valid, BlockScratch& scratch) {
   struct TailScratch {
     float position[3][kMaxWidth], normal[3][kMaxWidth], texcoord[2][kMaxWidth];
     float weight[kernels::kMaxInfluences][kMaxWidth];
@@ -147,7 +147,7 @@ void runTail(const Pipeline& p, const kernels::FrameData& frame, const RunStream
     float out_texcoord[4][kMaxWidth];
   } tail{};
   RunStreams padded;
-  auto copyIn = [&](auto* const* from, auto** to, auto (*buffer)[kMaxWidth], int n) {
+  auto copyIn = [&](auto* const* from, auto** to, auto(*buffer)[kMaxWidth], int n) {
     for (int c = 0; c < n; ++c) {
       if (from[c] == nullptr) continue;
       std::memcpy(buffer[c], from[c] + first, valid * sizeof(buffer[c][0]));
@@ -160,7 +160,7 @@ void runTail(const Pipeline& p, const kernels::FrameData& frame, const RunStream
   copyIn(s.weight, padded.weight, tail.weight, kernels::kMaxInfluences);
   copyIn(s.index_u8, padded.index_u8, tail.index_u8, kernels::kMaxInfluences);
   copyIn(s.index_u16, padded.index_u16, tail.index_u16, kernels::kMaxInfluences);
-  auto redirect = [&](float* const* to, float** padded_to, float (*buffer)[kMaxWidth], int n) {
+  auto redirect = [&](float* const* to, float** padded_to, float(*buffer)[kMaxWidth], int n) {
     for (int c = 0; c < n; ++c) {
       if (to[c] != nullptr) padded_to[c] = buffer[c];
     }
@@ -170,7 +170,7 @@ void runTail(const Pipeline& p, const kernels::FrameData& frame, const RunStream
   redirect(s.out_normal, padded.out_normal, tail.out_normal, 3);
   redirect(s.out_texcoord, padded.out_texcoord, tail.out_texcoord, 4);
   runStages(p, frame, blockArgs(p, padded, scratch, 0, static_cast<size_t>(p.width)));
-  auto copyOut = [&](float* const* to, const float (*buffer)[kMaxWidth], int n) {
+  auto copyOut = [&](float* const* to, const float(*buffer)[kMaxWidth], int n) {
     for (int c = 0; c < n; ++c) {
       if (to[c] != nullptr) std::memcpy(to[c] + first, buffer[c], valid * sizeof(float));
     }

@@ -37,7 +37,8 @@ struct Pipeline {
   uint32_t flags = 0;  // kernels::CallFlags
 };
 // The pipeline of `key` from `table`; every stage the key needs is present in every table.
-Pipeline makePipeline(const kernels::StageTable& table, const StageKey& key, const SceneDesc& scene);
+Pipeline makePipeline(const kernels::StageTable& table, const StageKey& key,
+                      const SceneDesc& scene);
 
 // The caller's streams of one run, each at the range's first vertex (null: not used), and the
 // range's length.

@@ -31,8 +31,7 @@ using kernels::NormalSource;
 
 constexpr uint32_t kKnownOutputs = kOutputPosition | kOutputClip | kOutputNormal | kOutputTexcoord;
 
-constexpr Status fail(ErrorCode code, const char* field, const char* message,
-                      uint64_t value = 0) {
+constexpr Status fail(ErrorCode code, const char* field, const char* message, uint64_t value = 0) {
   return Status{code, field, message, value};
 }
 
@@ -60,10 +59,9 @@ constexpr StreamName kInTexcoord[2] = {VERTEXPIPE_STREAM_NAME("in.texcoord[0]"),
 constexpr StreamName kInIndexU8[4] = {
     VERTEXPIPE_STREAM_NAME("in.bone_index_u8[0]"), VERTEXPIPE_STREAM_NAME("in.bone_index_u8[1]"),
     VERTEXPIPE_STREAM_NAME("in.bone_index_u8[2]"), VERTEXPIPE_STREAM_NAME("in.bone_index_u8[3]")};
-constexpr StreamName kInIndexU16[4] = {VERTEXPIPE_STREAM_NAME("in.bone_index_u16[0]"),
-                                       VERTEXPIPE_STREAM_NAME("in.bone_index_u16[1]"),
-                                       VERTEXPIPE_STREAM_NAME("in.bone_index_u16[2]"),
-                                       VERTEXPIPE_STREAM_NAME("in.bone_index_u16[3]")};
+constexpr StreamName kInIndexU16[4] = {
+    VERTEXPIPE_STREAM_NAME("in.bone_index_u16[0]"), VERTEXPIPE_STREAM_NAME("in.bone_index_u16[1]"),
+    VERTEXPIPE_STREAM_NAME("in.bone_index_u16[2]"), VERTEXPIPE_STREAM_NAME("in.bone_index_u16[3]")};
 constexpr StreamName kInWeight[4] = {
     VERTEXPIPE_STREAM_NAME("in.weight[0]"), VERTEXPIPE_STREAM_NAME("in.weight[1]"),
     VERTEXPIPE_STREAM_NAME("in.weight[2]"), VERTEXPIPE_STREAM_NAME("in.weight[3]")};
@@ -362,7 +360,8 @@ Status validateScene(const SceneDesc& s) {
                   s.bone_count);
     }
   }
-  if (static_cast<unsigned>(s.normal_matrix) > static_cast<unsigned>(NormalMatrixMode::kBoneMatrix)) {
+  if (static_cast<unsigned>(s.normal_matrix) >
+      static_cast<unsigned>(NormalMatrixMode::kBoneMatrix)) {
     return fail(ErrorCode::kInvalidScene, "scene.normal_matrix", "unknown NormalMatrixMode",
                 static_cast<uint64_t>(s.normal_matrix));
   }
@@ -417,8 +416,7 @@ Status validateScene(const SceneDesc& s) {
 
 uint32_t storedWeights(const SceneDesc& scene) {
   if (scene.influences == 0) return 0;
-  return scene.weight_mode == WeightMode::kImplicitLast ? scene.influences - 1
-                                                        : scene.influences;
+  return scene.weight_mode == WeightMode::kImplicitLast ? scene.influences - 1 : scene.influences;
 }
 
 Status checkInputs(const SceneDesc& scene, const InputStreams& in, size_t vertex_count) {
@@ -455,7 +453,7 @@ struct Plan::Impl {
   char description[384] = {};
 
   ~Impl() {
-    if (palette != nullptr) ::operator delete(palette, std::align_val_t{64});
+    if (palette != nullptr) ::operator delete (palette, std::align_val_t{64});
   }
 };
 
@@ -503,8 +501,7 @@ Status chooseIsa(const PlanOptions& options, Isa* chosen) {
   // Link self-check: a table compiled for another ISA here means the build mixed up its
   // object files, and running it could fault on this CPU.
   if (table->isa != wanted) {
-    return fail(ErrorCode::kIsaUnavailable, field,
-                "kernel table reports another ISA (build error)",
+    return fail(ErrorCode::kIsaUnavailable, field, "kernel table reports another ISA (build error)",
                 static_cast<uint64_t>(table->isa));
   }
   *chosen = wanted;
@@ -524,10 +521,9 @@ void describePlan(const Plan::Impl& p, char* buffer, size_t capacity) {
   if (s.influences == 0) {
     line.append(" no-skin(world)");
   } else {
-    line.append(" skin%u(%s,%s,%u bones)", s.influences,
-                s.index_type == IndexType::kU16 ? "u16" : "u8",
-                s.weight_mode == WeightMode::kImplicitLast ? "implicit-last" : "explicit",
-                s.bone_count);
+    line.append(
+        " skin%u(%s,%s,%u bones)", s.influences, s.index_type == IndexType::kU16 ? "u16" : "u8",
+        s.weight_mode == WeightMode::kImplicitLast ? "implicit-last" : "explicit", s.bone_count);
   }
   if (k.normal_source == NormalSource::kNone) {
     line.append(" no-normal");
@@ -595,8 +591,7 @@ Status Plan::create(const SceneDesc& scene, const PlanOptions& options, Plan* ou
   if (impl == nullptr) return fail(ErrorCode::kOutOfMemory, "plan", "cannot allocate the plan");
   if (scene.influences > 0) {
     const size_t bytes = size_t{scene.bone_count} * record_stride * sizeof(float);
-    impl->palette =
-        static_cast<float*>(::operator new(bytes, std::align_val_t{64}, std::nothrow));
+    impl->palette = static_cast<float*>(::operator new (bytes, std::align_val_t{64}, std::nothrow));
     if (impl->palette == nullptr) {
       delete impl;
       return fail(ErrorCode::kOutOfMemory, "scene.bone_count",
@@ -634,9 +629,9 @@ Status Plan::setFrame(const FrameConstants& frame) {
     }
   } else {
     if (frame.bones != nullptr || frame.bone_count != 0) {
-      return fail(ErrorCode::kInvalidFrame, frame.bones != nullptr ? "frame.bones" : "frame.bone_count",
-                  "palette given for a scene without skinning (influences == 0)",
-                  frame.bone_count);
+      return fail(ErrorCode::kInvalidFrame,
+                  frame.bones != nullptr ? "frame.bones" : "frame.bone_count",
+                  "palette given for a scene without skinning (influences == 0)", frame.bone_count);
     }
   }
 
@@ -691,8 +686,8 @@ Status Plan::run(const Binding& binding, size_t first, size_t count) const {
     return fail(ErrorCode::kInvalidRange, "first", "first is past the bound vertex count", first);
   }
   if (count > binding.vertex_count - first) {
-    return fail(ErrorCode::kInvalidRange, "count",
-                "first + count exceeds the bound vertex count", count);
+    return fail(ErrorCode::kInvalidRange, "count", "first + count exceeds the bound vertex count",
+                count);
   }
   if (!impl_->frame_ready) {
     return fail(ErrorCode::kPlanNotReady, "plan", "setFrame() has not been called");

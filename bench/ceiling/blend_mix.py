@@ -5,7 +5,7 @@
 One loop iteration is one block of `lanes` vertices with 4 influences: for each lane and
 influence, the record offset read as a 32-bit scalar, the weight broadcast from memory, and one
 multiply-add per record chunk with the chunk as its memory operand, exactly the instruction mix
-of the kernels' blend (src/kernels/fused_body.h), minus the transposes and the SoA math. The
+of version 0.1's blend (src/kernels/fused_body.h, since replaced by the stages), minus the transposes and the SoA math. The
 accumulators are rotated so that no chain limits the rate: what is left is the cost of the
 reads and the multiply-adds themselves.
 

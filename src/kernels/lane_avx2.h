@@ -14,9 +14,9 @@ namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 
 struct Lane {
   static constexpr int kWidth = 8;
-    static constexpr bool kHasFma = true;
-  // Record chunks blended per pass (stage_transform.h): 8 accumulators per chunk: two chunks would take
-  // all 16 YMM registers.
+  static constexpr bool kHasFma = true;
+  // Record chunks blended per pass (stage_transform.h): 8 accumulators per chunk: two chunks would
+  // take all 16 YMM registers.
   static constexpr int kChunksPerPass = 1;
   // Half vectors (4 floats): a 12-float bone record is one full and one half vector
   // (stage_transform.h, loadHalves below).
@@ -30,8 +30,8 @@ struct Lane {
   // Bone indices -> packed clamped indices (stage_transform.h): min(index, last) of lane l in
   // bits [16 (l % 4), 16 (l % 4) + 16) of words[l / 4].
   static void packIndices(const uint8_t* indices, uint32_t last, uint64_t* words) {
-    packClamped(_mm_cvtepu8_epi16(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(indices))),
-                last, words);
+    packClamped(_mm_cvtepu8_epi16(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(indices))), last,
+                words);
   }
   static void packIndices(const uint16_t* indices, uint32_t last, uint64_t* words) {
     packClamped(_mm_loadu_si128(reinterpret_cast<const __m128i*>(indices)), last, words);
@@ -64,7 +64,8 @@ struct Lane {
   }
   // [4 floats at low | 4 floats at high]
   static F loadHalves(const float* low, const float* high) {
-    return F{_mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(low)), _mm_loadu_ps(high), 1)};
+    return F{
+        _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(low)), _mm_loadu_ps(high), 1)};
   }
 
   // Two 4x4 transposes side by side: rows[l] = [4 floats of lane l | 4 floats of lane l + 4]

@@ -15,8 +15,8 @@ namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 struct Lane {
   static constexpr int kWidth = 16;
   static constexpr bool kHasFma = true;
-  // Record chunks blended per pass (stage_transform.h): 16 accumulators per chunk: two would take all 32
-  // ZMM registers (records with normals use the half vectors instead).
+  // Record chunks blended per pass (stage_transform.h): 16 accumulators per chunk: two would take
+  // all 32 ZMM registers (records with normals use the half vectors instead).
   static constexpr int kChunksPerPass = 1;
   // Half vectors (8 floats): a 24-float record is one full and one half vector (stage_transform.h,
   // loadHalves below).
@@ -78,8 +78,8 @@ struct Lane {
   // [8 floats at low | 8 floats at high]
   static F loadHalves(const float* low, const float* high) {
     const __m512d low_half = _mm512_castpd256_pd512(_mm256_castps_pd(_mm256_loadu_ps(low)));
-    return F{_mm512_castpd_ps(
-        _mm512_insertf64x4(low_half, _mm256_castps_pd(_mm256_loadu_ps(high)), 1))};
+    return F{
+        _mm512_castpd_ps(_mm512_insertf64x4(low_half, _mm256_castps_pd(_mm256_loadu_ps(high)), 1))};
   }
 
   static F add(F a, F b) { return F{_mm512_add_ps(a.v, b.v)}; }

@@ -22,10 +22,10 @@ namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 struct Lane {
   static constexpr int kWidth = 1;
   static constexpr bool kHasFma = false;
-  // Record chunks blended per pass (stage_transform.h): every chunk in one pass: the compiler keeps one
-  // lane's offsets and weights in registers.
+  // Record chunks blended per pass (stage_transform.h): every chunk in one pass: the compiler keeps
+  // one lane's offsets and weights in registers.
   static constexpr int kChunksPerPass = 32;
-  static constexpr bool kHalfVectors = false;    // no half-width type (stage_transform.h)
+  static constexpr bool kHalfVectors = false;  // no half-width type (stage_transform.h)
 
   struct F {
     float v;

@@ -14,10 +14,10 @@ namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 struct Lane {
   static constexpr int kWidth = 4;
   static constexpr bool kHasFma = false;
-  // Record chunks blended per pass (stage_transform.h): 3 chunks x 4 lanes = 12 of the 16 XMM registers
-  // accumulate, the rest hold weights and temporaries.
+  // Record chunks blended per pass (stage_transform.h): 3 chunks x 4 lanes = 12 of the 16 XMM
+  // registers accumulate, the rest hold weights and temporaries.
   static constexpr int kChunksPerPass = 3;
-  static constexpr bool kHalfVectors = false;    // no half-width type (stage_transform.h)
+  static constexpr bool kHalfVectors = false;  // no half-width type (stage_transform.h)
 
   struct F {
     __m128 v;

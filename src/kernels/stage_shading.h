@@ -71,9 +71,8 @@ struct ShadingStage {
 
   // The first texcoord_count components of T * t (D3DTTFF_COUNTn), optionally divided by the
   // last per vertex (D3DTTFF_PROJECTED with the divide asked for).
-  [[gnu::always_inline]] static inline void textureMatrix(const Matrices& frame,
-                                                          const BlockArgs& b, size_t i,
-                                                          const F* g) {
+  [[gnu::always_inline]] static inline void textureMatrix(const Matrices& frame, const BlockArgs& b,
+                                                          size_t i, const F* g) {
     const uint32_t count = b.texcoord_count;
     // Rows 0 and 1 always, 2 and 3 when the count asks for them. Every index into t is a
     // compile-time constant, so t stays in registers.
@@ -82,9 +81,11 @@ struct ShadingStage {
       if (r >= 2 && r >= count) return;
       const float* row = frame.texture + 4 * r;
       if constexpr (kTexGen == TexGenStage::kPassThrough) {
-        t[r] = Math::madd(L::set1(row[1]), g[1], Math::madd(L::set1(row[0]), g[0], L::set1(row[2])));
+        t[r] =
+            Math::madd(L::set1(row[1]), g[1], Math::madd(L::set1(row[0]), g[0], L::set1(row[2])));
       } else if constexpr (kSphere) {
-        t[r] = Math::madd(L::set1(row[1]), g[1], Math::madd(L::set1(row[0]), g[0], L::set1(row[3])));
+        t[r] =
+            Math::madd(L::set1(row[1]), g[1], Math::madd(L::set1(row[0]), g[0], L::set1(row[3])));
       } else {
         t[r] = Math::affineRow(row, g[0], g[1], g[2]);
       }
@@ -125,7 +126,8 @@ struct ShadingStage {
       }
       if constexpr (kClip) {
         staticFor<4>([&](auto r) __attribute__((always_inline)) {
-          L::store(b.out_clip[r] + i, Math::affineRow(frame.projection + 4 * r, pc[0], pc[1], pc[2]));
+          L::store(b.out_clip[r] + i,
+                   Math::affineRow(frame.projection + 4 * r, pc[0], pc[1], pc[2]));
         });
       }
       if constexpr (kTexGen != TexGenStage::kNone) {

@@ -65,8 +65,7 @@ struct TransformStage {
   };
 
   [[gnu::always_inline]] static inline Influences readInfluences(const FrameData& frame,
-                                                                 const BlockArgs& b,
-                                                                 size_t first) {
+                                                                 const BlockArgs& b, size_t first) {
     Influences group;
     const uint32_t last_bone = frame.bone_count - 1;
     const bool u16 = (b.flags & kFlagIndexU16) != 0;
@@ -96,7 +95,7 @@ struct TransformStage {
   // Lane kLane's record of influence j.
   template <int kLane>
   [[gnu::always_inline]] static inline const float* record(const float* palette,
-                                                            const uint64_t* words) {
+                                                           const uint64_t* words) {
     const auto index = static_cast<uint32_t>(words[kLane / 4] >> (16 * (kLane % 4))) & 0xFFFFu;
     return palette + size_t{index} * kStride;
   }
@@ -115,8 +114,8 @@ struct TransformStage {
   // Chunks [kFirst, kEnd) of every lane's blended record, transposed into the components they
   // add to m.
   template <int kFirst, int kEnd>
-  [[gnu::always_inline]] static inline void blendPass(const float* palette,
-                                                      const Influences& group, F* m) {
+  [[gnu::always_inline]] static inline void blendPass(const float* palette, const Influences& group,
+                                                      F* m) {
     constexpr int kCount = kEnd - kFirst;
     F rows[kCount][kWidth];
     staticFor<kInfluences>([&](auto j) __attribute__((always_inline)) {

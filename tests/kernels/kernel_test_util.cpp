@@ -66,8 +66,8 @@ SceneDesc makeScene(uint32_t influences, NormalKind n, TexGenKind t, Precision p
   scene.index_type = s.index_u16 ? IndexType::kU16 : IndexType::kU8;
   scene.bone_count = influences > 0 ? bone_count : 0;
   scene.normalize = n == NormalKind::kTransformNormalize;
-  scene.normal_matrix = s.bone_matrix ? NormalMatrixMode::kBoneMatrix
-                                      : NormalMatrixMode::kInverseTranspose;
+  scene.normal_matrix =
+      s.bone_matrix ? NormalMatrixMode::kBoneMatrix : NormalMatrixMode::kInverseTranspose;
   switch (t) {
     case TexGenKind::kNone:
       scene.texgen = TexGen::kNone;
