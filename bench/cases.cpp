@@ -53,6 +53,18 @@ void timeAndCheck(CaseResult* r, Context& context, const std::function<void()>& 
   fillSpeed(r, context);
 }
 
+// The case's streams, placed as spec.placement says; false, with r->error, where they cannot be.
+bool makeStreams(CaseResult* r, CaseStreams* streams) {
+  const CaseSpec& spec = r->spec;
+  if (const std::string error = streams->create(*spec.mesh, spec.scene, spec.placement);
+      !error.empty()) {
+    r->error = error;
+    return false;
+  }
+  r->page_offsets = streams->distinctPageOffsets();
+  return true;
+}
+
 void runPlan(CaseResult* r, Context& context) {
   const CaseSpec& spec = r->spec;
   BenchMesh& mesh = *spec.mesh;
@@ -63,11 +75,7 @@ void runPlan(CaseResult* r, Context& context) {
   Status s = Plan::create(spec.scene, options, &plan);
   if (s) s = plan.setFrame(mesh.frame(spec.scene, spec.texture));
   CaseStreams streams;
-  if (const std::string error = streams.create(mesh, spec.scene, spec.placement); !error.empty()) {
-    r->error = error;
-    return;
-  }
-  r->page_offsets = streams.distinctPageOffsets();
+  if (!makeStreams(r, &streams)) return;
   const InputStreams& in = streams.in();
   const OutputStreams& out = streams.out();
   Binding binding;
@@ -103,11 +111,7 @@ void runReference(CaseResult* r, Context& context) {
   const reference::Frame<float> frame =
       reference::prepareFrame<float>(spec.scene, mesh.frame(spec.scene, spec.texture));
   CaseStreams streams;
-  if (const std::string error = streams.create(mesh, spec.scene, spec.placement); !error.empty()) {
-    r->error = error;
-    return;
-  }
-  r->page_offsets = streams.distinctPageOffsets();
+  if (!makeStreams(r, &streams)) return;
   const InputStreams& in = streams.in();
   const OutputStreams& out = streams.out();
   reference::OutputArrays<float> arrays;
