@@ -23,12 +23,15 @@ run_leg() {
 # Line tables only (-g1) and assertions on (no NDEBUG): full debug info for the stage
 # instantiations costs build time and buys nothing a failing test needs.
 run_leg test "" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1"
-# The plan, the stages of every ISA, the loaders, the tools and every test under ASan+UBSan.
-# -O1 halves the build; the consumer projects (packaging, checked in the leg above) are not
-# built again.
+# The plan, the loaders, the tools and every test under ASan+UBSan, with every ISA's stages.
+# The stage objects themselves are built uninstrumented (VERTEXPIPE_SANITIZE_KERNELS=OFF:
+# instrumented, they take 560 CPU seconds, half of this leg, and the whole command past 20
+# minutes on two cores); the guard-page tests check their bounds in every leg, and the fuzz leg
+# runs the scalar stages instrumented. -O1 halves the build; the consumer projects (packaging,
+# checked in the leg above) are not built again.
 run_leg sanitize "-LE consumer" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" "-DVERTEXPIPE_SANITIZE=address;undefined" \
-  -DVERTEXPIPE_BUILD_BENCH=OFF
+  -DVERTEXPIPE_SANITIZE_KERNELS=OFF -DVERTEXPIPE_BUILD_BENCH=OFF
 # The portable kernel alone, as a machine without SSE4.1 would run it: kernels, plan, reference
 # and accuracy suites (the loaders do not depend on the ISA and ran above).
 run_leg scalar "-LE consumer" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
