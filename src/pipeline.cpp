@@ -92,32 +92,35 @@ struct BlockScratch {
 };
 
 template <class T, size_t N>
-void offsetInto(T* const (&from)[N], size_t first, T* (&to)[N]) {
-  for (size_t c = 0; c < N; ++c) to[c] = from[c] == nullptr ? nullptr : from[c] + first;
+void offsetInto(const Stream<T> (&from)[N], size_t first, T* (&to)[N]) {
+  for (size_t c = 0; c < N; ++c) to[c] = from[c].data == nullptr ? nullptr : from[c].data + first;
 }
 
-// The block [first, first + count) of `s`: inputs and outputs offset into the caller's streams,
+// The block [first, first + count): inputs and outputs offset into the caller's streams,
 // P_c and N_c written straight into the output streams when the scene outputs them (the shading
 // stage reads them back from there, still in L1), else into the scratch.
-kernels::BlockArgs blockArgs(const Pipeline& p, const RunStreams& s, BlockScratch& scratch,
-                             size_t first, size_t count) {
+kernels::BlockArgs blockArgs(const Pipeline& p, const InputStreams& in, const OutputStreams& out,
+                             BlockScratch& scratch, size_t first, size_t count) {
   kernels::BlockArgs b;
-  offsetInto(s.position, first, b.position);
-  offsetInto(s.normal, first, b.normal);
-  offsetInto(s.texcoord, first, b.texcoord);
-  offsetInto(s.index_u8, first, b.index_u8);
-  offsetInto(s.index_u16, first, b.index_u16);
-  offsetInto(s.weight, first, b.weight);
-  offsetInto(s.out_clip, first, b.out_clip);
-  offsetInto(s.out_texcoord, first, b.out_texcoord);
+  offsetInto(in.position, first, b.position);
+  offsetInto(in.normal, first, b.normal);
+  offsetInto(in.texcoord, first, b.texcoord);
+  offsetInto(in.bone_index_u8, first, b.index_u8);
+  offsetInto(in.bone_index_u16, first, b.index_u16);
+  offsetInto(in.weight, first, b.weight);
+  offsetInto(out.clip, first, b.out_clip);
+  offsetInto(out.texcoord, first, b.out_texcoord);
+  float* out_position[3];
+  float* out_normal[3];
+  offsetInto(out.position, first, out_position);
+  offsetInto(out.normal, first, out_normal);
   for (int c = 0; c < 3; ++c) {
     if (p.key.position_needed) {
       b.camera_position[c] =
-          s.out_position[c] != nullptr ? s.out_position[c] + first : scratch.camera_position[c];
+          out_position[c] != nullptr ? out_position[c] : scratch.camera_position[c];
     }
     if (p.key.normal_source != NormalSource::kNone) {
-      b.camera_normal[c] =
-          s.out_normal[c] != nullptr ? s.out_normal[c] + first : scratch.camera_normal[c];
+      b.camera_normal[c] = out_normal[c] != nullptr ? out_normal[c] : scratch.camera_normal[c];
     }
   }
   b.count = count;
@@ -136,8 +139,8 @@ inline constexpr size_t kMaxWidth = 16;
 // The last count % width vertices: their inputs are copied into a zeroed lane group, the
 // stages run on it as on any block, and only the valid results are copied out. Padding lanes
 // read index 0 and weight 0 (finite values) and their results are dropped.
-void runTail(const Pipeline& p, const kernels::FrameData& frame, const RunStreams& s, size_t first,
-             size_t valid, BlockScratch& scratch) {
+void runTail(const Pipeline& p, const kernels::FrameData& frame, const InputStreams& in,
+             const OutputStreams& out, size_t first, size_t valid, BlockScratch& scratch) {
   struct TailScratch {
     float position[3][kMaxWidth], normal[3][kMaxWidth], texcoord[2][kMaxWidth];
     float weight[kernels::kMaxInfluences][kMaxWidth];
@@ -146,56 +149,60 @@ void runTail(const Pipeline& p, const kernels::FrameData& frame, const RunStream
     float out_position[3][kMaxWidth], out_clip[4][kMaxWidth], out_normal[3][kMaxWidth];
     float out_texcoord[4][kMaxWidth];
   } tail{};
-  RunStreams padded;
-  auto copyIn = [&](auto* const* from, auto** to, auto(*buffer)[kMaxWidth], int n) {
+  InputStreams padded_in;
+  OutputStreams padded_out;
+  auto copyIn = [&](const auto* from, auto* to, auto(*buffer)[kMaxWidth], int n) {
     for (int c = 0; c < n; ++c) {
-      if (from[c] == nullptr) continue;
-      std::memcpy(buffer[c], from[c] + first, valid * sizeof(buffer[c][0]));
-      to[c] = buffer[c];
+      if (from[c].data == nullptr) continue;
+      std::memcpy(buffer[c], from[c].data + first, valid * sizeof(buffer[c][0]));
+      to[c] = {buffer[c], kMaxWidth};
     }
   };
-  copyIn(s.position, padded.position, tail.position, 3);
-  copyIn(s.normal, padded.normal, tail.normal, 3);
-  copyIn(s.texcoord, padded.texcoord, tail.texcoord, 2);
-  copyIn(s.weight, padded.weight, tail.weight, kernels::kMaxInfluences);
-  copyIn(s.index_u8, padded.index_u8, tail.index_u8, kernels::kMaxInfluences);
-  copyIn(s.index_u16, padded.index_u16, tail.index_u16, kernels::kMaxInfluences);
-  auto redirect = [&](float* const* to, float** padded_to, float(*buffer)[kMaxWidth], int n) {
+  copyIn(in.position, padded_in.position, tail.position, 3);
+  copyIn(in.normal, padded_in.normal, tail.normal, 3);
+  copyIn(in.texcoord, padded_in.texcoord, tail.texcoord, 2);
+  copyIn(in.weight, padded_in.weight, tail.weight, kernels::kMaxInfluences);
+  copyIn(in.bone_index_u8, padded_in.bone_index_u8, tail.index_u8, kernels::kMaxInfluences);
+  copyIn(in.bone_index_u16, padded_in.bone_index_u16, tail.index_u16, kernels::kMaxInfluences);
+  auto redirect = [&](const Stream<float>* to, Stream<float>* padded, float(*buffer)[kMaxWidth],
+                      int n) {
     for (int c = 0; c < n; ++c) {
-      if (to[c] != nullptr) padded_to[c] = buffer[c];
+      if (to[c].data != nullptr) padded[c] = {buffer[c], kMaxWidth};
     }
   };
-  redirect(s.out_position, padded.out_position, tail.out_position, 3);
-  redirect(s.out_clip, padded.out_clip, tail.out_clip, 4);
-  redirect(s.out_normal, padded.out_normal, tail.out_normal, 3);
-  redirect(s.out_texcoord, padded.out_texcoord, tail.out_texcoord, 4);
-  runStages(p, frame, blockArgs(p, padded, scratch, 0, static_cast<size_t>(p.width)));
-  auto copyOut = [&](float* const* to, const float(*buffer)[kMaxWidth], int n) {
+  redirect(out.position, padded_out.position, tail.out_position, 3);
+  redirect(out.clip, padded_out.clip, tail.out_clip, 4);
+  redirect(out.normal, padded_out.normal, tail.out_normal, 3);
+  redirect(out.texcoord, padded_out.texcoord, tail.out_texcoord, 4);
+  runStages(p, frame,
+            blockArgs(p, padded_in, padded_out, scratch, 0, static_cast<size_t>(p.width)));
+  auto copyOut = [&](const Stream<float>* to, const float(*buffer)[kMaxWidth], int n) {
     for (int c = 0; c < n; ++c) {
-      if (to[c] != nullptr) std::memcpy(to[c] + first, buffer[c], valid * sizeof(float));
+      if (to[c].data != nullptr) std::memcpy(to[c].data + first, buffer[c], valid * sizeof(float));
     }
   };
-  copyOut(s.out_position, tail.out_position, 3);
-  copyOut(s.out_clip, tail.out_clip, 4);
-  copyOut(s.out_normal, tail.out_normal, 3);
-  copyOut(s.out_texcoord, tail.out_texcoord, 4);
+  copyOut(out.position, tail.out_position, 3);
+  copyOut(out.clip, tail.out_clip, 4);
+  copyOut(out.normal, tail.out_normal, 3);
+  copyOut(out.texcoord, tail.out_texcoord, 4);
 }
 
 }  // namespace
 
-void runPipeline(const Pipeline& p, const kernels::FrameData& frame, const RunStreams& s) {
+void runPipeline(const Pipeline& p, const kernels::FrameData& frame, const InputStreams& in,
+                 const OutputStreams& out, size_t first, size_t count) {
   static_assert(kBlockVertices % kMaxWidth == 0, "blocks hold whole lane groups of every ISA");
   BlockScratch scratch;
   const size_t width = static_cast<size_t>(p.width);
-  const size_t full = s.count - s.count % width;
+  const size_t full = count - count % width;
   // A transform alone writes only output streams: it needs no blocks, and their setup would be
   // a fifth of the fastest paths' time.
   const size_t block = p.shading != nullptr ? kBlockVertices : full;
-  for (size_t first = 0; first < full; first += block) {
-    const size_t count = std::min(block, full - first);
-    runStages(p, frame, blockArgs(p, s, scratch, first, count));
+  for (size_t done = 0; done < full; done += block) {
+    const size_t n = std::min(block, full - done);
+    runStages(p, frame, blockArgs(p, in, out, scratch, first + done, n));
   }
-  if (full < s.count) runTail(p, frame, s, full, s.count - full, scratch);
+  if (full < count) runTail(p, frame, in, out, first + full, count - full, scratch);
 }
 
 }  // namespace vertexpipe::detail

@@ -40,29 +40,14 @@ struct Pipeline {
 Pipeline makePipeline(const kernels::StageTable& table, const StageKey& key,
                       const SceneDesc& scene);
 
-// The caller's streams of one run, each at the range's first vertex (null: not used), and the
-// range's length.
-struct RunStreams {
-  const float* position[3] = {};
-  const float* normal[3] = {};
-  const float* texcoord[2] = {};
-  const uint8_t* index_u8[kernels::kMaxInfluences] = {};
-  const uint16_t* index_u16[kernels::kMaxInfluences] = {};
-  const float* weight[kernels::kMaxInfluences] = {};
-  float* out_position[3] = {};
-  float* out_clip[4] = {};
-  float* out_normal[3] = {};
-  float* out_texcoord[4] = {};
-  size_t count = 0;
-};
-
 // Vertices per block when a shading stage follows the transform: the intermediate arrays (P_c
 // and N_c, 12 KiB) stay in L1 between the two.
 inline constexpr size_t kBlockVertices = 512;
 
-// Runs every stage of `pipeline` over `streams.count` vertices. Reads exactly elements
-// [0, count) of each non-null input and writes exactly those of each non-null output.
-void runPipeline(const Pipeline& pipeline, const kernels::FrameData& frame,
-                 const RunStreams& streams);
+// Runs every stage of `pipeline` over vertices [first, first + count) of streams that bind()
+// accepted. Reads exactly those elements of each non-null input and writes exactly those of
+// each non-null output.
+void runPipeline(const Pipeline& pipeline, const kernels::FrameData& frame, const InputStreams& in,
+                 const OutputStreams& out, size_t first, size_t count);
 
 }  // namespace vertexpipe::detail

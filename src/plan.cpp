@@ -665,17 +665,6 @@ Status Plan::bind(const InputStreams& in, const OutputStreams& out, size_t verte
   return kOkStatus;
 }
 
-namespace {
-
-template <class T, class U, size_t N>
-void offsetStreams(const Stream<T> (&streams)[N], size_t first, U* (&pointers)[N]) {
-  for (size_t c = 0; c < N; ++c) {
-    pointers[c] = streams[c].data == nullptr ? nullptr : streams[c].data + first;
-  }
-}
-
-}  // namespace
-
 Status Plan::run(const Binding& binding, size_t first, size_t count) const {
   if (impl_ == nullptr) return fail(ErrorCode::kPlanNotReady, "plan", "create() has not succeeded");
   if (binding.plan_id != impl_->id) {
@@ -694,23 +683,8 @@ Status Plan::run(const Binding& binding, size_t first, size_t count) const {
   }
   if (count == 0) return kOkStatus;
 
-  detail::RunStreams streams;
-  const InputStreams& in = binding.in;
-  const OutputStreams& out = binding.out;
-  offsetStreams(in.position, first, streams.position);
-  offsetStreams(in.normal, first, streams.normal);
-  offsetStreams(in.texcoord, first, streams.texcoord);
-  offsetStreams(in.bone_index_u8, first, streams.index_u8);
-  offsetStreams(in.bone_index_u16, first, streams.index_u16);
-  offsetStreams(in.weight, first, streams.weight);
-  offsetStreams(out.position, first, streams.out_position);
-  offsetStreams(out.clip, first, streams.out_clip);
-  offsetStreams(out.normal, first, streams.out_normal);
-  offsetStreams(out.texcoord, first, streams.out_texcoord);
-  streams.count = count;
-
   ScopedMxcsr fp_state(impl_->flush_denormals);
-  detail::runPipeline(impl_->pipeline, impl_->frame, streams);
+  detail::runPipeline(impl_->pipeline, impl_->frame, binding.in, binding.out, first, count);
   return kOkStatus;
 }
 
