@@ -173,15 +173,7 @@ std::string CaseStreams::create(const BenchMesh& mesh, const SceneDesc& scene,
     for (int c = 0; c < 4 && ok; ++c) ok = allocate(group[c]);
   if (!error.empty()) return error;
   if (!ok) return "out of memory for the separate streams";
-  auto view = [](const auto* from, auto* into, int count) {
-    for (int c = 0; c < count; ++c) into[c] = {from[c].data, from[c].size};
-  };
-  view(to.position, in_.position, 3);
-  view(to.normal, in_.normal, 3);
-  view(to.texcoord, in_.texcoord, 2);
-  view(to.bone_index_u8, in_.bone_index_u8, 4);
-  view(to.bone_index_u16, in_.bone_index_u16, 4);
-  view(to.weight, in_.weight, 4);
+  in_ = readOnly(to);
   out_ = out;
   return {};
 }

@@ -197,18 +197,20 @@ Status MeshBuffers::copyInputs(const InputStreams& source) {
   return Status{};
 }
 
-InputStreams MeshBuffers::inputs() const {
+InputStreams readOnly(const WritableInputStreams& streams) {
   InputStreams r;
   auto view = [](const auto* from, auto* to, int count) {
     for (int c = 0; c < count; ++c) to[c] = {from[c].data, from[c].size};
   };
-  view(in_.position, r.position, 3);
-  view(in_.normal, r.normal, 3);
-  view(in_.texcoord, r.texcoord, 2);
-  view(in_.bone_index_u8, r.bone_index_u8, 4);
-  view(in_.bone_index_u16, r.bone_index_u16, 4);
-  view(in_.weight, r.weight, 4);
+  view(streams.position, r.position, 3);
+  view(streams.normal, r.normal, 3);
+  view(streams.texcoord, r.texcoord, 2);
+  view(streams.bone_index_u8, r.bone_index_u8, 4);
+  view(streams.bone_index_u16, r.bone_index_u16, 4);
+  view(streams.weight, r.weight, 4);
   return r;
 }
+
+InputStreams MeshBuffers::inputs() const { return readOnly(in_); }
 
 }  // namespace vertexpipe

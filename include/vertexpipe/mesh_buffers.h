@@ -51,6 +51,9 @@ struct WritableInputStreams {
   Stream<float> weight[4];
 };
 
+// The same streams, read-only, as Plan::bind() takes them.
+VERTEXPIPE_API InputStreams readOnly(const WritableInputStreams& streams);
+
 class VERTEXPIPE_API MeshBuffers {
  public:
   MeshBuffers() = default;  // empty: every stream empty, vertexCount() 0
