@@ -68,8 +68,8 @@ CpuFeatures detect() {
   // the opmask and ZMM) registers on a context switch; the instructions alone are not enough.
   if (!bit(l1.ecx, 27) || max_leaf < 7) return f;
   const uint64_t xcr0 = readXcr0();
-  constexpr uint64_t kYmmState = 0x6;           // XMM | YMM
-  constexpr uint64_t kZmmState = 0xE0 | 0x6;    // opmask | ZMM_Hi256 | Hi16_ZMM, plus YMM
+  constexpr uint64_t kYmmState = 0x6;         // XMM | YMM
+  constexpr uint64_t kZmmState = 0xE0 | 0x6;  // opmask | ZMM_Hi256 | Hi16_ZMM, plus YMM
   const CpuidRegs l7 = cpuid(7, 0);
   const bool avx = bit(l1.ecx, 28);
   const bool fma = bit(l1.ecx, 12);

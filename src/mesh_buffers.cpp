@@ -11,7 +11,6 @@
 #include <utility>
 
 #include "plan_streams.h"
-#include "stream_rules.h"
 
 namespace vertexpipe {
 namespace {
@@ -30,8 +29,7 @@ constexpr size_t kMaxStreams = 3 + 3 + 2 + 4 + 4 + 4 + 3 + 4 + 3 + 4;
 // Calls f(stream) for every stream `need` marks, inputs then outputs, each group in the order
 // of its struct: the order that numbers the streams for the stagger.
 template <class F>
-void forEachNeeded(const detail::StreamNeeds& need, WritableInputStreams& in, OutputStreams& out,
-                   F&& f) {
+void forEachNeeded(const StreamSet& need, WritableInputStreams& in, OutputStreams& out, F&& f) {
   auto group = [&f](auto* streams, const bool* needed, int count) {
     for (int c = 0; c < count; ++c) {
       if (needed[c]) f(streams[c]);
@@ -140,7 +138,7 @@ void MeshBuffers::release() {
 Status MeshBuffers::create(const SceneDesc& scene, size_t vertex_count, MeshBuffers* out) {
   if (out == nullptr) return fail(ErrorCode::kInvalidScene, "out", "null MeshBuffers pointer");
   if (Status s = detail::validateScene(scene); !s) return s;
-  const detail::StreamNeeds need = detail::streamNeeds(scene);
+  const StreamSet need = requiredStreams(scene);
 
   MeshBuffers made;
   Layout layout;

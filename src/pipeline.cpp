@@ -4,7 +4,13 @@
 #include "pipeline.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstring>
+
+#if defined(__SSE2__) || defined(_M_X64)
+#include <emmintrin.h>
+#define VERTEXPIPE_HAVE_STREAMING_STORES 1
+#endif
 
 namespace vertexpipe::detail {
 
@@ -80,6 +86,10 @@ Pipeline makePipeline(const kernels::StageTable& table, const StageKey& key,
   if (scene.handedness == Handedness::kRight) p.flags |= kernels::kFlagRightHanded;
   if (scene.projected && scene.divide_per_vertex) p.flags |= kernels::kFlagDividePerVertex;
   if ((scene.outputs & kOutputNormal) != 0) p.flags |= kernels::kFlagWriteNormal;
+  for (int c = 0; c < kernels::kMaxGroupComponents; ++c) {
+    p.unpack[c] = table.unpack[c];
+    p.pack[c] = table.pack[c];
+  }
   return p;
 }
 
@@ -91,13 +101,196 @@ struct BlockScratch {
   alignas(64) float camera_normal[3][kBlockVertices];
 };
 
+// ---------------------------------------------------------------------------------------------
+// Strided streams: grouped once per run, unpacked into and packed from packed block arrays.
+
+constexpr size_t kSB = kStridedBlockVertices;
+
+// Packed copies of a block's strided streams, and the outputs waiting to be packed.
+struct StridedScratch {
+  alignas(64) float position[3][kSB], normal[3][kSB], texcoord[2][kSB];
+  alignas(64) float weight[kernels::kMaxInfluences][kSB];
+  alignas(64) float out_clip[4][kSB], out_texcoord[4][kSB];
+  alignas(64) uint16_t index_u16[kernels::kMaxInfluences][kSB];
+  alignas(64) uint8_t index_u8[kernels::kMaxInfluences][kSB];
+};
+
+// Up to 4 float components of one attribute, side by side in every vertex.
+struct FloatGroup {
+  char* base = nullptr;  // component 0 of vertex 0
+  size_t stride = 0;
+  int components = 0;
+  size_t wide_vertices = 0;  // vertices whose 16-byte load stays within the streams (inputs)
+  float* packed[kernels::kMaxGroupComponents] = {};  // their block arrays
+};
+
+// A strided integer stream (bone indices): unpacked element by element, 1-2 bytes per vertex.
+struct IndexStream {
+  const char* base = nullptr;
+  size_t stride = 0;
+  size_t bytes = 0;  // 1 or 2
+  void* packed = nullptr;
+};
+
+constexpr int kMaxGroups = 3 + 3 + 2 + 4 + 3 + 4 + 3 + 4;
+
+struct StridedLayout {
+  FloatGroup inputs[kMaxGroups];
+  int input_groups = 0;
+  IndexStream indices[kernels::kMaxInfluences];
+  int index_streams = 0;
+  FloatGroup outputs[kMaxGroups];
+  int output_groups = 0;
+  // The packed stand-ins the stages read and write instead of the strided streams.
+  InputStreams in;
+  OutputStreams out;
+};
+
+// Groups the strided streams of one attribute (n components; the empty ones are not used) and
+// points the stand-in streams at the block arrays. Component c joins the group before it when
+// it has the same stride and starts 4 bytes after its predecessor.
+template <class T, size_t kLength>
+void groupAttribute(const Stream<T>* streams, int n, float (*arrays)[kLength], Stream<T>* stand_in,
+                    FloatGroup* groups, int* group_count, bool input) {
+  FloatGroup* open = nullptr;
+  for (int c = 0; c < n; ++c) {
+    const Stream<T>& s = streams[c];
+    if (s.data == nullptr || packed(s)) {
+      open = nullptr;
+      continue;
+    }
+    char* at = const_cast<char*>(reinterpret_cast<const char*>(s.data));
+    const bool joins = open != nullptr && open->stride == s.stride &&
+                       open->components < kernels::kMaxGroupComponents &&
+                       open->base + 4 * open->components == at;
+    if (!joins) {
+      open = &groups[(*group_count)++];
+      *open = FloatGroup{};
+      open->base = at;
+      open->stride = s.stride;
+    }
+    open->packed[open->components++] = arrays[c];
+    stand_in[c] = {arrays[c], kSB};
+    if (input) {
+      // The group's readable bytes end with its last component of the streams' last vertex
+      // (the shortest stream, bind() checked each holds vertex_count elements).
+      size_t size = s.size;
+      for (int k = 0; k < open->components; ++k) size = std::min(size, streams[c - k].size);
+      const size_t end = (size - 1) * open->stride + 4 * static_cast<size_t>(open->components);
+      open->wide_vertices = end < 16 ? 0 : (end - 16) / open->stride + 1;
+    }
+  }
+}
+
+template <class T>
+void groupIndices(const Stream<const T>* streams, T (*arrays)[kSB], Stream<const T>* stand_in,
+                  StridedLayout* layout) {
+  for (int j = 0; j < kernels::kMaxInfluences; ++j) {
+    const Stream<const T>& s = streams[j];
+    if (s.data == nullptr || packed(s)) continue;
+    layout->indices[layout->index_streams++] = {reinterpret_cast<const char*>(s.data), s.stride,
+                                                sizeof(T), arrays[j]};
+    stand_in[j] = {arrays[j], kSB};
+  }
+}
+
+bool anyStrided(const Binding& b) {
+  bool strided = false;
+  auto check = [&](const auto& streams) {
+    for (const auto& s : streams) strided |= s.data != nullptr && !packed(s);
+  };
+  check(b.in.position), check(b.in.normal), check(b.in.texcoord), check(b.in.bone_index_u8);
+  check(b.in.bone_index_u16), check(b.in.weight);
+  check(b.out.position), check(b.out.clip), check(b.out.normal), check(b.out.texcoord);
+  return strided;
+}
+
+// The layout of a binding with at least one strided stream. P_c and N_c go to the block
+// scratch when their outputs are strided (the stages write them there anyway).
+void stridedLayout(const Binding& b, StridedScratch& s, BlockScratch& blocks,
+                   StridedLayout* layout) {
+  layout->in = b.in;
+  layout->out = b.out;
+  FloatGroup* in = layout->inputs;
+  int* in_count = &layout->input_groups;
+  groupAttribute(b.in.position, 3, s.position, layout->in.position, in, in_count, true);
+  groupAttribute(b.in.normal, 3, s.normal, layout->in.normal, in, in_count, true);
+  groupAttribute(b.in.texcoord, 2, s.texcoord, layout->in.texcoord, in, in_count, true);
+  groupAttribute(b.in.weight, 4, s.weight, layout->in.weight, in, in_count, true);
+  groupIndices(b.in.bone_index_u8, s.index_u8, layout->in.bone_index_u8, layout);
+  groupIndices(b.in.bone_index_u16, s.index_u16, layout->in.bone_index_u16, layout);
+  FloatGroup* out = layout->outputs;
+  int* out_count = &layout->output_groups;
+  groupAttribute(b.out.position, 3, blocks.camera_position, layout->out.position, out, out_count,
+                 false);
+  groupAttribute(b.out.clip, 4, s.out_clip, layout->out.clip, out, out_count, false);
+  groupAttribute(b.out.normal, 3, blocks.camera_normal, layout->out.normal, out, out_count, false);
+  groupAttribute(b.out.texcoord, 4, s.out_texcoord, layout->out.texcoord, out, out_count, false);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Write-once outputs: blocks are packed into a staging buffer laid out like the destination
+// (same offset within a cache line), and every whole line is copied out with non-temporal
+// stores, in address order; the partial line at the end of a block waits for the next block.
+
+constexpr size_t kLine = 64;
+
+struct WholeLineWriter {
+  alignas(64) char staging[kLine + kSB * 64];  // a vertex of whole-line outputs is <= 56 bytes
+  char* dest = nullptr;                        // destination of staging[offset]
+  size_t offset = 0;                           // where the bytes not yet written start (< kLine)
+  size_t filled = 0;                           // bytes staged past `offset`
+
+  void begin(char* destination) {
+    dest = destination;
+    offset = reinterpret_cast<uintptr_t>(destination) % kLine;
+    filled = 0;
+  }
+  char* stage() { return staging + offset + filled; }
+
+  // Writes out every whole line staged so far; keeps the last partial one. Only the range's
+  // first line can start before the range (dest unaligned): ordinary stores for its part.
+  void drain() {
+    char* from = staging + offset;
+    size_t bytes = filled;
+    if (offset != 0) {
+      const size_t head = std::min(bytes, kLine - offset);
+      std::memcpy(dest, from, head);
+      from += head, dest += head, bytes -= head;
+    }
+    const size_t lines = bytes / kLine;
+#if defined(VERTEXPIPE_HAVE_STREAMING_STORES)
+    for (size_t i = 0; i < lines * kLine; i += 16) {
+      const __m128i v = _mm_load_si128(reinterpret_cast<const __m128i*>(from + i));
+      _mm_stream_si128(reinterpret_cast<__m128i*>(dest + i), v);
+    }
+#else
+    std::memcpy(dest, from, lines * kLine);
+#endif
+    from += lines * kLine, dest += lines * kLine, bytes -= lines * kLine;
+    std::memmove(staging + (reinterpret_cast<uintptr_t>(dest) % kLine), from, bytes);
+    offset = reinterpret_cast<uintptr_t>(dest) % kLine;
+    filled = bytes;
+  }
+  // The last partial line, with ordinary stores, and the fence that orders the streaming
+  // stores before whatever the caller does next (a GPU submit, another thread's read).
+  void finish() {
+    std::memcpy(dest, staging + offset, filled);
+#if defined(VERTEXPIPE_HAVE_STREAMING_STORES)
+    _mm_sfence();
+#endif
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
+
 template <class T, size_t N>
 void offsetInto(const Stream<T> (&from)[N], size_t first, T* (&to)[N]) {
   for (size_t c = 0; c < N; ++c) to[c] = from[c].data == nullptr ? nullptr : from[c].data + first;
 }
 
-// The block [first, first + count): inputs and outputs offset into the caller's streams,
-// P_c and N_c written straight into the output streams when the scene outputs them (the shading
+// The block [first, first + count) of packed streams: inputs and outputs offset into them, P_c
+// and N_c written straight into the output streams when the scene outputs them (the shading
 // stage reads them back from there, still in L1), else into the scratch.
 kernels::BlockArgs blockArgs(const Pipeline& p, const InputStreams& in, const OutputStreams& out,
                              BlockScratch& scratch, size_t first, size_t count) {
@@ -136,6 +329,11 @@ void runStages(const Pipeline& p, const kernels::FrameData& frame, const kernels
 
 inline constexpr size_t kMaxWidth = 16;
 
+template <class T>
+const char* elementAt(const Stream<T>& s, size_t i) {
+  return reinterpret_cast<const char*>(s.data) + i * strideOf(s);
+}
+
 // The last count % width vertices: their inputs are copied into a zeroed lane group, the
 // stages run on it as on any block, and only the valid results are copied out. Padding lanes
 // read index 0 and weight 0 (finite values) and their results are dropped.
@@ -154,7 +352,9 @@ void runTail(const Pipeline& p, const kernels::FrameData& frame, const InputStre
   auto copyIn = [&](const auto* from, auto* to, auto(*buffer)[kMaxWidth], int n) {
     for (int c = 0; c < n; ++c) {
       if (from[c].data == nullptr) continue;
-      std::memcpy(buffer[c], from[c].data + first, valid * sizeof(buffer[c][0]));
+      for (size_t i = 0; i < valid; ++i) {
+        std::memcpy(&buffer[c][i], elementAt(from[c], first + i), sizeof(buffer[c][i]));
+      }
       to[c] = {buffer[c], kMaxWidth};
     }
   };
@@ -178,7 +378,10 @@ void runTail(const Pipeline& p, const kernels::FrameData& frame, const InputStre
             blockArgs(p, padded_in, padded_out, scratch, 0, static_cast<size_t>(p.width)));
   auto copyOut = [&](const Stream<float>* to, const float(*buffer)[kMaxWidth], int n) {
     for (int c = 0; c < n; ++c) {
-      if (to[c].data != nullptr) std::memcpy(to[c].data + first, buffer[c], valid * sizeof(float));
+      if (to[c].data == nullptr) continue;
+      for (size_t i = 0; i < valid; ++i) {
+        std::memcpy(const_cast<char*>(elementAt(to[c], first + i)), &buffer[c][i], sizeof(float));
+      }
     }
   };
   copyOut(out.position, tail.out_position, 3);
@@ -187,12 +390,126 @@ void runTail(const Pipeline& p, const kernels::FrameData& frame, const InputStre
   copyOut(out.texcoord, tail.out_texcoord, 4);
 }
 
+void unpackBlock(const Pipeline& p, const StridedLayout& layout, size_t first, size_t count) {
+  for (int g = 0; g < layout.input_groups; ++g) {
+    const FloatGroup& group = layout.inputs[g];
+    const size_t wide = group.wide_vertices > first ? group.wide_vertices - first : 0;
+    p.unpack[group.components - 1](group.base + first * group.stride, group.stride, count, wide,
+                                   group.packed);
+  }
+  for (int j = 0; j < layout.index_streams; ++j) {
+    const IndexStream& s = layout.indices[j];
+    const char* from = s.base + first * s.stride;
+    char* to = static_cast<char*>(s.packed);
+    for (size_t i = 0; i < count; ++i) std::memcpy(to + i * s.bytes, from + i * s.stride, s.bytes);
+  }
+}
+
+// Packs the block's outputs to the destination, or into `lines`' staging where the outputs
+// go out as whole lines (its staging vertex 0 stands for the block's first vertex).
+void packBlock(const Pipeline& p, const StridedLayout& layout, size_t first, size_t count,
+               char* vertex_base, char* staging) {
+  for (int g = 0; g < layout.output_groups; ++g) {
+    const FloatGroup& group = layout.outputs[g];
+    char* to = staging != nullptr ? staging + (group.base - vertex_base)
+                                  : group.base + first * group.stride;
+    p.pack[group.components - 1](group.packed, count, to, group.stride);
+  }
+}
+
+void runStrided(const Pipeline& p, const kernels::FrameData& frame, const Binding& binding,
+                size_t first, size_t count, BlockScratch& scratch) {
+  StridedScratch strided;
+  StridedLayout layout;
+  stridedLayout(binding, strided, scratch, &layout);
+  char* vertex_base = nullptr;
+  size_t vertex_stride = 0;
+  WholeLineWriter* lines = nullptr;
+  WholeLineWriter line_writer;
+  if (binding.whole_lines && wholeLineLayout(binding.out, &vertex_base, &vertex_stride)) {
+    lines = &line_writer;
+    lines->begin(vertex_base + first * vertex_stride);
+  }
+  const size_t width = static_cast<size_t>(p.width);
+  const size_t full = count - count % width;
+  for (size_t done = 0; done < full; done += kSB) {
+    const size_t n = std::min(kSB, full - done);
+    const size_t at = first + done;
+    unpackBlock(p, layout, at, n);
+    // Packed streams offset to the block; strided ones are the block arrays at 0.
+    InputStreams in = layout.in;
+    OutputStreams out = layout.out;
+    auto shift = [&](auto* streams, int c_count, const auto* original) {
+      for (int c = 0; c < c_count; ++c) {
+        if (streams[c].data != nullptr && packed(original[c])) streams[c].data += at;
+      }
+    };
+    shift(in.position, 3, binding.in.position), shift(in.normal, 3, binding.in.normal);
+    shift(in.texcoord, 2, binding.in.texcoord), shift(in.weight, 4, binding.in.weight);
+    shift(in.bone_index_u8, 4, binding.in.bone_index_u8);
+    shift(in.bone_index_u16, 4, binding.in.bone_index_u16);
+    shift(out.position, 3, binding.out.position), shift(out.clip, 4, binding.out.clip);
+    shift(out.normal, 3, binding.out.normal), shift(out.texcoord, 4, binding.out.texcoord);
+    runStages(p, frame, blockArgs(p, in, out, scratch, 0, n));
+    if (lines != nullptr) {
+      packBlock(p, layout, at, n, vertex_base, lines->stage());
+      lines->filled += n * vertex_stride;
+      lines->drain();
+    } else {
+      packBlock(p, layout, at, n, nullptr, nullptr);
+    }
+  }
+  if (lines != nullptr) {
+    lines->finish();
+  }
+  if (full < count) runTail(p, frame, binding.in, binding.out, first + full, count - full, scratch);
+}
+
 }  // namespace
 
-void runPipeline(const Pipeline& p, const kernels::FrameData& frame, const InputStreams& in,
-                 const OutputStreams& out, size_t first, size_t count) {
+bool wholeLineLayout(const OutputStreams& out, char** vertex, size_t* stride) {
+  if (out.memory != OutputStreams::Memory::kWriteOnce) return false;
+  char* lowest = nullptr;
+  size_t common_stride = 0, bytes = 0;
+  bool same_stride = true;
+  auto visit = [&](const Stream<float>* streams, int n) {
+    for (int c = 0; c < n; ++c) {
+      if (streams[c].data == nullptr) continue;
+      char* at = reinterpret_cast<char*>(streams[c].data);
+      if (lowest == nullptr || at < lowest) lowest = at;
+      const size_t s = strideOf(streams[c]);
+      if (common_stride == 0) common_stride = s;
+      same_stride &= s == common_stride;
+      bytes += sizeof(float);
+    }
+  };
+  visit(out.position, 3), visit(out.clip, 4), visit(out.normal, 3), visit(out.texcoord, 4);
+  // bind() rejected overlapping outputs, so elements of `bytes` in total that all lie within
+  // one stride of the lowest one tile it exactly when they add up to the stride.
+  if (lowest == nullptr || !same_stride || bytes != common_stride) return false;
+  bool within = true;
+  auto inside = [&](const Stream<float>* streams, int n) {
+    for (int c = 0; c < n; ++c) {
+      if (streams[c].data == nullptr) continue;
+      within &= reinterpret_cast<char*>(streams[c].data) + sizeof(float) <= lowest + common_stride;
+    }
+  };
+  inside(out.position, 3), inside(out.clip, 4), inside(out.normal, 3), inside(out.texcoord, 4);
+  if (!within) return false;
+  *vertex = lowest;
+  *stride = common_stride;
+  return true;
+}
+
+void runPipeline(const Pipeline& p, const kernels::FrameData& frame, const Binding& binding,
+                 size_t first, size_t count) {
   static_assert(kBlockVertices % kMaxWidth == 0, "blocks hold whole lane groups of every ISA");
+  static_assert(kStridedBlockVertices % kMaxWidth == 0, "strided blocks too");
   BlockScratch scratch;
+  if (anyStrided(binding)) {
+    runStrided(p, frame, binding, first, count, scratch);
+    return;
+  }
   const size_t width = static_cast<size_t>(p.width);
   const size_t full = count - count % width;
   // A transform alone writes only output streams: it needs no blocks, and their setup would be
@@ -200,9 +517,11 @@ void runPipeline(const Pipeline& p, const kernels::FrameData& frame, const Input
   const size_t block = p.shading != nullptr ? kBlockVertices : full;
   for (size_t done = 0; done < full; done += block) {
     const size_t n = std::min(block, full - done);
-    runStages(p, frame, blockArgs(p, in, out, scratch, first + done, n));
+    runStages(p, frame, blockArgs(p, binding.in, binding.out, scratch, first + done, n));
   }
-  if (full < count) runTail(p, frame, in, out, first + full, count - full, scratch);
+  if (full < count) {
+    runTail(p, frame, binding.in, binding.out, first + full, count - full, scratch);
+  }
 }
 
 }  // namespace vertexpipe::detail

@@ -33,6 +33,9 @@ struct Pipeline {
   StageKey key;
   kernels::StageFn transform = nullptr;
   kernels::StageFn shading = nullptr;
+  // The format stages of strided streams, by component count - 1 (always present).
+  kernels::UnpackFn unpack[kernels::kMaxGroupComponents] = {};
+  kernels::PackFn pack[kernels::kMaxGroupComponents] = {};
   uint32_t texcoord_count = 2;
   uint32_t flags = 0;  // kernels::CallFlags
 };
@@ -44,10 +47,29 @@ Pipeline makePipeline(const kernels::StageTable& table, const StageKey& key,
 // and N_c, 12 KiB) stay in L1 between the two.
 inline constexpr size_t kBlockVertices = 512;
 
-// Runs every stage of `pipeline` over vertices [first, first + count) of streams that bind()
-// accepted. Reads exactly those elements of each non-null input and writes exactly those of
-// each non-null output.
-void runPipeline(const Pipeline& pipeline, const kernels::FrameData& frame, const InputStreams& in,
-                 const OutputStreams& out, size_t first, size_t count);
+// Vertices per block when any stream is strided: the unpacked inputs and the outputs waiting
+// to be packed (about 14 KiB more) stay in L1 too.
+inline constexpr size_t kStridedBlockVertices = 128;
+
+// A stream's stride in bytes (0 means packed).
+template <class T>
+size_t strideOf(const Stream<T>& s) {
+  return s.stride == 0 ? sizeof(T) : s.stride;
+}
+template <class T>
+bool packed(const Stream<T>& s) {
+  return s.stride == 0 || s.stride == sizeof(T);
+}
+
+// Whether bind() sends the outputs of `out` (the streams the scene writes, others empty)
+// through the write-once path: out.memory asks for it and the streams tile one interleaved
+// vertex. Then *vertex and *stride are the first vertex's first byte and the vertex size.
+bool wholeLineLayout(const OutputStreams& out, char** vertex, size_t* stride);
+
+// Runs every stage of `pipeline` over vertices [first, first + count) of a binding bind()
+// accepted. Reads only within each input stream's readable bytes (vertexpipe.h) and writes
+// exactly the output elements of the range.
+void runPipeline(const Pipeline& pipeline, const kernels::FrameData& frame, const Binding& binding,
+                 size_t first, size_t count);
 
 }  // namespace vertexpipe::detail

@@ -16,7 +16,6 @@
 #include "kernels/stage_table.h"
 #include "pipeline.h"
 #include "plan_streams.h"
-#include "stream_rules.h"
 #include "vertexpipe/vertexpipe.h"
 
 #if defined(__SSE__) || defined(_M_X64)
@@ -84,8 +83,15 @@ struct StreamRef {
   const void* data;
   size_t size;
   size_t element_bytes;
+  size_t stride;  // bytes, 0 for packed
   const StreamName* name;
   bool needed;
+
+  size_t step() const { return stride == 0 ? element_bytes : stride; }
+  // One past the last byte of element vertex_count - 1 (vertex_count > 0, checked to fit).
+  uintptr_t end(size_t vertex_count) const {
+    return reinterpret_cast<uintptr_t>(data) + (vertex_count - 1) * step() + element_bytes;
+  }
 };
 
 constexpr size_t kMaxStreams = 3 + 3 + 2 + 4 + 4 + 4 + 3 + 4 + 3 + 4;
@@ -94,7 +100,7 @@ class StreamList {
  public:
   template <class T>
   void add(const Stream<T>& s, const StreamName& name, bool needed) {
-    refs_[count_++] = StreamRef{s.data, s.size, sizeof(T), &name, needed};
+    refs_[count_++] = StreamRef{s.data, s.size, sizeof(T), s.stride, &name, needed};
   }
   const StreamRef* begin() const { return refs_; }
   const StreamRef* end() const { return refs_ + count_; }
@@ -104,9 +110,9 @@ class StreamList {
   size_t count_ = 0;
 };
 
-// The streams the scene needs, from the one rule MeshBuffers uses too (stream_rules.h).
+// The streams the scene needs, from the one rule MeshBuffers uses too (stream_rules.cpp).
 void addInputs(const SceneDesc& scene, const InputStreams& in, StreamList* list) {
-  const detail::InputNeeds need = detail::streamNeeds(scene).in;
+  const StreamSet::Inputs need = requiredStreams(scene).in;
   for (int c = 0; c < 3; ++c) list->add(in.position[c], kInPosition[c], need.position[c]);
   for (int c = 0; c < 3; ++c) list->add(in.normal[c], kInNormal[c], need.normal[c]);
   for (int c = 0; c < 2; ++c) list->add(in.texcoord[c], kInTexcoord[c], need.texcoord[c]);
@@ -118,7 +124,7 @@ void addInputs(const SceneDesc& scene, const InputStreams& in, StreamList* list)
 }
 
 void addOutputs(const SceneDesc& scene, const OutputStreams& out, StreamList* list) {
-  const detail::OutputNeeds need = detail::streamNeeds(scene).out;
+  const StreamSet::Outputs need = requiredStreams(scene).out;
   for (int c = 0; c < 3; ++c) list->add(out.position[c], kOutPosition[c], need.position[c]);
   for (int c = 0; c < 4; ++c) list->add(out.clip[c], kOutClip[c], need.clip[c]);
   for (int c = 0; c < 3; ++c) list->add(out.normal[c], kOutNormal[c], need.normal[c]);
@@ -142,23 +148,36 @@ Status checkList(const StreamList& list, size_t vertex_count) {
       return fail(ErrorCode::kShortStream, s.name->field,
                   "stream holds fewer elements than the vertex count", s.size);
     }
-    // The kernel touches [data, data + vertex_count * element_bytes): that range must exist.
+    if (s.stride != 0 && (s.stride % s.element_bytes != 0)) {
+      return fail(ErrorCode::kInvalidStride, s.name->field,
+                  "stride is not a multiple of the element size (0 means packed)", s.stride);
+    }
+    // The library reads within [data, data + (size - 1) * stride + element_bytes): that range
+    // must exist.
     const uintptr_t begin = reinterpret_cast<uintptr_t>(s.data);
-    if (vertex_count > SIZE_MAX / s.element_bytes ||
-        begin > UINTPTR_MAX - vertex_count * s.element_bytes) {
+    const size_t elements = s.size;
+    if (elements > 0 && ((elements - 1) > (SIZE_MAX - s.element_bytes) / s.step() ||
+                         begin > UINTPTR_MAX - ((elements - 1) * s.step() + s.element_bytes))) {
       return fail(ErrorCode::kSizeOverflow, s.name->field,
-                  "vertex count times element size overflows the address space", vertex_count);
+                  "the stream's elements do not fit in the address space", elements);
     }
   }
   return kOkStatus;
 }
 
+// Whether an element of one stream shares a byte with an element of the other, among the
+// elements a run touches, [0, vertex_count). Streams with one stride interleave without
+// touching when their elements sit at different offsets within the stride; streams with
+// different strides count as overlapping wherever their spans do.
 bool overlaps(const StreamRef& a, const StreamRef& b, size_t vertex_count) {
   const uintptr_t a0 = reinterpret_cast<uintptr_t>(a.data);
   const uintptr_t b0 = reinterpret_cast<uintptr_t>(b.data);
-  const uintptr_t a1 = a0 + vertex_count * a.element_bytes;
-  const uintptr_t b1 = b0 + vertex_count * b.element_bytes;
-  return a0 < b1 && b0 < a1;
+  if (!(a0 < b.end(vertex_count) && b0 < a.end(vertex_count))) return false;
+  const size_t stride = a.step();
+  if (stride != b.step()) return true;
+  // Offsets within one stride: a's element covers [0, ea), b's [d, d + eb) modulo the stride.
+  const size_t d = (b0 >= a0 ? b0 - a0 : stride - (a0 - b0) % stride) % stride;
+  return d < a.element_bytes || d + b.element_bytes > stride;
 }
 
 // Every needed output against every needed input and every other needed output. Only the
@@ -440,21 +459,96 @@ Status checkStreams(const SceneDesc& scene, const InputStreams& in, const Output
 // ---------------------------------------------------------------------------------------------
 // Plan.
 
+namespace {
+
+// The palette layout a pose is prepared for: plans that agree on it can share poses.
+struct PaletteLayout {
+  uint32_t bone_count = 0;
+  NormalSource source = NormalSource::kNone;
+  NormalMatrixMode mode = NormalMatrixMode::kInverseTranspose;  // kInverseTranspose unless normals
+  bool operator==(const PaletteLayout& o) const {
+    return bone_count == o.bone_count && source == o.source && mode == o.mode;
+  }
+  int recordStride() const { return kernels::recordStride(source); }
+  size_t paletteFloats() const { return size_t{bone_count} * recordStride(); }
+};
+
+PaletteLayout paletteLayout(const SceneDesc& scene, const detail::StageKey& key) {
+  PaletteLayout layout;
+  layout.bone_count = scene.influences > 0 ? scene.bone_count : 0;
+  layout.source = key.normal_source;
+  if (key.normal_source != NormalSource::kNone) layout.mode = scene.normal_matrix;
+  return layout;
+}
+
+}  // namespace
+
+struct Pose::Impl {
+  kernels::FrameData frame;
+  float* palette = nullptr;  // 64-byte aligned, owned
+  size_t palette_floats = 0;
+  PaletteLayout layout;
+  bool ready = false;
+
+  ~Impl() { release(); }
+  void release() {
+    if (palette != nullptr) ::operator delete (palette, std::align_val_t{64});
+    palette = nullptr;
+    palette_floats = 0;
+  }
+};
+
+Pose::Pose() = default;
+Pose::~Pose() { delete impl_; }
+Pose::Pose(Pose&& other) noexcept : impl_(other.impl_) { other.impl_ = nullptr; }
+Pose& Pose::operator=(Pose&& other) noexcept {
+  if (this != &other) {
+    delete impl_;
+    impl_ = other.impl_;
+    other.impl_ = nullptr;
+  }
+  return *this;
+}
+bool Pose::ready() const { return impl_ != nullptr && impl_->ready; }
+
+namespace {
+
+// Gives `pose` storage for `layout`'s palette (allocating only if it has less). On failure the
+// pose is unchanged.
+Status reservePose(const PaletteLayout& layout, Pose::Impl** pose) {
+  if (*pose == nullptr) {
+    *pose = new (std::nothrow) Pose::Impl;
+    if (*pose == nullptr) return fail(ErrorCode::kOutOfMemory, "pose", "cannot allocate the pose");
+  }
+  Pose::Impl& p = **pose;
+  const size_t floats = layout.paletteFloats();
+  if (floats > p.palette_floats) {
+    auto* palette = static_cast<float*>(
+        ::operator new (floats * sizeof(float), std::align_val_t{64}, std::nothrow));
+    if (palette == nullptr) {
+      return fail(ErrorCode::kOutOfMemory, "scene.bone_count",
+                  "cannot allocate the palette storage", layout.bone_count);
+    }
+    // The records' padding is loaded by the wide lanes (and discarded): keep it defined.
+    std::memset(palette, 0, floats * sizeof(float));
+    p.release();
+    p.palette = palette;
+    p.palette_floats = floats;
+  }
+  return kOkStatus;
+}
+
+}  // namespace
+
 struct Plan::Impl {
   SceneDesc scene;
   Isa isa = Isa::kScalar;
   detail::Pipeline pipeline;
-  int record_stride = 0;  // floats between palette records
+  PaletteLayout layout;
   bool flush_denormals = false;
-  bool frame_ready = false;
   uint64_t id = 0;
-  float* palette = nullptr;  // bone_count records, 64-byte aligned, owned
-  kernels::FrameData frame;
+  Pose own_pose;  // setFrame() and run(binding, ...)
   char description[384] = {};
-
-  ~Impl() {
-    if (palette != nullptr) ::operator delete (palette, std::align_val_t{64});
-  }
 };
 
 Plan::Plan() = default;
@@ -584,30 +678,20 @@ Status Plan::create(const SceneDesc& scene, const PlanOptions& options, Plan* ou
 
   const detail::StageKey key = detail::stageKey(scene);
   const detail::Pipeline pipeline = detail::makePipeline(*detail::stageTable(isa), key, scene);
-  // Records carry the normal-matrix rows only where the transform reads them.
-  const int record_stride = kernels::recordStride(key.normal_source);
 
   Impl* impl = new (std::nothrow) Impl;
   if (impl == nullptr) return fail(ErrorCode::kOutOfMemory, "plan", "cannot allocate the plan");
-  if (scene.influences > 0) {
-    const size_t bytes = size_t{scene.bone_count} * record_stride * sizeof(float);
-    impl->palette = static_cast<float*>(::operator new (bytes, std::align_val_t{64}, std::nothrow));
-    if (impl->palette == nullptr) {
-      delete impl;
-      return fail(ErrorCode::kOutOfMemory, "scene.bone_count",
-                  "cannot allocate the palette storage", scene.bone_count);
-    }
-    // The records' padding is loaded by the wide lanes (and discarded): keep it defined.
-    std::memset(impl->palette, 0, bytes);
-  }
   impl->scene = scene;
   impl->isa = isa;
   impl->pipeline = pipeline;
-  impl->record_stride = record_stride;
+  impl->layout = paletteLayout(scene, key);
+  // The plan's own pose gets its storage now, so that setFrame() never allocates.
+  if (Status s = reservePose(impl->layout, &impl->own_pose.impl_); !s) {
+    delete impl;
+    return s;
+  }
   impl->flush_denormals =
       scene.precision == Precision::kFast || scene.precision == Precision::kRefined;
-  impl->frame.palette = impl->palette;
-  impl->frame.bone_count = scene.bone_count;
   impl->id = g_next_plan_id.fetch_add(1, std::memory_order_relaxed);
   describePlan(*impl, impl->description, sizeof(impl->description));
 
@@ -616,8 +700,9 @@ Status Plan::create(const SceneDesc& scene, const PlanOptions& options, Plan* ou
   return kOkStatus;
 }
 
-Status Plan::setFrame(const FrameConstants& frame) {
+Status Plan::prepare(const FrameConstants& frame, Pose* pose) const {
   if (impl_ == nullptr) return fail(ErrorCode::kPlanNotReady, "plan", "create() has not succeeded");
+  if (pose == nullptr) return fail(ErrorCode::kInvalidFrame, "pose", "null Pose pointer");
   const SceneDesc& scene = impl_->scene;
   if (scene.influences > 0) {
     if (frame.bones == nullptr) {
@@ -634,19 +719,31 @@ Status Plan::setFrame(const FrameConstants& frame) {
                   "palette given for a scene without skinning (influences == 0)", frame.bone_count);
     }
   }
+  const PaletteLayout& layout = impl_->layout;
+  if (Status s = reservePose(layout, &pose->impl_); !s) return s;
 
+  Pose::Impl& p = *pose->impl_;
   const Affine view = affineOf(frame.view);
-  kernels::FrameData& data = impl_->frame;
-  const bool normal_rows = impl_->pipeline.key.normal_source == NormalSource::kNormalMatrix;
+  kernels::FrameData& data = p.frame;
+  const bool normal_rows = layout.source == NormalSource::kNormalMatrix;
+  const int stride = layout.recordStride();
   for (size_t i = 0; i < frame.bone_count; ++i) {
-    writeRecord(multiply(view, affineOf(frame.bones[i])), scene.normal_matrix, normal_rows,
-                impl_->palette + i * impl_->record_stride);
+    writeRecord(multiply(view, affineOf(frame.bones[i])), layout.mode, normal_rows,
+                p.palette + i * stride);
   }
-  writeRecord(multiply(view, affineOf(frame.world)), scene.normal_matrix, true, data.model_view);
+  writeRecord(multiply(view, affineOf(frame.world)), layout.mode, true, data.model_view);
   writeRows(frame.projection, data.projection);
   writeRows(frame.texture, data.texture);
-  impl_->frame_ready = true;
+  data.palette = layout.bone_count > 0 ? p.palette : nullptr;
+  data.bone_count = layout.bone_count;
+  p.layout = layout;
+  p.ready = true;
   return kOkStatus;
+}
+
+Status Plan::setFrame(const FrameConstants& frame) {
+  if (impl_ == nullptr) return fail(ErrorCode::kPlanNotReady, "plan", "create() has not succeeded");
+  return prepare(frame, &impl_->own_pose);
 }
 
 Status Plan::bind(const InputStreams& in, const OutputStreams& out, size_t vertex_count,
@@ -661,11 +758,14 @@ Status Plan::bind(const InputStreams& in, const OutputStreams& out, size_t verte
   binding->in = in;
   binding->out = out;
   binding->vertex_count = vertex_count;
+  char* vertex = nullptr;
+  size_t stride = 0;
+  binding->whole_lines = detail::wholeLineLayout(out, &vertex, &stride);
   binding->plan_id = impl_->id;
   return kOkStatus;
 }
 
-Status Plan::run(const Binding& binding, size_t first, size_t count) const {
+Status Plan::run(const Pose& pose, const Binding& binding, size_t first, size_t count) const {
   if (impl_ == nullptr) return fail(ErrorCode::kPlanNotReady, "plan", "create() has not succeeded");
   if (binding.plan_id != impl_->id) {
     return fail(ErrorCode::kPlanNotReady, "binding.plan_id",
@@ -678,14 +778,26 @@ Status Plan::run(const Binding& binding, size_t first, size_t count) const {
     return fail(ErrorCode::kInvalidRange, "count", "first + count exceeds the bound vertex count",
                 count);
   }
-  if (!impl_->frame_ready) {
-    return fail(ErrorCode::kPlanNotReady, "plan", "setFrame() has not been called");
+  if (!pose.ready()) {
+    return fail(ErrorCode::kPlanNotReady, "pose",
+                &pose == &impl_->own_pose ? "setFrame() has not been called"
+                                          : "pose has not been prepared (Plan::prepare)");
+  }
+  if (!(pose.impl_->layout == impl_->layout)) {
+    return fail(ErrorCode::kInvalidFrame, "pose",
+                "pose was prepared for another palette layout (bone count or normal mode)",
+                pose.impl_->layout.bone_count);
   }
   if (count == 0) return kOkStatus;
 
   ScopedMxcsr fp_state(impl_->flush_denormals);
-  detail::runPipeline(impl_->pipeline, impl_->frame, binding.in, binding.out, first, count);
+  detail::runPipeline(impl_->pipeline, pose.impl_->frame, binding, first, count);
   return kOkStatus;
+}
+
+Status Plan::run(const Binding& binding, size_t first, size_t count) const {
+  if (impl_ == nullptr) return fail(ErrorCode::kPlanNotReady, "plan", "create() has not succeeded");
+  return run(impl_->own_pose, binding, first, count);
 }
 
 Status Plan::run(const InputStreams& in, const OutputStreams& out, size_t vertex_count) const {

@@ -36,10 +36,9 @@ Status scanSkinning(const SceneDesc& scene, const InputStreams& in, size_t verte
   const uint32_t stored = detail::storedWeights(scene);
   const bool implicit_last = scene.weight_mode == WeightMode::kImplicitLast;
   for (size_t v = 0; v < vertex_count && k > 0; ++v) {
-    const size_t bad_indices =
-        scene.index_type == IndexType::kU16
-            ? countOutOfRange(in.bone_index_u16, k, scene.bone_count, v)
-            : countOutOfRange(in.bone_index_u8, k, scene.bone_count, v);
+    const size_t bad_indices = scene.index_type == IndexType::kU16
+                                   ? countOutOfRange(in.bone_index_u16, k, scene.bone_count, v)
+                                   : countOutOfRange(in.bone_index_u8, k, scene.bone_count, v);
     size_t negative = 0, non_finite = 0;
     // Summed left to right in float, as the kernels form the implicit last weight.
     float sum = 0.0f;

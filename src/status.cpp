@@ -33,6 +33,8 @@ const char* errorCodeName(ErrorCode code) {
       return "plan-not-ready";
     case ErrorCode::kOutOfMemory:
       return "out-of-memory";
+    case ErrorCode::kInvalidStride:
+      return "invalid-stride";
   }
   return "unknown";
 }
@@ -53,8 +55,8 @@ const char* precisionName(Precision p) {
 
 bool parsePrecision(const char* name, Precision* out) {
   if (name == nullptr || out == nullptr) return false;
-  for (Precision p : {Precision::kFast, Precision::kRefined, Precision::kExact,
-                      Precision::kDeterministic}) {
+  for (Precision p :
+       {Precision::kFast, Precision::kRefined, Precision::kExact, Precision::kDeterministic}) {
     const char* candidate = precisionName(p);
     size_t i = 0;
     while (name[i] != '\0' && candidate[i] != '\0' &&

@@ -1,17 +1,19 @@
 // SPDX-License-Identifier: MIT
-#include "stream_rules.h"
-
+// Which streams a scene reads and writes: the one rule behind Plan::bind(), MeshBuffers, and
+// every tool, test and benchmark that sets up streams (requiredStreams() in vertexpipe.h).
 #include "pipeline.h"
 #include "plan_streams.h"
+#include "vertexpipe/vertexpipe.h"
 
-namespace vertexpipe::detail {
+namespace vertexpipe {
 
-StreamNeeds streamNeeds(const SceneDesc& scene) {
-  StreamNeeds need;
-  InputNeeds& in = need.in;
-  const bool normals = stageKey(scene).normal_source != kernels::NormalSource::kNone;
+StreamSet requiredStreams(const SceneDesc& scene) {
+  StreamSet need;
+  if (!detail::validateScene(scene)) return need;
+  StreamSet::Inputs& in = need.in;
+  const bool normals = detail::stageKey(scene).normal_source != kernels::NormalSource::kNone;
   const bool u16 = scene.index_type == IndexType::kU16;
-  const uint32_t weights = storedWeights(scene);
+  const uint32_t weights = detail::storedWeights(scene);
   for (int c = 0; c < 3; ++c) in.position[c] = true;
   for (int c = 0; c < 3; ++c) in.normal[c] = normals;
   for (int c = 0; c < 2; ++c) in.texcoord[c] = scene.texgen == TexGen::kPassThrough;
@@ -21,7 +23,7 @@ StreamNeeds streamNeeds(const SceneDesc& scene) {
     in.weight[j] = j < weights;
   }
 
-  OutputNeeds& out = need.out;
+  StreamSet::Outputs& out = need.out;
   const uint32_t o = scene.outputs;
   for (int c = 0; c < 3; ++c) out.position[c] = (o & kOutputPosition) != 0;
   for (int c = 0; c < 4; ++c) out.clip[c] = (o & kOutputClip) != 0;
@@ -32,4 +34,42 @@ StreamNeeds streamNeeds(const SceneDesc& scene) {
   return need;
 }
 
-}  // namespace vertexpipe::detail
+size_t streamNames(const StreamSet& streams, const char** names, size_t capacity) {
+  size_t count = 0;
+  auto visit = [&](const bool* flags, const char* const* labels, int n) {
+    for (int c = 0; c < n; ++c) {
+      if (!flags[c]) continue;
+      if (count < capacity && names != nullptr) names[count] = labels[c];
+      ++count;
+    }
+  };
+  static const char* const kInPosition[] = {"in.position[0]", "in.position[1]", "in.position[2]"};
+  static const char* const kInNormal[] = {"in.normal[0]", "in.normal[1]", "in.normal[2]"};
+  static const char* const kInTexcoord[] = {"in.texcoord[0]", "in.texcoord[1]"};
+  static const char* const kInIndexU8[] = {"in.bone_index_u8[0]", "in.bone_index_u8[1]",
+                                           "in.bone_index_u8[2]", "in.bone_index_u8[3]"};
+  static const char* const kInIndexU16[] = {"in.bone_index_u16[0]", "in.bone_index_u16[1]",
+                                            "in.bone_index_u16[2]", "in.bone_index_u16[3]"};
+  static const char* const kInWeight[] = {"in.weight[0]", "in.weight[1]", "in.weight[2]",
+                                          "in.weight[3]"};
+  static const char* const kOutPosition[] = {"out.position[0]", "out.position[1]",
+                                             "out.position[2]"};
+  static const char* const kOutClip[] = {"out.clip[0]", "out.clip[1]", "out.clip[2]",
+                                         "out.clip[3]"};
+  static const char* const kOutNormal[] = {"out.normal[0]", "out.normal[1]", "out.normal[2]"};
+  static const char* const kOutTexcoord[] = {"out.texcoord[0]", "out.texcoord[1]",
+                                             "out.texcoord[2]", "out.texcoord[3]"};
+  visit(streams.in.position, kInPosition, 3);
+  visit(streams.in.normal, kInNormal, 3);
+  visit(streams.in.texcoord, kInTexcoord, 2);
+  visit(streams.in.bone_index_u8, kInIndexU8, 4);
+  visit(streams.in.bone_index_u16, kInIndexU16, 4);
+  visit(streams.in.weight, kInWeight, 4);
+  visit(streams.out.position, kOutPosition, 3);
+  visit(streams.out.clip, kOutClip, 4);
+  visit(streams.out.normal, kOutNormal, 3);
+  visit(streams.out.texcoord, kOutTexcoord, 4);
+  return count;
+}
+
+}  // namespace vertexpipe

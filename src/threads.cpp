@@ -53,6 +53,7 @@ void allowStartupCpus() {}
 
 struct ParallelRun {
   const Plan* plan;
+  const Pose* pose;  // null: the plan's own pose
   const Binding* binding;
   size_t blocks;  // 64-vertex blocks in the mesh, the last one possibly partial
   size_t jobs;
@@ -64,7 +65,11 @@ struct ParallelRun {
     const size_t n = binding->vertex_count;
     const size_t first = std::min(n, (i * blocks / jobs) * kRangeAlignment);
     const size_t end = std::min(n, ((i + 1) * blocks / jobs) * kRangeAlignment);
-    results[i] = plan->run(*binding, first, end - first);
+    results[i] = run(first, end - first);
+  }
+  Status run(size_t first, size_t count) const {
+    return pose != nullptr ? plan->run(*pose, *binding, first, count)
+                           : plan->run(*binding, first, count);
   }
 
   static void entry(void* context, size_t i) {
@@ -104,17 +109,20 @@ void detail::setWorkerStartHook(WorkerStartHook hook) {
   g_worker_start_hook.store(hook, std::memory_order_release);
 }
 
-Status runParallel(const Plan& plan, const Binding& binding, size_t job_count, JobSubmitter submit,
-                   void* user) {
-  // An empty range runs every check of run() (plan ready, binding from this plan) without
-  // touching memory, so a bad call fails before any thread starts.
-  if (Status s = plan.run(binding, 0, 0); !s) return s;
+namespace {
+
+Status runParallelWith(const Plan& plan, const Pose* pose, const Binding& binding, size_t job_count,
+                       JobSubmitter submit, void* user) {
+  ParallelRun work{&plan, pose, &binding, 0, 0, nullptr};
+  // An empty range runs every check of run() (plan and pose ready, binding from this plan)
+  // without touching memory, so a bad call fails before any thread starts.
+  if (Status s = work.run(0, 0); !s) return s;
   const size_t n = binding.vertex_count;
   if (n == 0) return Status{};
   const size_t blocks = n / kRangeAlignment + (n % kRangeAlignment != 0 ? 1 : 0);
   // hardware_concurrency() may return 0; treat a job count of 0 as "no parallelism".
   const size_t jobs = std::clamp<size_t>(job_count, 1, blocks);
-  if (jobs == 1 && submit == nullptr) return plan.run(binding, 0, n);
+  if (jobs == 1 && submit == nullptr) return work.run(0, n);
 
   // A job the submitter never runs keeps this status, so a lost job cannot pass as success.
   const Status not_run{ErrorCode::kInvalidRange, "submit", "the submitter did not run every job",
@@ -125,7 +133,9 @@ Status runParallel(const Plan& plan, const Binding& binding, size_t job_count, J
   } catch (const std::bad_alloc&) {
     return Status{ErrorCode::kOutOfMemory, "job_count", "cannot allocate the job results", jobs};
   }
-  ParallelRun work{&plan, &binding, blocks, jobs, results.data()};
+  work.blocks = blocks;
+  work.jobs = jobs;
+  work.results = results.data();
   if (submit != nullptr) {
     submit(user, jobs, &ParallelRun::entry, &work);
   } else {
@@ -135,6 +145,18 @@ Status runParallel(const Plan& plan, const Binding& binding, size_t job_count, J
     if (!s) return s;
   }
   return Status{};
+}
+
+}  // namespace
+
+Status runParallel(const Plan& plan, const Pose& pose, const Binding& binding, size_t job_count,
+                   JobSubmitter submit, void* user) {
+  return runParallelWith(plan, &pose, binding, job_count, submit, user);
+}
+
+Status runParallel(const Plan& plan, const Binding& binding, size_t job_count, JobSubmitter submit,
+                   void* user) {
+  return runParallelWith(plan, nullptr, binding, job_count, submit, user);
 }
 
 }  // namespace vertexpipe

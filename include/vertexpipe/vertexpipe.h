@@ -11,17 +11,23 @@
 // docs/semantics.md fixes every formula, sign and edge case; this header is the contract.
 //
 // Usage: build a Plan once when a mesh is loaded (it validates the scene and picks the ISA and
-// the specialised kernel), give it the frame's matrices once per frame (setFrame), then run it
-// over the vertex buffers, whole or in ranges from several threads:
+// the specialised stages); it never changes afterwards. Each frame, prepare a Pose per instance
+// (the instance's palette and matrices, O(bones)) and run the plan over the vertex buffers with
+// it, whole or in ranges, from any number of threads:
 //
 //   vertexpipe::SceneDesc scene;                 // what this mesh needs
 //   scene.influences = 4;
 //   scene.texgen = vertexpipe::TexGen::kSphereMap;
 //   vertexpipe::Plan plan;
 //   if (vertexpipe::Status s = vertexpipe::Plan::create(scene, {}, &plan); !s) { log(s.message); }
-//   ...per frame...
-//   plan.setFrame(frame);                        // O(bones)
-//   plan.run(streams, vertex_count);             // or bind() once, then run(binding, first, n)
+//   vertexpipe::Binding mesh;                    // the streams, checked once
+//   plan.bind(in, out, vertex_count, &mesh);
+//   ...per frame, per instance...
+//   plan.prepare(frame, &pose);                  // O(bones)
+//   plan.run(pose, mesh, first, count);          // any mix of poses and disjoint output ranges
+//
+// One instance needs no Pose of its own: setFrame(frame) prepares the plan's built-in pose and
+// run(binding, first, count) uses it (that pose must not be prepared while a run reads it).
 //
 // Matrices. Every matrix is a glm::mat4: column vectors, M * v, column-major storage. The 16
 // floats of a Direct3D D3DMATRIX (row vectors, v * M, row-major storage) are the same 16 floats
@@ -32,12 +38,15 @@
 // Errors. Every call that can fail returns a Status. Nothing in the library throws on the
 // per-frame path, prints, or aborts; a failed call leaves the output buffers untouched.
 //
-// Threads. A Plan is immutable while run() executes: run() may be called concurrently on
-// disjoint vertex ranges. setFrame() must not run concurrently with run() on the same plan.
+// Threads. A Plan is immutable after create(); prepare() writes only the Pose it is given and
+// run() only the output ranges it is given, so both may be called concurrently on one plan with
+// any mix of poses and disjoint output ranges. Only the convenience pose is shared: setFrame()
+// must not run concurrently with a run() that uses it.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include <glm/mat4x4.hpp>
 
@@ -54,17 +63,18 @@ namespace vertexpipe {
 
 enum class ErrorCode : uint8_t {
   kOk = 0,
-  kNullStream,         // a stream the scene needs has a null pointer
-  kShortStream,        // a stream holds fewer elements than the vertex count
-  kUnexpectedStream,   // a stream was given that the scene does not use (usually a setup bug)
-  kAliasing,           // an output stream overlaps an input stream or another output
-  kInvalidScene,       // a SceneDesc field is out of range or inconsistent
-  kInvalidFrame,       // FrameConstants do not match the scene (palette size, null palette)
-  kInvalidRange,       // first + count exceeds the bound vertex count, or overflows
-  kSizeOverflow,       // a vertex count whose byte size does not fit in size_t
-  kIsaUnavailable,     // the requested ISA is not supported by this CPU/OS or not built
-  kPlanNotReady,       // run() before create() succeeded, or before the first setFrame()
-  kOutOfMemory,        // create() could not allocate the per-frame palette storage
+  kNullStream,        // a stream the scene needs has a null pointer
+  kShortStream,       // a stream holds fewer elements than the vertex count
+  kUnexpectedStream,  // a stream was given that the scene does not use (usually a setup bug)
+  kAliasing,          // an output stream overlaps an input stream or another output
+  kInvalidScene,      // a SceneDesc field is out of range or inconsistent
+  kInvalidFrame,      // FrameConstants do not match the scene (palette size, null palette)
+  kInvalidRange,      // first + count exceeds the bound vertex count, or overflows
+  kSizeOverflow,      // a vertex count whose byte size does not fit in size_t
+  kIsaUnavailable,    // the requested ISA is not supported by this CPU/OS or not built
+  kPlanNotReady,      // run() before create() succeeded, or with a pose not prepared for it
+  kOutOfMemory,       // create() or prepare() could not allocate the palette storage
+  kInvalidStride,     // a stream's stride is not a multiple of its element size
 };
 
 // Returned by value; converts to true on success. `field` names the offending field in C++
@@ -84,27 +94,41 @@ struct Status {
 VERTEXPIPE_API const char* errorCodeName(ErrorCode code);
 
 // ---------------------------------------------------------------------------------------------
-// Streams: structure of arrays, one contiguous float array per component.
+// Streams: one array per component, packed (structure of arrays, the fast path) or strided.
 //
-// A stream is a pointer and the number of elements it holds; the library never touches an
-// element at or past `size`, and only elements [first, first + count) of a run. Streams need
-// no alignment; 64-byte aligned streams avoid split cache lines and are slightly faster.
-// Where the streams start within their pages matters more on large meshes: MeshBuffers
-// (vertexpipe/mesh_buffers.h) allocates a scene's streams staggered in one block, and its
-// header says how to place streams you allocate yourself.
+// A stream is a pointer, the number of elements it holds, and the byte distance between
+// consecutive elements (0: the element size, a packed array). A stride lets interleaved
+// vertices go in and out directly: the streams of one vertex struct point at its members and
+// share its size as their stride, in any order (position[0..2] at offsetof(V, px) + 0/4/8...).
+// The stride must be a multiple of the element size. Element i occupies the bytes
+// [data + i * stride, data + i * stride + sizeof(T)); the library writes only the elements of
+// the range it runs, and reads only within [data, data + (size - 1) * stride + sizeof(T)): the
+// bytes between elements of an input stream (the rest of an interleaved vertex) may be loaded
+// and discarded, never written. Streams need no alignment; 64-byte aligned packed streams avoid
+// split cache lines and are slightly faster. Where packed streams start within their pages
+// matters on large meshes: MeshBuffers (vertexpipe/mesh_buffers.h) allocates a scene's streams
+// staggered in one block, and its header says how to place streams you allocate yourself.
 
 template <class T>
 struct Stream {
   T* data = nullptr;
-  size_t size = 0;  // elements, not bytes
+  size_t size = 0;    // elements, not bytes
+  size_t stride = 0;  // bytes from one element to the next; 0 means sizeof(T)
+
+  // Element i (i < size), for code that walks a stream element by element.
+  T& operator[](size_t i) const {
+    using Byte = std::conditional_t<std::is_const_v<T>, const unsigned char, unsigned char>;
+    return *reinterpret_cast<T*>(reinterpret_cast<Byte*>(data) +
+                                 i * (stride == 0 ? sizeof(T) : stride));
+  }
 };
 
 // Inputs. Which ones must be present depends on the scene (see SceneDesc); a stream the
 // scene does not use must be left empty (null, 0), so a missing setup step shows as an error.
 struct InputStreams {
-  Stream<const float> position[3];       // object space x, y, z. Always required.
-  Stream<const float> normal[3];         // object space; required when the scene needs normals
-  Stream<const float> texcoord[2];       // u, v; required for TexGen::kPassThrough only
+  Stream<const float> position[3];  // object space x, y, z. Always required.
+  Stream<const float> normal[3];    // object space; required when the scene needs normals
+  Stream<const float> texcoord[2];  // u, v; required for TexGen::kPassThrough only
   // Bone indices of influence j, for j < SceneDesc::influences; one of the two widths, as
   // SceneDesc::index_type says. An index >= the palette size is clamped to the last bone.
   Stream<const uint8_t> bone_index_u8[4];
@@ -123,6 +147,39 @@ struct OutputStreams {
   // Texture coordinate after the texture matrix: components 0..texcoord_count-1 are written
   // (Output::kTexcoord); the rest must be empty.
   Stream<float> texcoord[4];
+  // Where the outputs go: ordinary memory, or memory written once and never read.
+  enum class Memory : uint8_t {
+    kCached,  // ordinary stores, block by block
+    // A write-combined GPU upload buffer (or any destination the CPU will not read back): the
+    // library writes each output cache line once, whole, with non-temporal stores, in strictly
+    // increasing addresses, and fences before run() returns. That needs every byte of the
+    // vertex stride written by some output stream (one interleaved vertex with no gaps, all
+    // output streams sharing one stride) and is otherwise the kCached path; a range's first
+    // and last partial cache lines are written with ordinary stores. Binding::whole_lines
+    // says which path a binding takes.
+    kWriteOnce,
+  };
+  Memory memory = Memory::kCached;
+};
+
+// Which streams a scene reads and writes, one flag per stream, laid out like InputStreams and
+// OutputStreams. bind() requires exactly these: each present and long enough, every other one
+// empty. Names are those bind() reports: "in.position[0]", "out.texcoord[1]".
+struct StreamSet {
+  struct Inputs {
+    bool position[3] = {};
+    bool normal[3] = {};
+    bool texcoord[2] = {};
+    bool bone_index_u8[4] = {};
+    bool bone_index_u16[4] = {};
+    bool weight[4] = {};
+  } in;
+  struct Outputs {
+    bool position[3] = {};
+    bool clip[4] = {};
+    bool normal[3] = {};
+    bool texcoord[4] = {};
+  } out;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -215,6 +272,12 @@ struct SceneDesc {
   Precision precision = Precision::kRefined;
 };
 
+// The streams `scene` needs (all flags false if the scene is invalid: see Plan::create).
+VERTEXPIPE_API StreamSet requiredStreams(const SceneDesc& scene);
+// The bind() name of every flag set in `streams`, in InputStreams then OutputStreams order.
+// Writes at most `capacity` names to `names` (static strings) and returns how many are set.
+VERTEXPIPE_API size_t streamNames(const StreamSet& streams, const char** names, size_t capacity);
+
 // ---------------------------------------------------------------------------------------------
 // Per-frame constants.
 
@@ -251,13 +314,38 @@ VERTEXPIPE_API bool parsePrecision(const char* name, Precision* out);
 
 struct PlanOptions {
   Isa isa = Isa::kAuto;
-  // With isa == kAuto, the environment variable VERTEXPIPE_ISA (same names as parseIsa), if
-  // set and not empty, chooses the ISA instead; an unknown or unsupported name is an error.
-  bool honour_environment = true;
+  // Opt-in, for test and benchmark harnesses: with isa == kAuto, the environment variable
+  // VERTEXPIPE_ISA (same names as parseIsa), if set and not empty, chooses the ISA instead; an
+  // unknown or unsupported name is an error. Never applies to an explicit isa, and is off by
+  // default so that a shipped program's choice cannot be changed from its environment.
+  bool honour_environment = false;
 };
 
 // ---------------------------------------------------------------------------------------------
 // The plan.
+
+// One instance's per-frame state: the palette folded with the view (and its normal matrices),
+// the world, projection and texture matrices, prepared by Plan::prepare() and read by run().
+// Owns its 64-byte aligned storage, allocated by the first prepare() that needs it and reused
+// after. A pose prepared by one plan serves every plan with the same palette layout (the same
+// bone_count, normal_matrix and need for normals), e.g. the meshes of one character.
+class VERTEXPIPE_API Pose {
+ public:
+  Pose();
+  ~Pose();
+  Pose(Pose&&) noexcept;
+  Pose& operator=(Pose&&) noexcept;
+  Pose(const Pose&) = delete;
+  Pose& operator=(const Pose&) = delete;
+
+  bool ready() const;  // prepare() succeeded at least once
+
+  struct Impl;
+
+ private:
+  friend class Plan;
+  Impl* impl_ = nullptr;
+};
 
 // Streams checked once against a plan and a vertex count (see Plan::bind). Plain data; valid
 // as long as the buffers it points to are.
@@ -265,6 +353,9 @@ struct Binding {
   InputStreams in;
   OutputStreams out;
   size_t vertex_count = 0;
+  // out.memory is kWriteOnce and the outputs tile one interleaved vertex: run() writes whole
+  // cache lines with non-temporal stores (else ordinary stores).
+  bool whole_lines = false;
   uint64_t plan_id = 0;  // the plan that checked it; run() rejects another plan's binding
                          // (kPlanNotReady, field "binding.plan_id")
 };
@@ -284,7 +375,12 @@ class VERTEXPIPE_API Plan {
   static Status create(const SceneDesc& scene, const PlanOptions& options, Plan* out);
 
   // Folds the view into the palette, computes normal matrices in double precision and the
-  // texture-matrix rows. O(bone_count); allocates nothing. Call once per frame before run().
+  // texture-matrix rows, into `pose`. O(bone_count); allocates only when `pose` has no storage
+  // for this plan's palette layout yet (kOutOfMemory if that fails). Writes nothing but *pose:
+  // any number of poses may be prepared concurrently. On error *pose is unchanged.
+  Status prepare(const FrameConstants& frame, Pose* pose) const;
+
+  // prepare() into the plan's own pose, for the single-instance path run(binding, ...) below.
   Status setFrame(const FrameConstants& frame);
 
   // Checks every stream the scene needs (present, long enough, nothing extra, no overlap)
@@ -292,10 +388,14 @@ class VERTEXPIPE_API Plan {
   Status bind(const InputStreams& in, const OutputStreams& out, size_t vertex_count,
               Binding* binding) const;
 
-  // Processes vertices [first, first + count) of a bound mesh. Allocates nothing, locks nothing;
-  // safe concurrently on disjoint ranges. Saves the caller's MXCSR, sets the mode's FTZ/DAZ
+  // Processes vertices [first, first + count) of a bound mesh with a prepared pose. Allocates
+  // nothing, locks nothing, writes only the outputs of that range: safe concurrently for any
+  // mix of poses and disjoint output ranges. Saves the caller's MXCSR, sets the mode's FTZ/DAZ
   // (with round-to-nearest and every exception masked, so the caller's rounding mode or traps
   // never change a result) and restores it, sticky flags included, before returning.
+  Status run(const Pose& pose, const Binding& binding, size_t first, size_t count) const;
+
+  // run() with the pose of the last setFrame().
   Status run(const Binding& binding, size_t first, size_t count) const;
 
   // bind() and run() over the whole mesh in one call.
@@ -336,6 +436,10 @@ using JobSubmitter = void (*)(void* user, size_t job_count, void (*job)(void* co
 // numactl or a container gave the process. The calling thread keeps its own affinity. To
 // choose the CPUs (or to stay within CPUs narrowed after start-up), pass a submitter that runs
 // the jobs on threads of your own.
+VERTEXPIPE_API Status runParallel(const Plan& plan, const Pose& pose, const Binding& binding,
+                                  size_t job_count, JobSubmitter submit = nullptr,
+                                  void* user = nullptr);
+// runParallel() with the pose of the plan's last setFrame().
 VERTEXPIPE_API Status runParallel(const Plan& plan, const Binding& binding, size_t job_count,
                                   JobSubmitter submit = nullptr, void* user = nullptr);
 
@@ -345,10 +449,10 @@ VERTEXPIPE_API Status runParallel(const Plan& plan, const Binding& binding, size
 
 struct SkinningReport {
   size_t vertices = 0;
-  size_t out_of_range_indices = 0;  // indices >= bone_count (the kernel clamps them)
-  size_t negative_weights = 0;      // stored or implied weights below 0
-  size_t non_finite_weights = 0;    // NaN or Inf weights
-  size_t bad_weight_sums = 0;       // |sum - 1| > tolerance (explicit mode only)
+  size_t out_of_range_indices = 0;     // indices >= bone_count (the kernel clamps them)
+  size_t negative_weights = 0;         // stored or implied weights below 0
+  size_t non_finite_weights = 0;       // NaN or Inf weights
+  size_t bad_weight_sums = 0;          // |sum - 1| > tolerance (explicit mode only)
   size_t first_bad_vertex = SIZE_MAX;  // the first vertex counted above, or SIZE_MAX
   bool clean() const {
     return out_of_range_indices == 0 && negative_weights == 0 && non_finite_weights == 0 &&

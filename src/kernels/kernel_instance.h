@@ -8,6 +8,7 @@
 
 #ifdef VERTEXPIPE_KERNEL_PART
 #include VERTEXPIPE_KERNEL_LANE
+#include "kernels/stage_format.h"
 #include "kernels/stage_shading.h"
 #include "kernels/stage_transform.h"
 
@@ -63,10 +64,17 @@ constexpr void fillTexGens(ShadingSlice& slice, std::integer_sequence<int, kT...
   const auto precisions = std::make_integer_sequence<int, kPrecisions>{};
   ((fillShading<kT, 0>(slice, precisions), fillShading<kT, 1>(slice, precisions)), ...);
 }
+template <int... kC>
+constexpr void fillFormats(ShadingSlice& slice, std::integer_sequence<int, kC...>) {
+  ((slice.unpack[kC] = &FormatStage<Lane, kC + 1>::unpack,
+    slice.pack[kC] = &FormatStage<Lane, kC + 1>::pack),
+   ...);
+}
 constexpr ShadingSlice makeShadingSlice() {
   ShadingSlice slice{};
   slice.width = Lane::kWidth;
   fillTexGens(slice, std::make_integer_sequence<int, kTexGenStages>{});
+  fillFormats(slice, std::make_integer_sequence<int, kMaxGroupComponents>{});
   return slice;
 }
 
@@ -99,6 +107,10 @@ StageTable assembleTable() {
     for (int n = 0; n < 2; ++n) {
       for (int p = 0; p < kPrecisions; ++p) table.shading[t][n][p] = shading.fn[t][n][p];
     }
+  }
+  for (int c = 0; c < kMaxGroupComponents; ++c) {
+    table.unpack[c] = shading.unpack[c];
+    table.pack[c] = shading.pack[c];
   }
   return table;
 }

@@ -20,6 +20,8 @@ struct TransformSlice {
 struct ShadingSlice {
   int width;
   StageFn fn[kTexGenStages][2][kPrecisions];
+  UnpackFn unpack[kMaxGroupComponents];  // the format stages ride in the shading part
+  PackFn pack[kMaxGroupComponents];
 };
 
 template <int kInfluences>

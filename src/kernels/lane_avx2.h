@@ -141,6 +141,42 @@ struct Lane {
       rows[4 + q].v = _mm256_permute2f128_ps(u[q], u[4 + q], 0x31);
     });
   }
+
+  // Strided groups (stage_format.h): rows[c] = the float at base + l * stride + 4 c of lanes l,
+  // from one 16-byte load per lane (the caller guarantees all 16 bytes may be read).
+  template <int kComponents>
+  static void loadRows(const char* base, size_t stride, F* rows) {
+    staticFor<4>([&](auto l) {
+      rows[l] = loadHalves(reinterpret_cast<const float*>(base + l * stride),
+                           reinterpret_cast<const float*>(base + (l + 4) * stride));
+    });
+    transposeHalves(rows);
+  }
+  // The inverse, writing exactly kComponents floats per lane.
+  template <int kComponents>
+  static void storeRows(char* base, size_t stride, const F* components) {
+    F rows[4] = {components[0], kComponents > 1 ? components[1] : zero(),
+                 kComponents > 2 ? components[2] : zero(),
+                 kComponents > 3 ? components[3] : zero()};
+    transposeHalves(rows);  // its own inverse: rows[l] = [lane l | lane l + 4]
+    staticFor<4>([&](auto l) {
+      storeFirst<kComponents>(reinterpret_cast<float*>(base + l * stride),
+                              _mm256_castps256_ps128(rows[l].v));
+      storeFirst<kComponents>(reinterpret_cast<float*>(base + (l + 4) * stride),
+                              _mm256_extractf128_ps(rows[l].v, 1));
+    });
+  }
+  template <int kComponents>
+  static void storeFirst(float* p, __m128 v) {
+    if constexpr (kComponents == 4) {
+      _mm_storeu_ps(p, v);
+    } else if constexpr (kComponents == 1) {
+      _mm_store_ss(p, v);
+    } else {
+      _mm_storel_pi(reinterpret_cast<__m64*>(p), v);
+      if constexpr (kComponents == 3) _mm_store_ss(p + 2, _mm_movehl_ps(v, v));
+    }
+  }
 };
 
 }  // namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE

@@ -171,6 +171,55 @@ struct Lane {
       rows[12 + q].v = _mm512_shuffle_f32x4(v2, v4, 0xDD);
     });
   }
+
+  // Four 4x4 transposes side by side, one per 128-bit block; its own inverse.
+  [[gnu::always_inline]] static inline void transposeQuarters(F* rows) {
+    const __m512 t0 = _mm512_unpacklo_ps(rows[0].v, rows[1].v);
+    const __m512 t1 = _mm512_unpackhi_ps(rows[0].v, rows[1].v);
+    const __m512 t2 = _mm512_unpacklo_ps(rows[2].v, rows[3].v);
+    const __m512 t3 = _mm512_unpackhi_ps(rows[2].v, rows[3].v);
+    rows[0].v = _mm512_shuffle_ps(t0, t2, 0x44);
+    rows[1].v = _mm512_shuffle_ps(t0, t2, 0xEE);
+    rows[2].v = _mm512_shuffle_ps(t1, t3, 0x44);
+    rows[3].v = _mm512_shuffle_ps(t1, t3, 0xEE);
+  }
+
+  // Strided groups (stage_format.h): rows[c] = the float at base + l * stride + 4 c of lanes l,
+  // from one 16-byte load per lane (the caller guarantees all 16 bytes may be read). rows[l]
+  // first holds lanes l, l + 4, l + 8, l + 12 in its four blocks.
+  template <int kComponents>
+  static void loadRows(const char* base, size_t stride, F* rows) {
+    staticFor<4>([&](auto l) {
+      const auto at = [&](int lane) {
+        return _mm_loadu_ps(reinterpret_cast<const float*>(base + lane * stride));
+      };
+      __m512 v = _mm512_castps128_ps512(at(l));
+      v = _mm512_insertf32x4(v, at(l + 4), 1);
+      v = _mm512_insertf32x4(v, at(l + 8), 2);
+      rows[l].v = _mm512_insertf32x4(v, at(l + 12), 3);
+    });
+    transposeQuarters(rows);
+  }
+  // The inverse, writing exactly kComponents floats per lane.
+  template <int kComponents>
+  static void storeRows(char* base, size_t stride, const F* components) {
+    F rows[4] = {components[0], kComponents > 1 ? components[1] : zero(),
+                 kComponents > 2 ? components[2] : zero(),
+                 kComponents > 3 ? components[3] : zero()};
+    transposeQuarters(rows);
+    constexpr __mmask16 kMask = static_cast<__mmask16>((1u << kComponents) - 1);
+    staticFor<4>([&](auto l) {
+      staticFor<4>([&](auto block) {
+        const __m128 v = _mm512_extractf32x4_ps(rows[l].v, block);
+        float* p = reinterpret_cast<float*>(base + (l + 4 * block) * stride);
+        if constexpr (kComponents == 4) {
+          _mm_storeu_ps(p, v);
+        } else {
+          _mm512_mask_storeu_ps(p, kMask, _mm512_castps128_ps512(v));
+        }
+      });
+    });
+  }
 };
 
 }  // namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE

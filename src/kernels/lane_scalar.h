@@ -84,6 +84,18 @@ struct Lane {
   // rows[l] holds kWidth consecutive floats of lane l's record; afterwards rows[c] holds
   // component c of every lane. One lane: nothing to move.
   static void transposeSquare(F* /*rows*/) {}
+
+  // Strided groups (stage_format.h): one lane, so only the group's own floats are loaded and
+  // stored.
+  template <int kComponents>
+  static void loadRows(const char* base, size_t /*stride*/, F* rows) {
+    for (int c = 0; c < kComponents; ++c) std::memcpy(&rows[c].v, base + 4 * c, sizeof(float));
+  }
+  template <int kComponents>
+  static void storeRows(char* base, size_t /*stride*/, const F* components) {
+    for (int c = 0; c < kComponents; ++c)
+      std::memcpy(base + 4 * c, &components[c].v, sizeof(float));
+  }
 };
 
 }  // namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE

@@ -9,6 +9,8 @@
 
 #include <smmintrin.h>
 
+#include "kernels/static_for.h"
+
 namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 
 struct Lane {
@@ -82,6 +84,39 @@ struct Lane {
   // Always inlined: out of line, the rows would go through memory twice per block.
   [[gnu::always_inline]] static inline void transposeSquare(F* rows) {
     _MM_TRANSPOSE4_PS(rows[0].v, rows[1].v, rows[2].v, rows[3].v);
+  }
+
+  // Strided groups (stage_format.h): rows[c] = the float at base + l * stride + 4 c of lanes l,
+  // from one 16-byte load per lane (the caller guarantees all 16 bytes may be read).
+  template <int kComponents>
+  static void loadRows(const char* base, size_t stride, F* rows) {
+    staticFor<4>([&](auto l) {
+      rows[l].v = _mm_loadu_ps(reinterpret_cast<const float*>(base + l * stride));
+    });
+    transposeSquare(rows);
+  }
+  // The inverse, writing exactly kComponents floats per lane.
+  template <int kComponents>
+  static void storeRows(char* base, size_t stride, const F* components) {
+    F rows[4] = {components[0], kComponents > 1 ? components[1] : zero(),
+                 kComponents > 2 ? components[2] : zero(),
+                 kComponents > 3 ? components[3] : zero()};
+    transposeSquare(rows);
+    staticFor<4>([&](auto l) {
+      storeFirst<kComponents>(reinterpret_cast<float*>(base + l * stride), rows[l].v);
+    });
+  }
+  // The first kComponents floats of v at p.
+  template <int kComponents>
+  static void storeFirst(float* p, __m128 v) {
+    if constexpr (kComponents == 4) {
+      _mm_storeu_ps(p, v);
+    } else if constexpr (kComponents == 1) {
+      _mm_store_ss(p, v);
+    } else {
+      _mm_storel_pi(reinterpret_cast<__m64*>(p), v);
+      if constexpr (kComponents == 3) _mm_store_ss(p + 2, _mm_movehl_ps(v, v));
+    }
   }
 };
 

@@ -125,6 +125,19 @@ struct BlockArgs {
 
 using StageFn = void (*)(const FrameData& frame, const BlockArgs& block);
 
+// The format stages, for strided streams (an interleaved vertex). A group is the 1..4 float
+// components of one attribute that sit next to each other in every vertex: component c of
+// vertex i at base + i * stride + 4 c. Unpack copies `count` vertices of a group into one packed
+// array per component (the block scratch the other stages read); pack copies packed arrays into
+// a group, writing exactly 4 x components bytes per vertex. Unpack loads 16 bytes per vertex
+// for its first `wide_count` vertices (the caller's stream must hold them) and only the
+// group's own bytes after that. `count` is any number of vertices; the table holds one
+// function per component count (index components - 1).
+using UnpackFn = void (*)(const char* base, size_t stride, size_t count, size_t wide_count,
+                          float* const* components);
+using PackFn = void (*)(const float* const* components, size_t count, char* base, size_t stride);
+inline constexpr int kMaxGroupComponents = 4;
+
 // The stages one ISA provides. A variant that does not exist (influences 0 with bone records)
 // holds the one that does the same work; a lane type without FMA points both FMA slots at its
 // only variant, and a precision that changes nothing in a stage without a root at the exact one.
@@ -134,6 +147,8 @@ struct StageTable {
   int width;  // vertices per lane group: blocks are multiples of it
   StageFn transform[kMaxInfluences + 1][kNormalSources][2];
   StageFn shading[kTexGenStages][2][kPrecisions];  // [texgen][normalize][precision]
+  UnpackFn unpack[kMaxGroupComponents];
+  PackFn pack[kMaxGroupComponents];
 };
 
 // One getter per ISA translation unit. Only the ones built are defined: CMake sets

@@ -10,7 +10,7 @@ namespace {
 
 template <class T>
 Vec3<T> readVec3(const Stream<const float> (&streams)[3], size_t vertex) {
-  return Vec3<T>(streams[0].data[vertex], streams[1].data[vertex], streams[2].data[vertex]);
+  return Vec3<T>(streams[0][vertex], streams[1][vertex], streams[2][vertex]);
 }
 
 template <class T, int N>
@@ -72,7 +72,7 @@ void run(const SceneDesc& scene, const Frame<T>& frame, const InputStreams& in, 
     if (needs_texcoord) {
       Vec2<T> uv(0);
       if (scene.texgen == TexGen::kPassThrough) {
-        uv = Vec2<T>(in.texcoord[0].data[v], in.texcoord[1].data[v]);
+        uv = Vec2<T>(in.texcoord[0][v], in.texcoord[1][v]);
       }
       const Vec4<T> t = generateTexcoord(scene, p_c, n_c, uv);
       const Vec4<T> t_out = applyTextureMatrix(frame.texture, t, scene.texcoord_count,

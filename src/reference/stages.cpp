@@ -82,8 +82,8 @@ uint32_t clampBoneIndex(uint32_t index, size_t bone_count) {
 }
 
 uint32_t readBoneIndex(const SceneDesc& scene, const InputStreams& in, uint32_t j, size_t vertex) {
-  if (scene.index_type == IndexType::kU16) return in.bone_index_u16[j].data[vertex];
-  return in.bone_index_u8[j].data[vertex];
+  if (scene.index_type == IndexType::kU16) return in.bone_index_u16[j][vertex];
+  return in.bone_index_u8[j][vertex];
 }
 
 template <class T>
@@ -103,7 +103,7 @@ Influences<T> readInfluences(const SceneDesc& scene, const InputStreams& in, siz
   }
   const bool implicit_last = scene.weight_mode == WeightMode::kImplicitLast;
   const uint32_t stored = implicit_last && result.count > 0 ? result.count - 1 : result.count;
-  for (uint32_t j = 0; j < stored; ++j) result.weight[j] = T(in.weight[j].data[vertex]);
+  for (uint32_t j = 0; j < stored; ++j) result.weight[j] = T(in.weight[j][vertex]);
   if (implicit_last && result.count > 0) {
     result.weight[stored] = implicitLastWeight(result.weight, stored);
   }

@@ -146,8 +146,8 @@ std::vector<glm::mat4> makeBones(uint32_t count) {
   for (uint32_t i = 0; i < count; ++i) {
     const float a = 0.37f * static_cast<float>(i) + 0.1f;
     const glm::vec3 axis = glm::normalize(glm::vec3(std::sin(a), std::cos(2.0f * a), 0.5f));
-    glm::mat4 m = glm::translate(glm::mat4(1.0f), glm::vec3(0.1f * static_cast<float>(i % 5),
-                                                            -0.2f, 0.05f * static_cast<float>(i)));
+    glm::mat4 m = glm::translate(glm::mat4(1.0f), glm::vec3(0.1f * static_cast<float>(i % 5), -0.2f,
+                                                            0.05f * static_cast<float>(i)));
     m = glm::rotate(m, a, axis);
     bones[i] = glm::scale(m, glm::vec3(0.9f + 0.01f * static_cast<float>(i % 20)));
   }
@@ -164,7 +164,7 @@ FrameConstants makeFrame(const SceneDesc& scene, const std::vector<glm::mat4>& b
                         glm::vec3(0.0f, 1.0f, 0.0f));
   f.view = glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 0.0f, 6.0f));
   f.projection = glm::perspectiveLH_ZO(0.9f, 1.5f, 0.1f, 100.0f);
-  f.texture = glm::mat4(0.25f, 0.0f, 0.0f, 0.0f,  //
+  f.texture = glm::mat4(0.25f, 0.0f, 0.0f, 0.0f,   //
                         0.0f, -0.25f, 0.0f, 0.0f,  //
                         0.0f, 0.0f, 1.0f, 0.0f,    //
                         0.5f, 0.5f, 0.0f, 1.0f);

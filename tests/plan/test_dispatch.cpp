@@ -64,8 +64,8 @@ TEST(Names, IsaRoundTrip) {
 }
 
 TEST(Names, PrecisionRoundTrip) {
-  for (Precision p : {Precision::kFast, Precision::kRefined, Precision::kExact,
-                      Precision::kDeterministic}) {
+  for (Precision p :
+       {Precision::kFast, Precision::kRefined, Precision::kExact, Precision::kDeterministic}) {
     Precision parsed = Precision::kFast;
     ASSERT_TRUE(parsePrecision(precisionName(p), &parsed)) << precisionName(p);
     EXPECT_EQ(parsed, p);
@@ -80,7 +80,7 @@ TEST(Names, PrecisionRoundTrip) {
 
 TEST(Names, ErrorCodesAreDistinct) {
   std::set<std::string> seen;
-  for (int c = 0; c <= static_cast<int>(ErrorCode::kOutOfMemory); ++c) {
+  for (int c = 0; c <= static_cast<int>(ErrorCode::kInvalidStride); ++c) {
     const std::string name = errorCodeName(static_cast<ErrorCode>(c));
     EXPECT_NE(name, "unknown");
     EXPECT_TRUE(seen.insert(name).second) << name;
@@ -113,8 +113,8 @@ TEST_P(ForcedIsa, PlanRunsTheForcedIsaOrRefusesIt) {
     EXPECT_EQ(s.code, ErrorCode::kIsaUnavailable);
     EXPECT_STREQ(s.field, "options.isa");
     EXPECT_FALSE(plan.valid());
-    GTEST_SKIP() << "SKIPPED " << isaName(isa) << " (not built or not supported by this CPU): "
-                 << s.message;
+    GTEST_SKIP() << "SKIPPED " << isaName(isa)
+                 << " (not built or not supported by this CPU): " << s.message;
   }
   ASSERT_TRUE(s.ok()) << s.message;
   EXPECT_EQ(plan.isa(), isa);
@@ -127,11 +127,18 @@ TEST_P(ForcedIsa, PlanRunsTheForcedIsaOrRefusesIt) {
   EXPECT_EQ(again.isa(), isa);
 }
 
+// The environment is an opt-in for harnesses: a program that does not opt in keeps its choice.
+PlanOptions honouringEnvironment() {
+  PlanOptions options;
+  options.honour_environment = true;
+  return options;
+}
+
 TEST_P(ForcedIsa, ThroughTheEnvironment) {
   const Isa isa = GetParam();
   ScopedIsaEnv env(isaName(isa));
   Plan plan;
-  const Status s = Plan::create(plantest::fullScene(), {}, &plan);
+  const Status s = Plan::create(plantest::fullScene(), honouringEnvironment(), &plan);
   if (!isaSupported(isa)) {
     EXPECT_EQ(s.code, ErrorCode::kIsaUnavailable);
     EXPECT_STREQ(s.field, "VERTEXPIPE_ISA");
@@ -139,10 +146,8 @@ TEST_P(ForcedIsa, ThroughTheEnvironment) {
   }
   ASSERT_TRUE(s.ok()) << s.message;
   EXPECT_EQ(plan.isa(), isa);
-  // honour_environment = false picks the best ISA whatever the variable says.
-  PlanOptions ignore;
-  ignore.honour_environment = false;
-  ASSERT_TRUE(Plan::create(plantest::fullScene(), ignore, &plan));
+  // By default (honour_environment = false) kAuto picks the best ISA whatever the variable says.
+  ASSERT_TRUE(Plan::create(plantest::fullScene(), PlanOptions{}, &plan));
   EXPECT_EQ(plan.isa(), bestIsa());
 }
 
@@ -156,7 +161,7 @@ TEST(Dispatch, EnvironmentValues) {
   {
     ScopedIsaEnv env("avx9000");
     Plan plan;
-    const Status s = Plan::create(SceneDesc{}, {}, &plan);
+    const Status s = Plan::create(SceneDesc{}, honouringEnvironment(), &plan);
     EXPECT_EQ(s.code, ErrorCode::kIsaUnavailable);
     EXPECT_STREQ(s.field, "VERTEXPIPE_ISA");
     EXPECT_FALSE(plan.valid());
@@ -164,19 +169,19 @@ TEST(Dispatch, EnvironmentValues) {
   {
     ScopedIsaEnv env("");  // set but empty: as if unset
     Plan plan;
-    ASSERT_TRUE(Plan::create(SceneDesc{}, {}, &plan));
+    ASSERT_TRUE(Plan::create(SceneDesc{}, honouringEnvironment(), &plan));
     EXPECT_EQ(plan.isa(), bestIsa());
   }
   {
     ScopedIsaEnv env("auto");
     Plan plan;
-    ASSERT_TRUE(Plan::create(SceneDesc{}, {}, &plan));
+    ASSERT_TRUE(Plan::create(SceneDesc{}, honouringEnvironment(), &plan));
     EXPECT_EQ(plan.isa(), bestIsa());
   }
   {
     ScopedIsaEnv env(nullptr);
     Plan plan;
-    ASSERT_TRUE(Plan::create(SceneDesc{}, {}, &plan));
+    ASSERT_TRUE(Plan::create(SceneDesc{}, honouringEnvironment(), &plan));
     EXPECT_EQ(plan.isa(), bestIsa());
   }
 }

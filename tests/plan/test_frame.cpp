@@ -109,7 +109,7 @@ TEST_P(FramePreparation, RigidWorldViewProjectionTexture) {
   v.normal = {1, 0, 0};
   const Result r = run(scene, frame, v);
   expectNear(r.position, glm::vec3(3, 3, 9), "position");  // W P = (3,3,4), then +5 in z
-  expectNear(r.normal, glm::vec3(0.5f, 0, 0), "normal");    // inverse transpose of diag(2,1,1)
+  expectNear(r.normal, glm::vec3(0.5f, 0, 0), "normal");   // inverse transpose of diag(2,1,1)
   expectNear(r.clip, glm::vec4(7.5f, 8.25f, 8.9f, 9), "clip");
   expectNear(r.texcoord, glm::vec4(3.25f, 3.5f, 4.5f, 2.5f), "texcoord");
 }

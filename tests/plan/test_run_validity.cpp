@@ -85,7 +85,8 @@ TEST_F(RunValidity, RunBeforeSetFrameWritesNothing) {
   ASSERT_TRUE(plan_.bind(mesh.in(), mesh.out(), kVertices, &binding));
   const Status s = plan_.run(binding, 0, kVertices);
   EXPECT_EQ(s.code, ErrorCode::kPlanNotReady);
-  EXPECT_STREQ(s.field, "plan");
+  EXPECT_STREQ(s.field, "pose");
+  EXPECT_STREQ(s.message, "setFrame() has not been called");
   EXPECT_TRUE(outputsUntouched(mesh));
   // A rejected frame does not make the plan ready either.
   FrameConstants bad = plantest::makeFrame(scene_, bones_);

@@ -69,7 +69,7 @@ TEST(ScanSkinning, WeightProblemsExplicit) {
   mesh.weight[1][9] = -0.25f;  // negative, and the sum is now 0.5
   mesh.weight[2][11] = std::numeric_limits<float>::quiet_NaN();
   mesh.weight[0][12] = std::numeric_limits<float>::infinity();
-  mesh.weight[0][20] = 0.7f;  // sum 1.2: extrapolates, never renormalised by the kernels
+  mesh.weight[0][20] = 0.7f;     // sum 1.2: extrapolates, never renormalised by the kernels
   mesh.weight[0][21] = 0.5005f;  // within the default tolerance
   const SkinningReport r = scan(mesh);
   EXPECT_EQ(r.negative_weights, 1u);
@@ -85,7 +85,7 @@ TEST(ScanSkinning, WeightProblemsImplicitLast) {
     mesh.weight[0][v] = 0.5f;
     mesh.weight[1][v] = 0.25f;
   }
-  mesh.weight[0][3] = 0.9f;  // implied last weight 1 - 1.15 < 0
+  mesh.weight[0][3] = 0.9f;   // implied last weight 1 - 1.15 < 0
   mesh.weight[1][4] = -0.1f;  // stored negative, implied 0.6 fine
   mesh.weight[0][5] = 3e38f;  // 3e38 + 3e38 overflows: the implied weight is -Inf
   mesh.weight[1][5] = 3e38f;

@@ -1,0 +1,55 @@
+// SPDX-License-Identifier: MIT
+// The format stages: strided (interleaved) streams in and out of the packed arrays the other
+// stages work on. A group is the 1..4 float components one attribute keeps side by side in a
+// vertex (stage_table.h); a lane group of vertices is loaded with one 16-byte load per vertex
+// and transposed in registers, and stored back with exactly the group's bytes per vertex.
+// Specialised on the component count only: one variant each, whatever the stride or the
+// attribute.
+#pragma once
+
+#include <cstddef>
+#include <cstring>
+
+#include "kernels/stage_table.h"
+#include "kernels/static_for.h"
+
+namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
+
+template <class L, int kComponents>
+struct FormatStage {
+  using F = typename L::F;
+  static constexpr size_t kWidth = static_cast<size_t>(L::kWidth);
+
+  static void unpack(const char* base, size_t stride, size_t count, size_t wide_count,
+                     float* const* components) {
+    const size_t wide = wide_count < count ? wide_count : count;
+    size_t i = 0;
+    for (; i + kWidth <= wide; i += kWidth) {
+      F rows[4];
+      L::template loadRows<kComponents>(base + i * stride, stride, rows);
+      staticFor<kComponents>([&](auto c) { L::store(components[c] + i, rows[c]); });
+    }
+    // The last vertices of a stream: only the group's own bytes.
+    for (; i < count; ++i) {
+      for (int c = 0; c < kComponents; ++c) {
+        std::memcpy(components[c] + i, base + i * stride + 4 * c, sizeof(float));
+      }
+    }
+  }
+
+  static void pack(const float* const* components, size_t count, char* base, size_t stride) {
+    size_t i = 0;
+    for (; i + kWidth <= count; i += kWidth) {
+      F rows[4];
+      staticFor<kComponents>([&](auto c) { rows[c] = L::load(components[c] + i); });
+      L::template storeRows<kComponents>(base + i * stride, stride, rows);
+    }
+    for (; i < count; ++i) {
+      for (int c = 0; c < kComponents; ++c) {
+        std::memcpy(base + i * stride + 4 * c, components[c] + i, sizeof(float));
+      }
+    }
+  }
+};
+
+}  // namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE
