@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# The whole test suite: installs what is missing, then builds and runs the tests in four
+# The whole test suite: installs what is missing, then builds and runs the tests in five
 # configurations: the normal build (warnings as errors, every ISA this CPU has), AddressSanitizer
-# plus UndefinedBehaviorSanitizer, the scalar-only build, and the libFuzzer targets (clang) each
-# run for a bounded time. .ci/run calls exactly this.
+# plus UndefinedBehaviorSanitizer, the scalar-only build, ThreadSanitizer over the threaded
+# tests, and the libFuzzer targets (clang) each run for a bounded time. .ci/run calls exactly this.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/bootstrap.sh
@@ -37,6 +37,19 @@ run_leg sanitize "-LE consumer" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 run_leg scalar "-LE consumer" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1" -DVERTEXPIPE_SCALAR_ONLY=ON \
   -DVERTEXPIPE_BUILD_BENCH=OFF -DVERTEXPIPE_BUILD_TOOLS=OFF
+
+# ThreadSanitizer over the tests labelled `threads` (many poses of one plan on eight threads,
+# runParallel): only those executables are built, scalar stages only (the stages are pure
+# functions of their block; what TSan checks is the plan, the poses and the thread code).
+echo "=== test leg: tsan ==="
+tsan_start=$SECONDS
+cmake -S . -B build/tsan -G Ninja -DVERTEXPIPE_WERROR=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DVERTEXPIPE_SANITIZE=thread \
+  -DVERTEXPIPE_SCALAR_ONLY=ON -DVERTEXPIPE_BUILD_BENCH=OFF -DVERTEXPIPE_BUILD_TOOLS=OFF >/dev/null
+cmake --build build/tsan --target vertexpipe_pose_tests vertexpipe_plan_tests -j "${jobs}"
+TSAN_OPTIONS="halt_on_error=1" ctest --test-dir build/tsan -L '^threads$' --output-on-failure \
+  -j "${jobs}"
+echo "=== test leg tsan: $((SECONDS - tsan_start)) s ==="
 
 # Fuzz leg (docs/fuzzing.md): clang + libFuzzer + ASan/UBSan. Only the fuzz targets and what
 # they link are built, and each runs for VERTEXPIPE_FUZZ_SECONDS from its seed corpus and its

@@ -15,7 +15,7 @@ template <class Index>
 size_t countOutOfRange(const Stream<const Index> (&indices)[4], uint32_t influences,
                        uint32_t bone_count, size_t v) {
   size_t bad = 0;
-  for (uint32_t j = 0; j < influences; ++j) bad += indices[j].data[v] >= bone_count ? 1 : 0;
+  for (uint32_t j = 0; j < influences; ++j) bad += indices[j][v] >= bone_count ? 1 : 0;
   return bad;
 }
 
@@ -43,7 +43,7 @@ Status scanSkinning(const SceneDesc& scene, const InputStreams& in, size_t verte
     // Summed left to right in float, as the kernels form the implicit last weight.
     float sum = 0.0f;
     for (uint32_t j = 0; j < stored; ++j) {
-      const float w = in.weight[j].data[v];
+      const float w = in.weight[j][v];
       if (!std::isfinite(w)) {
         ++non_finite;
       } else if (w < 0.0f) {

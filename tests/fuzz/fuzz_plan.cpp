@@ -5,26 +5,29 @@
 // options, a frame (palette size, null palette, singular or raw matrices), a vertex count (small,
 // or huge enough to overflow byte sizes) and, for every one of the 31 streams, what the caller
 // passes: what the scene needs, a fresh region of a perturbed size, any region of one shared
-// arena (so streams alias), a null pointer with a size, or a pointer with size 0. Then
-// create, setFrame, scanSkinning, bind and one of several ways to run. The bytes left over fill
-// the arena.
+// arena (so streams alias), a strided region (any stride, valid or not), a field of an
+// interleaved vertex shared with the next streams, a null pointer with a size, or a pointer
+// with size 0; and cached or write-once outputs. Then create, setFrame, scanSkinning, bind and
+// one of several ways to run. The bytes left over fill the arena.
 //
 // What it checks, beyond "no crash, no sanitizer report":
 //   - bind() reads no stream data; scanSkinning() reads only [0, vertex_count) of the inputs;
-//     run() reads and writes only [first, first + count) of the bound streams. Everything else
-//     of the arena is ASan-poisoned during each call, so a stray access is reported where it
-//     happens (ASan granules are 8 bytes: accesses near a stream's ends may go unseen; the
+//     run() writes only elements [first, first + count) of the outputs and reads only those
+//     of packed inputs (of a strided input, from element `first` to the stream's last byte).
+//     Everything else of the arena is ASan-poisoned during each call, so a stray access is reported
+//     where it happens (ASan granules are 8 bytes: accesses near a stream's ends may go unseen; the
 //     snapshot comparison below catches such writes in every build).
 //   - A call that fails writes nothing: the arena is byte-identical afterwards. A run that
 //     succeeds changes only the bytes of its output range.
 //   - What bind() accepts is safe independently of how the plan decided it: every stream given
-//     is empty or holds vertex_count elements, positions are present, and no output overlaps
-//     another output or an input.
+//     is empty or holds vertex_count elements, positions are present, and no byte of an
+//     output element belongs to another output's or an input's element.
 //   - run() fails before a successful setFrame(), on a range past the vertex count, and on
 //     another plan's binding.
-//   - Consistency of the kernels: a run split in two ranges, and runParallel() with any job
-//     count, give the bytes of one whole run; a deterministic-precision plan gives the same
-//     values on the scalar kernel as on the ISA chosen (NaN matches any NaN).
+//   - Consistency of the kernels: a run split in two ranges, runParallel() with any job
+//     count, and a run with a separately prepared Pose give the bytes of one whole run; a
+//     deterministic-precision plan gives the same values on the scalar kernel as on the ISA chosen
+//     (NaN matches any NaN).
 #include <sanitizer/asan_interface.h>  // ASAN_(UN)POISON_MEMORY_REGION: no-ops without ASan
 
 #include <algorithm>
@@ -57,6 +60,7 @@ struct Slot {
   const void* data;
   size_t size;  // elements
   size_t element_size;
+  size_t step;  // bytes from one element to the next
   bool output;
 };
 
@@ -95,7 +99,7 @@ class Arena {
 
 template <class T>
 void addSlot(std::vector<Slot>* slots, const char* name, const Stream<T>& s, bool output) {
-  slots->push_back({name, s.data, s.size, sizeof(T), output});
+  slots->push_back({name, s.data, s.size, sizeof(T), s.stride == 0 ? sizeof(T) : s.stride, output});
 }
 
 std::vector<Slot> slotsOf(const InputStreams& in, const OutputStreams& out) {
@@ -116,15 +120,25 @@ std::vector<Slot> slotsOf(const InputStreams& in, const OutputStreams& out) {
   return slots;
 }
 
-// Marks elements [first, first + count) of the selected slots, as far as each slot reaches.
+// Marks elements [first, first + count) of the selected slots, as far as each slot reaches; of
+// a strided input, every byte from element `first` to its last byte (the format stages may
+// load the bytes between elements).
 ByteMask rangeBytes(const Arena& arena, const std::vector<Slot>& slots, size_t first, size_t count,
                     bool inputs, bool outputs) {
   ByteMask bytes(kArenaBytes, 0);
   for (const Slot& s : slots) {
     if (s.data == nullptr || first >= s.size || (s.output ? !outputs : !inputs)) continue;
-    const size_t begin = arena.offsetOf(s.data) + first * s.element_size;
+    const size_t begin = arena.offsetOf(s.data) + first * s.step;
     const size_t elements = std::min(count, s.size - first);
-    std::memset(bytes.data() + begin, 1, elements * s.element_size);
+    if (elements == 0) continue;
+    if (!s.output && s.step != s.element_size) {
+      const size_t end = arena.offsetOf(s.data) + (s.size - 1) * s.step + s.element_size;
+      std::memset(bytes.data() + begin, 1, std::min(end, kArenaBytes) - begin);
+      continue;
+    }
+    for (size_t i = 0; i < elements; ++i) {
+      std::memset(bytes.data() + begin + i * s.step, 1, s.element_size);
+    }
   }
   return bytes;
 }
@@ -229,6 +243,18 @@ class StreamPlacer {
     const uint8_t mode = input_.byte();
     const size_t misalign = mode >> 3;  // elements past a 64-byte boundary
     switch (mode % 8) {
+      case 3:  // the next field of an interleaved vertex
+        *s = needed ? interleaved<T>() : Stream<T>{};
+        break;
+      case 4: {  // strided, by a multiple of the element size or (rarely) not
+        if (!needed) {
+          *s = Stream<T>{};
+          break;
+        }
+        const size_t stride = sizeof(T) * (1 + misalign % 6) + (misalign >= 28 ? 1 : 0);
+        *s = stridedRegion<T>(stride, vertex_count_);
+        break;
+      }
       case 5:  // present whether needed or not, size off by -2..+2
         *s = fresh<T>(misalign, perturb(vertex_count_));
         break;
@@ -258,6 +284,33 @@ class StreamPlacer {
     return delta < 0 && n < size_t(-delta) ? 0 : n + static_cast<size_t>(delta);
   }
 
+  // `size` elements `stride` bytes apart in the next unused region, shortened to what fits.
+  template <class T>
+  Stream<T> stridedRegion(size_t stride, size_t size) {
+    const size_t begin = std::min((cursor_ + 63) / 64 * 64, kArenaBytes);
+    const size_t room = kArenaBytes - begin;
+    size = room < sizeof(T) ? 0 : std::min(size, (room - sizeof(T)) / stride + 1);
+    cursor_ = begin + (size == 0 ? 0 : (size - 1) * stride + sizeof(T));
+    return {reinterpret_cast<T*>(arena_.data() + begin), size, stride};
+  }
+
+  // The next field of the open interleaved vertex, or the first of a new one (16 to 64 bytes).
+  template <class T>
+  Stream<T> interleaved() {
+    record_used_ = (record_used_ + sizeof(T) - 1) / sizeof(T) * sizeof(T);
+    if (record_stride_ == 0 || record_used_ + sizeof(T) > record_stride_) {
+      record_stride_ = 4 * (4 + input_.byte() % 13);
+      record_begin_ = std::min((cursor_ + 63) / 64 * 64, kArenaBytes);
+      record_used_ = 0;
+      const size_t room = kArenaBytes - record_begin_;
+      record_size_ = std::min(vertex_count_, room / record_stride_);
+      cursor_ = record_begin_ + record_size_ * record_stride_;
+    }
+    const size_t at = record_begin_ + record_used_;
+    record_used_ += sizeof(T);
+    return {reinterpret_cast<T*>(arena_.data() + at), record_size_, record_stride_};
+  }
+
   // The next unused region; shortened to what is left when the arena is full.
   template <class T>
   Stream<T> fresh(size_t misalign, size_t size) {
@@ -273,6 +326,7 @@ class StreamPlacer {
   Arena& arena_;
   size_t vertex_count_;
   size_t cursor_ = 0;
+  size_t record_begin_ = 0, record_stride_ = 0, record_used_ = 0, record_size_ = 0;
 };
 
 void placeStreams(FuzzInput& input, Arena& arena, const SceneDesc& scene, size_t vertex_count,
@@ -289,6 +343,7 @@ void placeStreams(FuzzInput& input, Arena& arena, const SceneDesc& scene, size_t
   for (auto& s : out->clip) placer.place(&s, n.out_clip);
   for (auto& s : out->normal) placer.place(&s, n.out_normal);
   for (uint32_t j = 0; j < 4; ++j) placer.place(&out->texcoord[j], j < n.out_texcoord);
+  out->memory = input.flag() ? OutputStreams::Memory::kWriteOnce : OutputStreams::Memory::kCached;
 }
 
 // The arena's content: the input's last bytes as they are, or as small floats in [-2, 2).
@@ -318,17 +373,27 @@ void checkAcceptedBinding(const Arena& arena, const std::vector<Slot>& slots, si
   VERTEXPIPE_FUZZ_CHECK(vertex_count == 0 || (slots[0].data && slots[1].data && slots[2].data),
                         "accepted bindings have positions");
   if (vertex_count == 0) return;
-  for (size_t a = 0; a < slots.size(); ++a) {
-    if (!slots[a].output || slots[a].data == nullptr) continue;
-    const size_t a_begin = arena.offsetOf(slots[a].data);
-    const size_t a_end = a_begin + vertex_count * slots[a].element_size;
-    for (size_t b = 0; b < slots.size(); ++b) {
-      if (a == b || slots[b].data == nullptr) continue;
-      const size_t b_begin = arena.offsetOf(slots[b].data);
-      const size_t b_end = b_begin + vertex_count * slots[b].element_size;
-      VERTEXPIPE_FUZZ_CHECK(a_end <= b_begin || b_end <= a_begin,
-                            "accepted outputs overlap nothing");
+  // Every byte of an output element belongs to that element alone.
+  std::vector<uint8_t> owners(kArenaBytes, 0);
+  auto claim = [&](const Slot& s, bool exclusive) {
+    const size_t begin = arena.offsetOf(s.data);
+    for (size_t i = 0; i < vertex_count; ++i) {
+      for (size_t b = 0; b < s.element_size; ++b) {
+        uint8_t& owner = owners[begin + i * s.step + b];
+        VERTEXPIPE_FUZZ_CHECK(owner != 2 && (!exclusive || owner == 0),
+                              "accepted outputs overlap nothing");
+        if (exclusive)
+          owner = 2;
+        else
+          owner = owner == 0 ? 1 : owner;
+      }
     }
+  };
+  for (const Slot& s : slots) {
+    if (s.output && s.data != nullptr) claim(s, true);
+  }
+  for (const Slot& s : slots) {
+    if (!s.output && s.data != nullptr) claim(s, false);
   }
 }
 
@@ -451,6 +516,7 @@ class Case {
                             "setFrame() refuses a palette of the wrong size");
       VERTEXPIPE_FUZZ_CHECK(scene_.influences == 0 || frame.bones != nullptr || !s,
                             "setFrame() refuses a null palette");
+      if (s) prepared_frame_ = frame;
       frame_set_ = frame_set_ || s.ok();
     }
   }
@@ -535,6 +601,16 @@ class Case {
       VERTEXPIPE_FUZZ_CHECK(outputBytes(arena_, outputs) == whole,
                             "runParallel() gives the bytes of one run");
     }
+
+    // The frame that made the whole run, prepared into a pose of its own.
+    Pose pose;
+    VERTEXPIPE_FUZZ_CHECK(plan_.prepare(prepared_frame_, &pose).ok(),
+                          "the plan's frame prepares a pose");
+    scribble(outputs, 0x3c);
+    const Status posed = checkedCall([&] { return plan_.run(pose, binding, 0, vertex_count_); },
+                                     rangeMask(0, vertex_count_), true);
+    VERTEXPIPE_FUZZ_CHECK(posed.ok() && outputBytes(arena_, outputs) == whole,
+                          "a prepared pose gives the bytes of the plan's own");
   }
 
   void otherPlanRun(const Binding& binding) {
@@ -579,6 +655,7 @@ class Case {
   Plan plan_;
   std::vector<glm::mat4> palette_;
   FrameConstants frame_;
+  FrameConstants prepared_frame_;  // the last frame setFrame() accepted
   bool frame_set_ = false;
   size_t vertex_count_ = 0;
   InputStreams in_;

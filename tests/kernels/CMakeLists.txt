@@ -3,6 +3,7 @@
 # reference: every stage combination, deterministic bit equality, tails, guard pages, clamping.
 vertexpipe_add_test(vertexpipe_kernel_tests
                     SOURCES kernel_test_util.cpp test_combinations.cpp test_bounds.cpp test_palettes.cpp
+                            test_strided.cpp
                     LIBS vertexpipe::vertexpipe vertexpipe::reference vertexpipe_meshdata
                     LABELS kernels)
 
@@ -22,3 +23,9 @@ if(TARGET vertexpipe_isa_avx512_shading)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_avx512f_only.cmake)
   set_tests_properties(avx512_kernels_need_avx512f_only PROPERTIES LABELS kernels)
 endif()
+
+# One plan, many poses, many threads: its own executable so that the test command's thread
+# sanitizer leg builds only this and the plan tests (label `threads`).
+vertexpipe_add_test(vertexpipe_pose_tests SOURCES kernel_test_util.cpp test_poses.cpp
+                    LIBS vertexpipe::vertexpipe vertexpipe::reference vertexpipe_meshdata
+                    LABELS kernels threads)

@@ -4,6 +4,9 @@
 // reference with the tolerances of tolerances.h. Unsupported ISAs skip loudly.
 #pragma once
 
+#include <sys/mman.h>
+#include <unistd.h>
+
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -95,6 +98,32 @@ void expectWithinTolerance(const SceneDesc& scene, const TestMesh& mesh, const O
 // Why `isa` cannot run here ("not supported by this CPU", "not built into this library"), or
 // nullptr when it can.
 const char* isaUnavailableReason(Isa isa);
+
+// A region whose usable part ends exactly at a PROT_NONE page: any access past the end faults.
+class GuardedRegion {
+ public:
+  explicit GuardedRegion(size_t bytes) {
+    const size_t page = static_cast<size_t>(sysconf(_SC_PAGESIZE));
+    const size_t usable_pages = (bytes + page - 1) / page;
+    size_ = (usable_pages + 1) * page;
+    void* base = mmap(nullptr, size_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (base == MAP_FAILED) return;
+    base_ = static_cast<unsigned char*>(base);
+    if (mprotect(base_ + usable_pages * page, page, PROT_NONE) != 0) return;
+    data_ = base_ + usable_pages * page - bytes;
+  }
+  ~GuardedRegion() {
+    if (base_ != nullptr) munmap(base_, size_);
+  }
+  GuardedRegion(const GuardedRegion&) = delete;
+  GuardedRegion& operator=(const GuardedRegion&) = delete;
+  void* data() const { return data_; }
+
+ private:
+  unsigned char* base_ = nullptr;
+  unsigned char* data_ = nullptr;
+  size_t size_ = 0;
+};
 
 // gtest parameter: one ISA. Skips loudly (stderr too, so --gtest_brief still shows it).
 class PerIsa : public ::testing::TestWithParam<Isa> {

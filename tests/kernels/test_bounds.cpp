@@ -2,9 +2,6 @@
 // Memory safety and edge semantics of the kernels on every ISA: vertex counts 0..3*16+1 at
 // misaligned bases with fenced outputs, guard pages right after every input and output stream,
 // out-of-range bone indices, and the hand-checked cases of docs/semantics.md.
-#include <sys/mman.h>
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -128,32 +125,6 @@ TEST_P(Bounds, EveryCountAtMisalignedBasesWritesExactlyTheRange) {
     }
   }
 }
-
-// A region whose usable part ends exactly at a PROT_NONE page: any access past the end faults.
-class GuardedRegion {
- public:
-  explicit GuardedRegion(size_t bytes) {
-    const size_t page = static_cast<size_t>(sysconf(_SC_PAGESIZE));
-    const size_t usable_pages = (bytes + page - 1) / page;
-    size_ = (usable_pages + 1) * page;
-    void* base = mmap(nullptr, size_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-    if (base == MAP_FAILED) return;
-    base_ = static_cast<unsigned char*>(base);
-    if (mprotect(base_ + usable_pages * page, page, PROT_NONE) != 0) return;
-    data_ = base_ + usable_pages * page - bytes;
-  }
-  ~GuardedRegion() {
-    if (base_ != nullptr) munmap(base_, size_);
-  }
-  GuardedRegion(const GuardedRegion&) = delete;
-  GuardedRegion& operator=(const GuardedRegion&) = delete;
-  void* data() const { return data_; }
-
- private:
-  unsigned char* base_ = nullptr;
-  unsigned char* data_ = nullptr;
-  size_t size_ = 0;
-};
 
 TEST_P(Bounds, GuardPagesAfterEveryStream) {
   const size_t counts[] = {0, 1, 2, 3, 4, 5, 7, 8, 9, 15, 16, 17, 31, 33, 47, 48, 49};

@@ -9,5 +9,5 @@ if(NOT VERTEXPIPE_SHARED)
   list(APPEND _vp_plan_sources test_tables.cpp)
 endif()
 vertexpipe_add_test(vertexpipe_plan_tests SOURCES ${_vp_plan_sources} LIBS vertexpipe::vertexpipe
-                    LABELS plan)
+                    LABELS plan threads)
 target_include_directories(vertexpipe_plan_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)

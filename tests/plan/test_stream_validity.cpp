@@ -264,6 +264,57 @@ TEST_F(BindChecks, StreamPastTheEndOfTheAddressSpace) {
   EXPECT_STREQ(s.field, "in.position[1]");
 }
 
+TEST_F(BindChecks, StrideMustBeAMultipleOfTheElementSize) {
+  MeshBuffers mesh(scene_, kVertices);
+  std::vector<float> wide(8 * kVertices);
+  InputStreams in = mesh.in();
+  in.weight[1] = {wide.data(), kVertices, 6};
+  Status s = bind(in, mesh.out());
+  EXPECT_EQ(s.code, ErrorCode::kInvalidStride);
+  EXPECT_STREQ(s.field, "in.weight[1]");
+  EXPECT_EQ(s.value, 6u);
+  in.weight[1] = {wide.data(), kVertices, 8};
+  EXPECT_TRUE(bind(in, mesh.out()));
+  // One-byte indices take any stride; an explicit stride equal to the element size is packed.
+  in.bone_index_u8[0] = {reinterpret_cast<const uint8_t*>(wide.data()), kVertices, 3};
+  in.position[0].stride = sizeof(float);
+  EXPECT_TRUE(bind(in, mesh.out()));
+}
+
+// Outputs of one interleaved vertex share a stride and never a byte; bind() tells them apart
+// by their offsets within the stride.
+TEST_F(BindChecks, InterleavedOutputsOverlapOnlyWhereTheirBytesDo) {
+  MeshBuffers mesh(scene_, kVertices);
+  constexpr size_t kStride = 10 * sizeof(float);  // position, normal, 4 texcoords
+  std::vector<float> vertex(10 * kVertices);
+  char* base = reinterpret_cast<char*>(vertex.data());
+  auto at = [&](size_t offset) { return reinterpret_cast<float*>(base + offset); };
+  OutputStreams out;
+  for (int c = 0; c < 3; ++c) out.position[c] = {at(4 * c), kVertices, kStride};
+  for (int c = 0; c < 3; ++c) out.normal[c] = {at(12 + 4 * c), kVertices, kStride};
+  for (int c = 0; c < 4; ++c) out.texcoord[c] = {at(24 + 4 * c), kVertices, kStride};
+  EXPECT_TRUE(bind(mesh.in(), out));
+
+  OutputStreams same_offset = out;
+  same_offset.normal[1] = {at(4), kVertices, kStride};  // on position[1]
+  Status s = bind(mesh.in(), same_offset);
+  EXPECT_EQ(s.code, ErrorCode::kAliasing);
+  EXPECT_STREQ(s.field, "out.normal[1]");
+  EXPECT_STREQ(s.message, "overlaps out.position[1]");
+
+  OutputStreams straddling = out;
+  straddling.texcoord[3] = {at(38), kVertices, kStride};  // bytes 38..41: into the next vertex
+  s = bind(mesh.in(), straddling);
+  EXPECT_EQ(s.code, ErrorCode::kAliasing);
+  EXPECT_STREQ(s.field, "out.texcoord[3]");
+  EXPECT_STREQ(s.message, "overlaps out.position[0]");
+
+  // Streams of different strides over one span count as overlapping.
+  OutputStreams other_stride = out;
+  other_stride.texcoord[3] = {at(36), kVertices / 2, 2 * kStride};
+  EXPECT_EQ(bind(mesh.in(), other_stride, kVertices / 2).code, ErrorCode::kAliasing);
+}
+
 TEST_F(BindChecks, InvalidPlanOrBinding) {
   MeshBuffers mesh(scene_, kVertices);
   Plan empty;
