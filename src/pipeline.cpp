@@ -124,12 +124,13 @@ struct FloatGroup {
   float* packed[kernels::kMaxGroupComponents] = {};  // their block arrays
 };
 
-// A strided integer stream (bone indices): unpacked element by element, 1-2 bytes per vertex.
-struct IndexStream {
+// Strided bone indices: the 1..4 indices of a vertex that sit side by side (glTF's JOINTS_0 as
+// four bytes) are read as one word per vertex and split; others one by one.
+struct IndexGroup {
   const char* base = nullptr;
   size_t stride = 0;
-  size_t bytes = 0;  // 1 or 2
-  void* packed = nullptr;
+  int count = 0;  // indices side by side
+  void* packed[kernels::kMaxInfluences] = {};
 };
 
 constexpr int kMaxGroups = 3 + 3 + 2 + 4 + 3 + 4 + 3 + 4;
@@ -137,8 +138,9 @@ constexpr int kMaxGroups = 3 + 3 + 2 + 4 + 3 + 4 + 3 + 4;
 struct StridedLayout {
   FloatGroup inputs[kMaxGroups];
   int input_groups = 0;
-  IndexStream indices[kernels::kMaxInfluences];
-  int index_streams = 0;
+  IndexGroup indices[kernels::kMaxInfluences];
+  int index_groups = 0;
+  bool wide_indices = false;  // uint16
   FloatGroup outputs[kMaxGroups];
   int output_groups = 0;
   // The packed stand-ins the stages read and write instead of the strided streams.
@@ -146,37 +148,55 @@ struct StridedLayout {
   OutputStreams out;
 };
 
-// Groups the strided streams of one attribute (n components; the empty ones are not used) and
-// points the stand-in streams at the block arrays. Component c joins the group before it when
-// it has the same stride and starts 4 bytes after its predecessor.
+// One strided float stream and the block array that stands in for it.
+struct StridedFloat {
+  char* at;
+  size_t stride;
+  size_t size;
+  float* array;
+};
+
+// Collects the strided streams among `streams` (n components; the empty ones are not used) and
+// points the stand-in streams at the block arrays.
 template <class T, size_t kLength>
-void groupAttribute(const Stream<T>* streams, int n, float (*arrays)[kLength], Stream<T>* stand_in,
-                    FloatGroup* groups, int* group_count, bool input) {
-  FloatGroup* open = nullptr;
+void collectStrided(const Stream<T>* streams, int n, float (*arrays)[kLength], Stream<T>* stand_in,
+                    StridedFloat* list, int* count) {
   for (int c = 0; c < n; ++c) {
     const Stream<T>& s = streams[c];
-    if (s.data == nullptr || packed(s)) {
-      open = nullptr;
-      continue;
-    }
+    if (s.data == nullptr || packed(s)) continue;
     char* at = const_cast<char*>(reinterpret_cast<const char*>(s.data));
-    const bool joins = open != nullptr && open->stride == s.stride &&
+    list[(*count)++] = {at, s.stride, s.size, arrays[c]};
+    stand_in[c] = {arrays[c], kSB};
+  }
+}
+
+// Forms groups of up to four floats that sit side by side in every vertex, whatever attribute
+// each belongs to (an interleaved vertex's position, normal and uv make two full groups, which
+// the format stages move with whole 16-byte loads and stores).
+void formGroups(StridedFloat* list, int count, FloatGroup* groups, int* group_count, bool input) {
+  std::sort(list, list + count, [](const StridedFloat& a, const StridedFloat& b) {
+    return a.stride != b.stride ? a.stride < b.stride : a.at < b.at;
+  });
+  FloatGroup* open = nullptr;
+  size_t open_size = 0;
+  for (int k = 0; k < count; ++k) {
+    const StridedFloat& f = list[k];
+    const bool joins = open != nullptr && open->stride == f.stride &&
                        open->components < kernels::kMaxGroupComponents &&
-                       open->base + 4 * open->components == at;
+                       open->base + 4 * open->components == f.at;
     if (!joins) {
       open = &groups[(*group_count)++];
       *open = FloatGroup{};
-      open->base = at;
-      open->stride = s.stride;
+      open->base = f.at;
+      open->stride = f.stride;
+      open_size = f.size;
     }
-    open->packed[open->components++] = arrays[c];
-    stand_in[c] = {arrays[c], kSB};
+    open->packed[open->components++] = f.array;
+    open_size = std::min(open_size, f.size);
     if (input) {
-      // The group's readable bytes end with its last component of the streams' last vertex
-      // (the shortest stream, bind() checked each holds vertex_count elements).
-      size_t size = s.size;
-      for (int k = 0; k < open->components; ++k) size = std::min(size, streams[c - k].size);
-      const size_t end = (size - 1) * open->stride + 4 * static_cast<size_t>(open->components);
+      // The group's readable bytes end with its last component of the shortest stream's last
+      // vertex (bind() checked that each holds vertex_count elements).
+      const size_t end = (open_size - 1) * open->stride + 4 * static_cast<size_t>(open->components);
       open->wide_vertices = end < 16 ? 0 : (end - 16) / open->stride + 1;
     }
   }
@@ -185,12 +205,21 @@ void groupAttribute(const Stream<T>* streams, int n, float (*arrays)[kLength], S
 template <class T>
 void groupIndices(const Stream<const T>* streams, T (*arrays)[kSB], Stream<const T>* stand_in,
                   StridedLayout* layout) {
+  IndexGroup* open = nullptr;
   for (int j = 0; j < kernels::kMaxInfluences; ++j) {
     const Stream<const T>& s = streams[j];
-    if (s.data == nullptr || packed(s)) continue;
-    layout->indices[layout->index_streams++] = {reinterpret_cast<const char*>(s.data), s.stride,
-                                                sizeof(T), arrays[j]};
+    if (s.data == nullptr || packed(s)) {
+      open = nullptr;
+      continue;
+    }
+    const char* at = reinterpret_cast<const char*>(s.data);
+    if (open == nullptr || open->stride != s.stride || open->base + sizeof(T) * open->count != at) {
+      open = &layout->indices[layout->index_groups++];
+      *open = IndexGroup{at, s.stride, 0, {}};
+    }
+    open->packed[open->count++] = arrays[j];
     stand_in[j] = {arrays[j], kSB};
+    layout->wide_indices = sizeof(T) == sizeof(uint16_t);
   }
 }
 
@@ -211,21 +240,21 @@ void stridedLayout(const Binding& b, StridedScratch& s, BlockScratch& blocks,
                    StridedLayout* layout) {
   layout->in = b.in;
   layout->out = b.out;
-  FloatGroup* in = layout->inputs;
-  int* in_count = &layout->input_groups;
-  groupAttribute(b.in.position, 3, s.position, layout->in.position, in, in_count, true);
-  groupAttribute(b.in.normal, 3, s.normal, layout->in.normal, in, in_count, true);
-  groupAttribute(b.in.texcoord, 2, s.texcoord, layout->in.texcoord, in, in_count, true);
-  groupAttribute(b.in.weight, 4, s.weight, layout->in.weight, in, in_count, true);
+  StridedFloat list[kMaxGroups];
+  int count = 0;
+  collectStrided(b.in.position, 3, s.position, layout->in.position, list, &count);
+  collectStrided(b.in.normal, 3, s.normal, layout->in.normal, list, &count);
+  collectStrided(b.in.texcoord, 2, s.texcoord, layout->in.texcoord, list, &count);
+  collectStrided(b.in.weight, 4, s.weight, layout->in.weight, list, &count);
+  formGroups(list, count, layout->inputs, &layout->input_groups, true);
   groupIndices(b.in.bone_index_u8, s.index_u8, layout->in.bone_index_u8, layout);
   groupIndices(b.in.bone_index_u16, s.index_u16, layout->in.bone_index_u16, layout);
-  FloatGroup* out = layout->outputs;
-  int* out_count = &layout->output_groups;
-  groupAttribute(b.out.position, 3, blocks.camera_position, layout->out.position, out, out_count,
-                 false);
-  groupAttribute(b.out.clip, 4, s.out_clip, layout->out.clip, out, out_count, false);
-  groupAttribute(b.out.normal, 3, blocks.camera_normal, layout->out.normal, out, out_count, false);
-  groupAttribute(b.out.texcoord, 4, s.out_texcoord, layout->out.texcoord, out, out_count, false);
+  count = 0;
+  collectStrided(b.out.position, 3, blocks.camera_position, layout->out.position, list, &count);
+  collectStrided(b.out.clip, 4, s.out_clip, layout->out.clip, list, &count);
+  collectStrided(b.out.normal, 3, blocks.camera_normal, layout->out.normal, list, &count);
+  collectStrided(b.out.texcoord, 4, s.out_texcoord, layout->out.texcoord, list, &count);
+  formGroups(list, count, layout->outputs, &layout->output_groups, false);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -390,6 +419,37 @@ void runTail(const Pipeline& p, const kernels::FrameData& frame, const InputStre
   copyOut(out.texcoord, tail.out_texcoord, 4);
 }
 
+// Indices of kCount influences side by side: one load of the group per vertex, split in
+// registers (unrolled, so the destination pointers stay in registers too).
+template <class T, int kCount>
+void copyIndices(const IndexGroup& group, size_t first, size_t count) {
+  const char* from = group.base + first * group.stride;
+  const size_t stride = group.stride;
+  T* to[kCount];
+#pragma GCC unroll 4
+  for (int j = 0; j < kCount; ++j) to[j] = static_cast<T*>(group.packed[j]);
+  for (size_t i = 0; i < count; ++i) {
+    T vertex[kCount];
+    std::memcpy(vertex, from + i * stride, sizeof vertex);
+#pragma GCC unroll 4
+    for (int j = 0; j < kCount; ++j) to[j][i] = vertex[j];
+  }
+}
+
+template <class T>
+void copyIndexGroup(const IndexGroup& group, size_t first, size_t count) {
+  switch (group.count) {
+    case 1:
+      return copyIndices<T, 1>(group, first, count);
+    case 2:
+      return copyIndices<T, 2>(group, first, count);
+    case 3:
+      return copyIndices<T, 3>(group, first, count);
+    default:
+      return copyIndices<T, 4>(group, first, count);
+  }
+}
+
 void unpackBlock(const Pipeline& p, const StridedLayout& layout, size_t first, size_t count) {
   for (int g = 0; g < layout.input_groups; ++g) {
     const FloatGroup& group = layout.inputs[g];
@@ -397,11 +457,12 @@ void unpackBlock(const Pipeline& p, const StridedLayout& layout, size_t first, s
     p.unpack[group.components - 1](group.base + first * group.stride, group.stride, count, wide,
                                    group.packed);
   }
-  for (int j = 0; j < layout.index_streams; ++j) {
-    const IndexStream& s = layout.indices[j];
-    const char* from = s.base + first * s.stride;
-    char* to = static_cast<char*>(s.packed);
-    for (size_t i = 0; i < count; ++i) std::memcpy(to + i * s.bytes, from + i * s.stride, s.bytes);
+  for (int g = 0; g < layout.index_groups; ++g) {
+    if (layout.wide_indices) {
+      copyIndexGroup<uint16_t>(layout.indices[g], first, count);
+    } else {
+      copyIndexGroup<uint8_t>(layout.indices[g], first, count);
+    }
   }
 }
 
@@ -415,6 +476,39 @@ void packBlock(const Pipeline& p, const StridedLayout& layout, size_t first, siz
                                   : group.base + first * group.stride;
     p.pack[group.components - 1](group.packed, count, to, group.stride);
   }
+}
+
+// Asks for the lines of vertices [first, first + count) of every strided input to be brought
+// into L2 while the stages work on the block before them: the format stages have too little
+// arithmetic to hide the fetch of an interleaved vertex the way the skinning loop hides its own.
+void prefetchInputs(const StridedLayout& layout, size_t first, size_t count) {
+  auto fetch = [&](const char* base, size_t stride) {
+    const char* begin = base + first * stride;
+    const char* end = base + (first + count) * stride;
+    for (const char* line = begin; line < end; line += kLine) __builtin_prefetch(line, 0, 3);
+  };
+  // The groups of one interleaved vertex share its lines: fetch each stride's widest span once.
+  const char* lowest = nullptr;
+  size_t stride = 0;
+  for (int g = 0; g < layout.input_groups; ++g) {
+    const FloatGroup& group = layout.inputs[g];
+    if (stride == 0) stride = group.stride;
+    if (group.stride != stride) {
+      fetch(group.base, group.stride);
+      continue;
+    }
+    if (lowest == nullptr || group.base < lowest) lowest = group.base;
+  }
+  for (int g = 0; g < layout.index_groups; ++g) {
+    const IndexGroup& group = layout.indices[g];
+    if (stride == 0) stride = group.stride;
+    if (group.stride != stride) {
+      fetch(group.base, group.stride);
+      continue;
+    }
+    if (lowest == nullptr || group.base < lowest) lowest = group.base;
+  }
+  if (lowest != nullptr) fetch(lowest, stride);
 }
 
 void runStrided(const Pipeline& p, const kernels::FrameData& frame, const Binding& binding,
@@ -436,6 +530,7 @@ void runStrided(const Pipeline& p, const kernels::FrameData& frame, const Bindin
     const size_t n = std::min(kSB, full - done);
     const size_t at = first + done;
     unpackBlock(p, layout, at, n);
+    if (done + n < full) prefetchInputs(layout, at + n, std::min(kSB, full - done - n));
     // Packed streams offset to the block; strided ones are the block arrays at 0.
     InputStreams in = layout.in;
     OutputStreams out = layout.out;

@@ -145,7 +145,7 @@ struct Lane {
   // Strided groups (stage_format.h): rows[c] = the float at base + l * stride + 4 c of lanes l,
   // from one 16-byte load per lane (the caller guarantees all 16 bytes may be read).
   template <int kComponents>
-  static void loadRows(const char* base, size_t stride, F* rows) {
+  [[gnu::always_inline]] static inline void loadRows(const char* base, size_t stride, F* rows) {
     staticFor<4>([&](auto l) {
       rows[l] = loadHalves(reinterpret_cast<const float*>(base + l * stride),
                            reinterpret_cast<const float*>(base + (l + 4) * stride));
@@ -154,7 +154,8 @@ struct Lane {
   }
   // The inverse, writing exactly kComponents floats per lane.
   template <int kComponents>
-  static void storeRows(char* base, size_t stride, const F* components) {
+  [[gnu::always_inline]] static inline void storeRows(char* base, size_t stride,
+                                                      const F* components) {
     F rows[4] = {components[0], kComponents > 1 ? components[1] : zero(),
                  kComponents > 2 ? components[2] : zero(),
                  kComponents > 3 ? components[3] : zero()};
@@ -167,7 +168,7 @@ struct Lane {
     });
   }
   template <int kComponents>
-  static void storeFirst(float* p, __m128 v) {
+  [[gnu::always_inline]] static inline void storeFirst(float* p, __m128 v) {
     if constexpr (kComponents == 4) {
       _mm_storeu_ps(p, v);
     } else if constexpr (kComponents == 1) {

@@ -188,7 +188,7 @@ struct Lane {
   // from one 16-byte load per lane (the caller guarantees all 16 bytes may be read). rows[l]
   // first holds lanes l, l + 4, l + 8, l + 12 in its four blocks.
   template <int kComponents>
-  static void loadRows(const char* base, size_t stride, F* rows) {
+  [[gnu::always_inline]] static inline void loadRows(const char* base, size_t stride, F* rows) {
     staticFor<4>([&](auto l) {
       const auto at = [&](int lane) {
         return _mm_loadu_ps(reinterpret_cast<const float*>(base + lane * stride));
@@ -202,7 +202,8 @@ struct Lane {
   }
   // The inverse, writing exactly kComponents floats per lane.
   template <int kComponents>
-  static void storeRows(char* base, size_t stride, const F* components) {
+  [[gnu::always_inline]] static inline void storeRows(char* base, size_t stride,
+                                                      const F* components) {
     F rows[4] = {components[0], kComponents > 1 ? components[1] : zero(),
                  kComponents > 2 ? components[2] : zero(),
                  kComponents > 3 ? components[3] : zero()};
