@@ -21,6 +21,7 @@
 #include "meshdata.h"
 #include "peer_ozz_side.h"
 #include "pool.h"
+#include "rounds.h"
 #include "timer.h"
 #include "vertexpipe/mesh_buffers.h"
 #include "workload.h"
@@ -33,12 +34,6 @@ namespace vertexpipe::bench {
 namespace {
 
 constexpr size_t kDefaultSizes[] = {4096, 100'000, 4'000'000};
-// Rounds per case: at least kMinRounds whatever the budget, so that a median exists at 4M.
-constexpr size_t kMinRounds = 11;
-constexpr size_t kMaxRounds = 2001;
-// A sample repeats a call until it lasts this long, so 4k vertices are not timed at the
-// clock's resolution (the same floor as the bench's other tables).
-constexpr double kMinSampleSeconds = 50e-6;
 // vertexpipe and ozz compute the same sums in other orders (and FMA or not): P and N differ by
 // a few float roundings, 1e-7 relative. A wrong lane, weight or matrix is far above this.
 constexpr double kAgreementTolerance = 5e-6;
@@ -232,18 +227,16 @@ std::vector<glm::mat4> inverseTransposes(const std::vector<glm::mat4>& bones) {
 
 enum class Side { kOzz, kVertexpipe };
 
-struct Contender {
+// Its work (run), calls per sample and per-round times are the Timed part (rounds.h).
+struct Contender : Timed {
   std::string name;
   Side side = Side::kOzz;
-  std::function<void()> run;
   bool failed = false;     // a call returned an error (set by run)
   int versus = -1;         // the contender this one's ratio divides by, or -1
   int build = 0;           // ozz: its build (0 sse2, 1 native); vertexpipe: the build it pairs with
   Isa isa = Isa::kScalar;  // vertexpipe's
   int threads = 1;
-  std::string not_run;          // non-empty: why this contender could not run (no timing)
-  size_t calls = 1;             // calls per sample
-  std::vector<double> seconds;  // per call, one entry per round
+  std::string not_run;  // non-empty: why this contender could not run (no timing)
 };
 
 struct Agreement {
@@ -261,62 +254,22 @@ struct Output {
 };
 
 // ---------------------------------------------------------------------------------------------
-// Timing: every contender once per round, the order rotated each round (A B C, B C A, ...), so
-// drifts of the clock or of other load touch every contender alike and each ratio comes from
-// one round. At a cache-resident size each timed sample follows one untimed call of the same
-// contender, so its own buffers are the ones in the cache; larger meshes are timed cold.
+// Timing: the interleaved rounds of rounds.h over the contenders that can run. At a
+// cache-resident size each timed sample follows one untimed call of the same contender, so its
+// own buffers are the ones in the cache; larger meshes are timed cold.
 
 void runRounds(std::deque<Contender>& cs, const Clock& clock, double budget, bool prewarm,
                size_t* rounds) {
-  std::vector<Contender*> active;
+  std::vector<Timed*> active;
   for (Contender& c : cs)
     if (c.not_run.empty()) active.push_back(&c);
-  for (Contender* c : active) {
-    c->run();
-    const uint64_t t0 = clock.now();
-    c->run();
-    const double one = clock.seconds(clock.now() - t0);
-    c->calls = std::max<size_t>(
-        1, static_cast<size_t>(std::ceil(kMinSampleSeconds / std::max(one, 1e-9))));
-  }
-  const double start = steadySeconds();
-  const double total = budget * static_cast<double>(active.size());
-  size_t r = 0;
-  for (; r < kMaxRounds && (r < kMinRounds || steadySeconds() - start < total); ++r) {
-    for (size_t q = 0; q < active.size(); ++q) {
-      Contender& c = *active[(q + r) % active.size()];
-      if (prewarm) c.run();
-      const uint64_t t0 = clock.now();
-      for (size_t i = 0; i < c.calls; ++i) c.run();
-      const uint64_t t1 = clock.now();
-      c.seconds.push_back(clock.seconds(t1 - t0) / static_cast<double>(c.calls));
-    }
-  }
-  *rounds = r;
+  *rounds = bench::runRounds(active, clock, budget, prewarm);
 }
-
-double quantile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  const double x = q * static_cast<double>(v.size() - 1);
-  const size_t i = static_cast<size_t>(x);
-  if (i + 1 >= v.size()) return v.back();
-  return v[i] + (x - static_cast<double>(i)) * (v[i + 1] - v[i]);
-}
-
-struct RatioStats {
-  double median = std::nan(""), q1 = std::nan(""), q3 = std::nan("");
-};
 
 // Speed of a relative to b, round by round (b's time over a's).
 RatioStats ratio(const Contender& a, const Contender& b) {
-  RatioStats s;
-  if (!a.not_run.empty() || !b.not_run.empty() || a.seconds.empty()) return s;
-  std::vector<double> r(a.seconds.size());
-  for (size_t i = 0; i < r.size(); ++i) r[i] = b.seconds[i] / a.seconds[i];
-  s.median = quantile(r, 0.5);
-  s.q1 = quantile(r, 0.25);
-  s.q3 = quantile(r, 0.75);
-  return s;
+  if (!a.not_run.empty() || !b.not_run.empty()) return {};
+  return roundRatio(a, b);
 }
 
 // ---------------------------------------------------------------------------------------------
