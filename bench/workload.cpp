@@ -318,7 +318,7 @@ uint64_t checksum(const OutputStreams& out, size_t count) {
       if (s[c].data == nullptr) continue;
       for (size_t i = 0; i < count; ++i) {
         uint32_t bits;
-        std::memcpy(&bits, &s[c].data[i], sizeof bits);
+        std::memcpy(&bits, &s[c][i], sizeof bits);
         h = (h ^ bits) * 0x100000001b3ull;
       }
     }

@@ -145,7 +145,7 @@ Accuracy checkAccuracy(const SceneDesc& scene, const Tolerance& tol, const Outpu
                        const reference::OutputBuffers<double>& ref, size_t count);
 
 // An order-dependent checksum of every output value's bits: consumes the outputs and lets two
-// runs be compared at a glance.
+// runs be compared at a glance. Strided streams give the checksum of the same values packed.
 uint64_t checksum(const OutputStreams& out, size_t count);
 
 }  // namespace vertexpipe::bench
