@@ -15,6 +15,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cases.h"
+#include "engine.h"
 #include "meshdata.h"
 #include "report.h"
 #include "sections.h"
@@ -40,6 +41,7 @@ struct Options {
   double budget = 0.2;
   std::vector<size_t> sizes;  // empty: chosen from the cache sizes
   std::vector<size_t> placement_sizes = {100'000, 4'000'000};
+  std::vector<size_t> engine_sizes = EngineOptions().sizes;
   bool full = false;
   std::vector<std::string> isas, precisions, sections, scenes;
   size_t threads = 0;  // 0: every online CPU
@@ -333,6 +335,22 @@ void placementTable(Run& run) {
   std::fflush(stdout);
 }
 
+// --- The engine path: interleaved vertices, write-once outputs, poses on threads ------------
+
+void engineSection(Run& run) {
+  EngineOptions engine;
+  engine.sizes = run.options.engine_sizes;
+  engine.bones = run.options.bones;
+  engine.influences = run.options.influences;
+  engine.isa = run.bestIsa();
+  engine.budget = run.options.budget;
+  for (CaseResult& r : runEngineSection(run.context, engine)) {
+    run.results.push_back(std::move(r));
+    const CaseResult& last = run.results.back();
+    if (run.progress) run.progress->step("engine: " + last.spec.label);
+  }
+}
+
 // --- Command line --------------------------------------------------------------------------
 
 template <class T, class Parse>
@@ -355,7 +373,7 @@ int benchMain(int argc, char** argv) {
       "vertexpipe-bench: speed, roofline and accuracy of every vertexpipe kernel on this "
       "machine.\nWith no arguments: the default torus scene and the synthetic skinned mesh on "
       "every ISA and precision mode, the stage-cost table, a size sweep (L2, L3, memory), "
-      "thread scaling and stream placement (100k and 4M vertices), in about a minute.",
+      "thread scaling, stream placement and the engine path (100k and 4M vertices each).",
       "vertexpipe-bench"};
   app.add_option("--vertices", o.vertices, "vertices of the synthetic skinned mesh")
       ->capture_default_str()
@@ -379,6 +397,11 @@ int benchMain(int argc, char** argv) {
       ->capture_default_str()
       ->delimiter(',')
       ->check(CLI::Range(size_t{1}, size_t{1} << 32));
+  app.add_option("--engine-sizes", o.engine_sizes,
+                 "vertex counts of the engine section (interleaved, write-once, poses)")
+      ->capture_default_str()
+      ->delimiter(',')
+      ->check(CLI::Range(size_t{1}, size_t{1} << 32));
   app.add_option("--isa", o.isas,
                  "ISAs to measure: scalar,sse4.1,avx2,avx512 (default: all "
                  "this CPU runs)")
@@ -387,9 +410,9 @@ int benchMain(int argc, char** argv) {
                  "precision modes: fast,refined,exact,deterministic (default: all)")
       ->delimiter(',');
   app.add_option("--sections", o.sections,
-                 "tables to run: main,stages,sizes,threads,placement (default: all)")
+                 "tables to run: main,stages,sizes,threads,placement,engine (default: all)")
       ->delimiter(',')
-      ->check(CLI::IsMember({"main", "stages", "sizes", "threads", "placement"}));
+      ->check(CLI::IsMember({"main", "stages", "sizes", "threads", "placement", "engine"}));
   app.add_option("--threads", o.threads,
                  "thread table from 1 to T threads (default: every online CPU)")
       ->check(CLI::Range(size_t{1}, size_t{256}));
@@ -432,7 +455,7 @@ int benchMain(int argc, char** argv) {
   Run run;
   run.options = o;
   if (run.options.sections.empty())
-    run.options.sections = {"main", "stages", "sizes", "threads", "placement"};
+    run.options.sections = {"main", "stages", "sizes", "threads", "placement", "engine"};
   // ISAs and precisions.
   std::vector<Isa> requested;
   if (!parseList(o.isas, "ISA", parseIsa, &requested)) return 2;
@@ -508,6 +531,7 @@ int benchMain(int argc, char** argv) {
   if (run.wants("sizes")) total += sizes.size();
   if (run.wants("threads")) total += thread_sizes.size() * run.options.threads;
   if (run.wants("placement")) total += o.placement_sizes.size() * 2 * run.isas.size() * 2;
+  if (run.wants("engine")) total += o.engine_sizes.size() * 5;
   run.progress = std::make_unique<Progress>(total);
 
   const double start = steadySeconds();
@@ -524,6 +548,7 @@ int benchMain(int argc, char** argv) {
   }
   largest.reset();
   if (run.wants("placement")) placementTable(run);
+  if (run.wants("engine")) engineSection(run);
   run.progress->finish();
 
   // Files, then the verdict.

@@ -2,8 +2,9 @@
 // vertexpipe-bench's rules, checked without timing: the float baselines are judged by float
 // round-off on the mesh at hand (where the skinning blend nearly cancels, plain float loses more
 // digits than the kernels' 1e-5 allows, and large meshes have such vertices), failures are named
-// for what failed, the thread table does not repeat the synthetic mesh, and both stream
-// placements run alike.
+// for what failed, the thread table does not repeat the synthetic mesh, both stream placements
+// run alike, ratios come from rounds, and the engine section's cases agree with the packed
+// streams on tiny meshes.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,7 +15,9 @@
 #include <glm/ext/matrix_transform.hpp>
 
 #include "cases.h"
+#include "engine.h"
 #include "meshdata.h"
+#include "rounds.h"
 #include "sections.h"
 #include "vertexpipe/reference.h"
 #include "workload.h"
@@ -179,6 +182,48 @@ TEST(CaseStreams, PlacementsHoldTheSameStreams) {
   EXPECT_EQ(checksum(staggered.out(), n), checksum(separate.out(), n));
   EXPECT_EQ(0, std::memcmp(staggered.in().weight[3].data, mesh.streams(scene).weight[3].data,
                            n * sizeof(float)));
+}
+
+// A ratio is the median of per-round ratios: one slow round (another job on the machine) moves
+// it less than it moves the ratio of medians.
+TEST(Rounds, RatioIsTheMedianOfPerRoundRatios) {
+  Timed fast, slow;
+  fast.seconds = {1.0, 1.0, 4.0, 1.0, 1.0};
+  slow.seconds = {2.0, 2.0, 2.0, 3.0, 2.0};
+  const RatioStats r = roundRatio(fast, slow);
+  EXPECT_DOUBLE_EQ(r.median, 2.0);
+  EXPECT_DOUBLE_EQ(r.q1, 2.0);
+  EXPECT_DOUBLE_EQ(r.q3, 2.0);
+  EXPECT_DOUBLE_EQ(quantile({4.0, 1.0, 3.0, 2.0}, 0.5), 2.5);
+  EXPECT_TRUE(std::isnan(roundRatio(fast, Timed{}).median));
+}
+
+// The engine section on tiny meshes, on every ISA this CPU runs: the interleaved runs, the
+// write-once runs and both splits of the poses give the packed streams' output bit for bit, the
+// packed streams pass the double reference, and the write-once binding takes the whole-line
+// path (its case fails otherwise). The timing is a few rounds of nothing much.
+TEST(EngineSection, EveryCaseMatchesThePackedStreams) {
+  Context context;  // steady_clock, an unknown L3: nothing is measured here
+  context.pin = false;
+  EngineOptions options;
+  options.sizes = {1024, 1037};  // whole lane groups, then a tail and a last partial line
+  options.budget = 1e-4;
+  for (Isa isa : {Isa::kScalar, Isa::kSse41, Isa::kAvx2, Isa::kAvx512}) {
+    if (!isaSupported(isa)) continue;
+    options.isa = isa;
+    const std::vector<CaseResult> results = runEngineSection(context, options);
+    ASSERT_EQ(results.size(), 10u) << isaName(isa);
+    for (const CaseResult& r : results)
+      EXPECT_TRUE(r.passed()) << describeCase(r) << ": " << (r.ran ? r.accuracy.failure : r.error);
+    for (size_t size = 0; size < 2; ++size) {
+      const CaseResult* r = &results[5 * size];
+      // The same values in every layout: the checksum reads strided streams element by element.
+      EXPECT_EQ(r[0].checksum, r[1].checksum) << isaName(isa);
+      EXPECT_EQ(r[0].checksum, r[2].checksum) << isaName(isa);
+      EXPECT_EQ(r[3].checksum, r[4].checksum) << isaName(isa);
+      EXPECT_EQ(r[4].spec.threads, 2u);
+    }
+  }
 }
 
 }  // namespace
