@@ -12,6 +12,9 @@ option(VERTEXPIPE_BUILD_BENCH "Build vertexpipe-bench" ${PROJECT_IS_TOP_LEVEL})
 # for a local tree). Only the bench uses it.
 option(VERTEXPIPE_BENCH_OZZ "Build vertexpipe-bench --peer ozz (fetches ozz-animation)" OFF)
 option(VERTEXPIPE_BUILD_TOOLS "Build the mesh I/O library and the vertexpipe tool" ${PROJECT_IS_TOP_LEVEL})
+# The examples check their own results and run as tests (label `example`), so they follow the
+# tests by default.
+option(VERTEXPIPE_BUILD_EXAMPLES "Build the examples and run them as tests" ${VERTEXPIPE_BUILD_TESTS})
 option(VERTEXPIPE_INSTALL "Generate install and package-config rules" ${PROJECT_IS_TOP_LEVEL})
 option(VERTEXPIPE_SCALAR_ONLY "Build only the portable scalar kernel (no SIMD)" OFF)
 option(VERTEXPIPE_ENABLE_AVX512 "Build the AVX-512 kernel" ON)
@@ -79,6 +82,10 @@ if(VERTEXPIPE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+if(VERTEXPIPE_BUILD_EXAMPLES)
+  enable_testing()
+  add_subdirectory(examples)
+endif()
 if(VERTEXPIPE_INSTALL AND EXISTS ${PROJECT_SOURCE_DIR}/cmake/install.cmake)
   include(install)
 endif()
@@ -86,4 +93,5 @@ endif()
 message(STATUS "vertexpipe ${PROJECT_VERSION}: scalar-only=${VERTEXPIPE_SCALAR_ONLY} "
                "avx512=${VERTEXPIPE_ENABLE_AVX512} shared=${VERTEXPIPE_SHARED} "
                "tests=${VERTEXPIPE_BUILD_TESTS} bench=${VERTEXPIPE_BUILD_BENCH} "
-               "tools=${VERTEXPIPE_BUILD_TOOLS} sanitize='${VERTEXPIPE_SANITIZE}'")
+               "tools=${VERTEXPIPE_BUILD_TOOLS} examples=${VERTEXPIPE_BUILD_EXAMPLES} "
+               "sanitize='${VERTEXPIPE_SANITIZE}'")
