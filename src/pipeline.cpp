@@ -108,11 +108,12 @@ constexpr size_t kSB = kStridedBlockVertices;
 
 // Packed copies of a block's strided streams, and the outputs waiting to be packed.
 struct StridedScratch {
-  alignas(64) float position[3][kSB], normal[3][kSB], texcoord[2][kSB];
-  alignas(64) float weight[kernels::kMaxInfluences][kSB];
-  alignas(64) float out_clip[4][kSB], out_texcoord[4][kSB];
-  alignas(64) uint16_t index_u16[kernels::kMaxInfluences][kSB];
-  alignas(64) uint8_t index_u8[kernels::kMaxInfluences][kSB];
+  static constexpr size_t kRow = kSB;
+  alignas(64) float position[3][kRow], normal[3][kRow], texcoord[2][kRow];
+  alignas(64) float weight[kernels::kMaxInfluences][kRow];
+  alignas(64) float out_clip[4][kRow], out_texcoord[4][kRow];
+  alignas(64) uint16_t index_u16[kernels::kMaxInfluences][kRow];
+  alignas(64) uint8_t index_u8[kernels::kMaxInfluences][kRow];
 };
 
 // Up to 4 float components of one attribute, side by side in every vertex.
@@ -202,8 +203,8 @@ void formGroups(StridedFloat* list, int count, FloatGroup* groups, int* group_co
   }
 }
 
-template <class T>
-void groupIndices(const Stream<const T>* streams, T (*arrays)[kSB], Stream<const T>* stand_in,
+template <class T, size_t kLength>
+void groupIndices(const Stream<const T>* streams, T (*arrays)[kLength], Stream<const T>* stand_in,
                   StridedLayout* layout) {
   IndexGroup* open = nullptr;
   for (int j = 0; j < kernels::kMaxInfluences; ++j) {
@@ -478,39 +479,6 @@ void packBlock(const Pipeline& p, const StridedLayout& layout, size_t first, siz
   }
 }
 
-// Asks for the lines of vertices [first, first + count) of every strided input to be brought
-// into L2 while the stages work on the block before them: the format stages have too little
-// arithmetic to hide the fetch of an interleaved vertex the way the skinning loop hides its own.
-void prefetchInputs(const StridedLayout& layout, size_t first, size_t count) {
-  auto fetch = [&](const char* base, size_t stride) {
-    const char* begin = base + first * stride;
-    const char* end = base + (first + count) * stride;
-    for (const char* line = begin; line < end; line += kLine) __builtin_prefetch(line, 0, 3);
-  };
-  // The groups of one interleaved vertex share its lines: fetch each stride's widest span once.
-  const char* lowest = nullptr;
-  size_t stride = 0;
-  for (int g = 0; g < layout.input_groups; ++g) {
-    const FloatGroup& group = layout.inputs[g];
-    if (stride == 0) stride = group.stride;
-    if (group.stride != stride) {
-      fetch(group.base, group.stride);
-      continue;
-    }
-    if (lowest == nullptr || group.base < lowest) lowest = group.base;
-  }
-  for (int g = 0; g < layout.index_groups; ++g) {
-    const IndexGroup& group = layout.indices[g];
-    if (stride == 0) stride = group.stride;
-    if (group.stride != stride) {
-      fetch(group.base, group.stride);
-      continue;
-    }
-    if (lowest == nullptr || group.base < lowest) lowest = group.base;
-  }
-  if (lowest != nullptr) fetch(lowest, stride);
-}
-
 void runStrided(const Pipeline& p, const kernels::FrameData& frame, const Binding& binding,
                 size_t first, size_t count, BlockScratch& scratch) {
   StridedScratch strided;
@@ -530,7 +498,7 @@ void runStrided(const Pipeline& p, const kernels::FrameData& frame, const Bindin
     const size_t n = std::min(kSB, full - done);
     const size_t at = first + done;
     unpackBlock(p, layout, at, n);
-    if (done + n < full) prefetchInputs(layout, at + n, std::min(kSB, full - done - n));
+
     // Packed streams offset to the block; strided ones are the block arrays at 0.
     InputStreams in = layout.in;
     OutputStreams out = layout.out;

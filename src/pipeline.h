@@ -49,7 +49,7 @@ inline constexpr size_t kBlockVertices = 512;
 
 // Vertices per block when any stream is strided: the unpacked inputs and the outputs waiting
 // to be packed (about 14 KiB more) stay in L1 too.
-inline constexpr size_t kStridedBlockVertices = 512;
+inline constexpr size_t kStridedBlockVertices = 128;
 
 // A stream's stride in bytes (0 means packed).
 template <class T>

@@ -392,7 +392,9 @@ class VERTEXPIPE_API Plan {
   // nothing, locks nothing, writes only the outputs of that range: safe concurrently for any
   // mix of poses and disjoint output ranges. Saves the caller's MXCSR, sets the mode's FTZ/DAZ
   // (with round-to-nearest and every exception masked, so the caller's rounding mode or traps
-  // never change a result) and restores it, sticky flags included, before returning.
+  // never change a result) and restores it, sticky flags included, before returning. Uses up to
+  // about 44 KiB of stack (the blocks the stages pass between them, kept in L1): fibers of a job
+  // system that call run() need stacks of 64 KiB or more.
   Status run(const Pose& pose, const Binding& binding, size_t first, size_t count) const;
 
   // run() with the pose of the last setFrame().

@@ -20,33 +20,39 @@ struct FormatStage {
   using F = typename L::F;
   static constexpr size_t kWidth = static_cast<size_t>(L::kWidth);
 
+  // The component pointers are copied into locals first: vector stores may alias anything, so
+  // through `components` every store would reload every pointer.
   static void unpack(const char* base, size_t stride, size_t count, size_t wide_count,
                      float* const* components) {
+    float* to[kComponents];
+    staticFor<kComponents>([&](auto c) { to[c] = components[c]; });
     const size_t wide = wide_count < count ? wide_count : count;
     size_t i = 0;
     for (; i + kWidth <= wide; i += kWidth) {
       F rows[4];
       L::template loadRows<kComponents>(base + i * stride, stride, rows);
-      staticFor<kComponents>([&](auto c) { L::store(components[c] + i, rows[c]); });
+      staticFor<kComponents>([&](auto c) { L::store(to[c] + i, rows[c]); });
     }
     // The last vertices of a stream: only the group's own bytes.
     for (; i < count; ++i) {
       for (int c = 0; c < kComponents; ++c) {
-        std::memcpy(components[c] + i, base + i * stride + 4 * c, sizeof(float));
+        std::memcpy(to[c] + i, base + i * stride + 4 * c, sizeof(float));
       }
     }
   }
 
   static void pack(const float* const* components, size_t count, char* base, size_t stride) {
+    const float* from[kComponents];
+    staticFor<kComponents>([&](auto c) { from[c] = components[c]; });
     size_t i = 0;
     for (; i + kWidth <= count; i += kWidth) {
       F rows[4];
-      staticFor<kComponents>([&](auto c) { rows[c] = L::load(components[c] + i); });
+      staticFor<kComponents>([&](auto c) { rows[c] = L::load(from[c] + i); });
       L::template storeRows<kComponents>(base + i * stride, stride, rows);
     }
     for (; i < count; ++i) {
       for (int c = 0; c < kComponents; ++c) {
-        std::memcpy(base + i * stride + 4 * c, components[c] + i, sizeof(float));
+        std::memcpy(base + i * stride + 4 * c, from[c] + i, sizeof(float));
       }
     }
   }
