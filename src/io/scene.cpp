@@ -95,8 +95,7 @@ double number(const json& j, const std::string& pointer, double lo, double hi) {
 }
 
 uint32_t integer(const json& j, const std::string& pointer, uint32_t lo, uint32_t hi) {
-  if (!j.is_number_integer())
-    fail(pointer, "expected an integer");
+  if (!j.is_number_integer()) fail(pointer, "expected an integer");
   const long long v = j.get<long long>();
   if (v < lo || v > hi)
     fail(pointer, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
@@ -137,7 +136,8 @@ glm::vec<N, double> vector(const json& j, const std::string& pointer) {
   if (!j.is_array() || j.size() != N)
     fail(pointer, "expected an array of " + std::to_string(N) + " numbers");
   glm::vec<N, double> v;
-  for (int i = 0; i < N; ++i) v[i] = number(j[static_cast<size_t>(i)], child(pointer, static_cast<size_t>(i)));
+  for (int i = 0; i < N; ++i)
+    v[i] = number(j[static_cast<size_t>(i)], child(pointer, static_cast<size_t>(i)));
   return v;
 }
 
@@ -168,8 +168,8 @@ glm::mat4 parseWorld(const json& j, const std::string& p) {
     if (degrees == nullptr) fail(child(rp, "degrees"), "missing");
     const glm::dvec3 a = vector<3>(*axis, child(rp, "axis"));
     if (glm::length(a) == 0.0) fail(child(rp, "axis"), "the axis must not be zero");
-    world = glm::rotate(world, glm::radians(number(*degrees, child(rp, "degrees"))),
-                        glm::normalize(a));
+    world =
+        glm::rotate(world, glm::radians(number(*degrees, child(rp, "degrees"))), glm::normalize(a));
   }
   if (const json* s = member(j, "scale")) {
     const std::string sp = child(p, "scale");
@@ -206,7 +206,8 @@ glm::mat4 parseProjection(const json& j, const std::string& p, Handedness handed
     return matrix(*m, child(p, "matrix"));
   }
   const json* type = member(j, "type");
-  if (type == nullptr) fail(child(p, "type"), "missing (perspective or orthographic, or give 'matrix')");
+  if (type == nullptr)
+    fail(child(p, "type"), "missing (perspective or orthographic, or give 'matrix')");
   enum class Kind { kPerspective, kOrthographic };
   static const Choice<Kind> kKinds[] = {{"perspective", Kind::kPerspective},
                                         {"orthographic", Kind::kOrthographic}};
@@ -233,7 +234,8 @@ glm::mat4 parseProjection(const json& j, const std::string& p, Handedness handed
     expectObject(j, p, {"type", "fov_y_degrees", "aspect", "near", "far", "depth"});
     for (const char* key : {"fov_y_degrees", "aspect"})
       if (member(j, key) == nullptr) fail(child(p, key), "missing");
-    const double fov = glm::radians(number(j["fov_y_degrees"], child(p, "fov_y_degrees"), 1e-3, 179.9));
+    const double fov =
+        glm::radians(number(j["fov_y_degrees"], child(p, "fov_y_degrees"), 1e-3, 179.9));
     const double aspect = number(j["aspect"], child(p, "aspect"), 1e-6, 1e6);
     near_far(&n, &f);
     if (n <= 0.0) fail(child(p, "near"), "a perspective near plane must be positive");
@@ -327,9 +329,10 @@ glm::mat4 parseSphereMap(const json& j, const std::string& p, const SceneDesc& s
       expectObject(*v, tp, {"texels", "margin"});
       if (member(*v, "texels") == nullptr) fail(child(tp, "texels"), "missing");
       const uint32_t texels = integer((*v)["texels"], child(tp, "texels"), 1, 1u << 20);
-      const float margin = member(*v, "margin") != nullptr
-                               ? static_cast<float>(number((*v)["margin"], child(tp, "margin"), 0, 1e6))
-                               : 1.0f;
+      const float margin =
+          member(*v, "margin") != nullptr
+              ? static_cast<float>(number((*v)["margin"], child(tp, "margin"), 0, 1e6))
+              : 1.0f;
       layout.trim = sphereMapTrim(texels, margin);
       if (!(layout.trim > 0.0f)) fail(tp, "the margin leaves nothing of the map");
     } else {
@@ -390,9 +393,9 @@ uint32_t parseOutputs(const json& j, const std::string& p) {
 }
 
 void parseDocument(const json& root, const std::string& name, SceneSpec* spec) {
-  expectObject(root, "", {"mesh", "time", "animation", "handedness", "world", "camera",
-                          "projection", "skinning", "normalize", "texgen", "texture", "outputs",
-                          "precision", "isa"});
+  expectObject(root, "",
+               {"mesh", "time", "animation", "handedness", "world", "camera", "projection",
+                "skinning", "normalize", "texgen", "texture", "outputs", "precision", "isa"});
   SceneDesc& s = spec->scene;
   const json* mesh = member(root, "mesh");
   if (mesh == nullptr) fail("/mesh", "missing (a path relative to the scene, or builtin:NAME)");
@@ -418,8 +421,7 @@ void parseDocument(const json& root, const std::string& name, SceneSpec* spec) {
     s.handedness = choice(*v, "/handedness", kHands);
   }
   if (const json* v = member(root, "world")) spec->world = parseWorld(*v, "/world");
-  if (const json* v = member(root, "camera"))
-    spec->view = parseCamera(*v, "/camera", s.handedness);
+  if (const json* v = member(root, "camera")) spec->view = parseCamera(*v, "/camera", s.handedness);
   if (const json* v = member(root, "projection"))
     spec->projection = parseProjection(*v, "/projection", s.handedness);
   if (const json* v = member(root, "skinning")) parseSkinning(*v, "/skinning", spec);

@@ -44,8 +44,8 @@
 
 #include <glm/mat4x4.hpp>
 
-#include "meshdata.h"
 #include "mesh_io.h"
+#include "meshdata.h"
 #include "result.h"
 #include "vertexpipe/vertexpipe.h"
 
@@ -53,14 +53,14 @@ namespace vertexpipe::io {
 
 // The parsed file, before the mesh is loaded. Pure data: parseScene() reads no other file.
 struct SceneSpec {
-  std::string mesh;          // as written in the file ("torus.obj", "builtin:torus")
-  std::string mesh_path;     // resolved against the scene's directory; == mesh for builtins
+  std::string mesh;       // as written in the file ("torus.obj", "builtin:torus")
+  std::string mesh_path;  // resolved against the scene's directory; == mesh for builtins
   double time_seconds = 0.0;
   uint32_t animation = 0;
   bool influences_from_mesh = true;  // "skinning/influences" absent: use the mesh's
   bool index_type_from_mesh = true;  // "skinning/index_type" absent: u8 when bones fit
-  SceneDesc scene;           // influences/bone_count/index_type completed by buildScene()
-  PlanOptions options;       // the ISA (honour_environment stays true for "auto")
+  SceneDesc scene;                   // influences/bone_count/index_type completed by buildScene()
+  PlanOptions options;               // the ISA (honour_environment stays true for "auto")
   glm::mat4 world{1.0f}, view{1.0f}, projection{1.0f}, texture{1.0f};
 };
 
@@ -71,8 +71,8 @@ struct Scene {
   SceneSpec spec;
   meshdata::Workload workload;
   PlanOptions options;
-  Skinning skinning;       // the load report of a skinned mesh
-  std::string loader;      // "builtin", "openmesh" or "assimp"
+  Skinning skinning;   // the load report of a skinned mesh
+  std::string loader;  // "builtin", "openmesh" or "assimp"
 };
 
 // Parses JSON text; `name` is used in messages and its directory resolves the mesh path.

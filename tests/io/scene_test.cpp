@@ -234,7 +234,8 @@ TEST_P(SkinnedSceneAgainstReference, OutputsAgree) {
   double worst_position = 0, worst_normal = 0, worst_uv = 0;
   for (size_t i = 0; i < n; ++i) {
     for (int c = 0; c < 3; ++c) {
-      worst_position = std::max(worst_position, std::fabs(out.position[c][i] - expected.position[c][i]));
+      worst_position =
+          std::max(worst_position, std::fabs(out.position[c][i] - expected.position[c][i]));
       worst_normal = std::max(worst_normal, std::fabs(out.normal[c][i] - expected.normal[c][i]));
     }
     for (int c = 0; c < 2; ++c)

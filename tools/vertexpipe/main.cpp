@@ -36,7 +36,8 @@ struct Overrides {
 };
 
 void addOverrides(CLI::App* command, Overrides* o) {
-  command->add_option("--isa", o->isa, "Override the scene's ISA: auto, scalar, sse4.1, avx2, avx512");
+  command->add_option("--isa", o->isa,
+                      "Override the scene's ISA: auto, scalar, sse4.1, avx2, avx512");
   command->add_option("--precision", o->precision,
                       "Override the scene's precision: fast, refined, exact, deterministic");
 }
@@ -58,7 +59,8 @@ void registerRun(CLI::App& app) {
     Overrides overrides;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* run = app.add_subcommand("run", "Run a scene and write every requested output per vertex");
+  CLI::App* run =
+      app.add_subcommand("run", "Run a scene and write every requested output per vertex");
   run->add_option("scene", args->scene, "Scene file (JSON)")->required();
   run->add_option("--out,-o", args->out, "Output file: .csv or .ply")->required();
   run->add_option("--format", args->format, "csv or ply (default: from the extension)");
@@ -115,7 +117,8 @@ void printInfo(const std::string& path, const io::LoadedMesh& loaded) {
                   skin.influence_histogram[k]);
   std::printf("over limit  %zu vertices (largest dropped weight %.6g)\n", skin.vertices_over_limit,
               static_cast<double>(skin.largest_dropped_weight));
-  if (skin.rigid_meshes != 0) std::printf("rigid       %zu meshes attached to their node\n", skin.rigid_meshes);
+  if (skin.rigid_meshes != 0)
+    std::printf("rigid       %zu meshes attached to their node\n", skin.rigid_meshes);
   if (skin.animation_count != 0)
     std::printf("animation   '%s', %.6g s (%zu in the file)\n", skin.animation_name.c_str(),
                 skin.animation_seconds, skin.animation_count);
@@ -127,7 +130,8 @@ void registerInfo(CLI::App& app) {
     double time = 0.0;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* info = app.add_subcommand("info", "Print a mesh's counts, bones and influence histogram");
+  CLI::App* info =
+      app.add_subcommand("info", "Print a mesh's counts, bones and influence histogram");
   info->add_option("mesh", args->mesh, "Mesh file")->required();
   info->add_option("--time", args->time, "Animation time in seconds");
   info->callback([args]() {
@@ -148,12 +152,14 @@ void registerGenerate(CLI::App& app) {
   auto args = std::make_shared<Args>();
   CLI::App* generate = app.add_subcommand("generate", "Write one of the meshes of meshes/");
   generate->require_subcommand(1);
-  CLI::App* torus = generate->add_subcommand("torus", "The article's torus (obj, off, ply, stl, om)");
+  CLI::App* torus =
+      generate->add_subcommand("torus", "The article's torus (obj, off, ply, stl, om)");
   torus->add_option("--out,-o", args->out, "Output file")->required();
   torus->add_option("--rings", args->rings, "Segments around the ring");
   torus->add_option("--sides", args->sides, "Segments around the tube");
   torus->callback([args]() {
-    check(io::writeStaticMesh(meshdata::makeTorus(1.0f, 0.4f, args->rings, args->sides), args->out));
+    check(
+        io::writeStaticMesh(meshdata::makeTorus(1.0f, 0.4f, args->rings, args->sides), args->out));
   });
   CLI::App* sphere = generate->add_subcommand("sphere", "A UV sphere (obj, off, ply, stl, om)");
   sphere->add_option("--out,-o", args->out, "Output file")->required();
