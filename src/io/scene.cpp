@@ -1,14 +1,18 @@
 // SPDX-License-Identifier: MIT
 #include "scene.h"
 
+#include <charconv>
 #include <cmath>
+#include <cstddef>
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
 #include <iterator>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <glm/ext/matrix_clip_space.hpp>
 #include <glm/ext/matrix_transform.hpp>
@@ -51,6 +55,92 @@ std::string child(const std::string& pointer, size_t index) {
   return pointer + "/" + std::to_string(index);
 }
 
+// Builds the document as json::parse() does, keeping track of where it is, so that a number
+// beyond the double range, which nlohmann::json refuses as a "number overflow" with no place in
+// the document, fails with its JSON pointer like every other bad value.
+class DocumentReader {
+ public:
+  explicit DocumentReader(json* root) : root_(root) {}
+
+  bool null() { return add(json(nullptr)); }
+  bool boolean(bool value) { return add(json(value)); }
+  bool number_integer(json::number_integer_t value) { return add(json(value)); }
+  bool number_unsigned(json::number_unsigned_t value) { return add(json(value)); }
+  bool number_float(json::number_float_t value, const std::string&) { return add(json(value)); }
+  bool string(std::string& value) { return add(json(std::move(value))); }
+  bool binary(json::binary_t& value) { return add(json::binary(std::move(value))); }
+  bool start_object(std::size_t) { return open(json::object()); }
+  bool key(std::string& key) {
+    key_ = std::move(key);
+    return true;
+  }
+  bool end_object() { return close(); }
+  bool start_array(std::size_t) { return open(json::array()); }
+  bool end_array() { return close(); }
+  template <class Exception>
+  bool parse_error(std::size_t, const std::string& token, const Exception& error) {
+    constexpr int kNumberOverflow = 406;  // nlohmann::json's out_of_range.406
+    if (error.id == kNumberOverflow) fail(nextPointer(), token + " is outside the float range");
+    throw error;  // the caller reports syntax errors with their line and column
+  }
+
+ private:
+  struct Open {
+    json* value;
+    std::string pointer;
+  };
+
+  // The pointer of the value about to be read.
+  std::string nextPointer() const {
+    if (open_.empty()) return {};
+    const Open& parent = open_.back();
+    return parent.value->is_array() ? child(parent.pointer, parent.value->size())
+                                    : child(parent.pointer, key_);
+  }
+  // Places `value` in the innermost open container (the last key of an object wins, as in
+  // json::parse()); returns where it went.
+  json* place(json value) {
+    if (open_.empty()) {
+      *root_ = std::move(value);
+      return root_;
+    }
+    json& parent = *open_.back().value;
+    if (parent.is_array()) {
+      parent.push_back(std::move(value));
+      return &parent.back();
+    }
+    json& slot = parent[key_];
+    slot = std::move(value);
+    return &slot;
+  }
+  bool add(json value) {
+    place(std::move(value));
+    return true;
+  }
+  // A container is only appended to while it is the innermost open one, so the pointers held
+  // here stay valid.
+  bool open(json container) {
+    std::string pointer = nextPointer();
+    open_.push_back({place(std::move(container)), std::move(pointer)});
+    return true;
+  }
+  bool close() {
+    open_.pop_back();
+    return true;
+  }
+
+  json* root_;
+  std::vector<Open> open_;
+  std::string key_;
+};
+
+// The shortest text that reads back as `value` ("1e+39").
+std::string shortest(double value) {
+  char text[32];
+  const auto [end, error] = std::to_chars(text, text + sizeof(text), value);
+  return error == std::errc() ? std::string(text, end) : std::to_string(value);
+}
+
 std::string joinNames(std::initializer_list<const char*> names) {
   std::string list;
   for (const char* n : names) {
@@ -77,11 +167,34 @@ const json* member(const json& object, const char* key) {
   return it == object.end() ? nullptr : &*it;
 }
 
+// The smallest magnitude that rounds to infinity as a float: FLT_MAX plus half its ulp. Below
+// it a double rounds to a finite float (3.4028235e38, FLT_MAX as printed, is a little above
+// FLT_MAX as a double).
+constexpr double kFloatOverflow = 0x1.ffffffp+127;
+static_assert(kFloatOverflow > std::numeric_limits<float>::max());
+
+// Every number of a scene ends up in a float (the matrices, the camera, the projection, the
+// sphere map) or is used at float precision (the time, the angles), so one beyond the float range
+// is an error here, where it can be named, not an infinity that turns every output into NaN.
 double number(const json& j, const std::string& pointer) {
   if (!j.is_number()) fail(pointer, "expected a number");
   const double v = j.get<double>();
-  if (!std::isfinite(v)) fail(pointer, "expected a finite number");
+  if (!(std::fabs(v) < kFloatOverflow)) fail(pointer, shortest(v) + " is outside the float range");
   return v;
+}
+
+// A matrix computed in double from numbers inside the float range can still leave it (an eye
+// far out, near and far a few ulps apart, right almost equal to left).
+glm::mat4 floatMatrix(const glm::dmat4& m, const std::string& pointer, const char* what) {
+  for (int c = 0; c < 4; ++c) {
+    for (int r = 0; r < 4; ++r) {
+      if (!(std::fabs(m[c][r]) < kFloatOverflow))
+        fail(pointer, std::string(what) + " is outside the float range (column " +
+                          std::to_string(c) + ", row " + std::to_string(r) + ": " +
+                          shortest(m[c][r]) + ")");
+    }
+  }
+  return glm::mat4(m);
 }
 
 double number(const json& j, const std::string& pointer, double lo, double hi) {
@@ -176,7 +289,7 @@ glm::mat4 parseWorld(const json& j, const std::string& p) {
     const glm::dvec3 scale = s->is_array() ? vector<3>(*s, sp) : glm::dvec3(number(*s, sp));
     world = glm::scale(world, scale);
   }
-  return glm::mat4(world);
+  return floatMatrix(world, p, "the world matrix");
 }
 
 glm::mat4 parseCamera(const json& j, const std::string& p, Handedness handedness) {
@@ -195,8 +308,9 @@ glm::mat4 parseCamera(const json& j, const std::string& p, Handedness handedness
   if (glm::length(forward) == 0.0) fail(p, "eye and target coincide");
   if (glm::length(glm::cross(forward, up)) <= 1e-9 * glm::length(forward) * glm::length(up))
     fail(child(p, "up"), "up is zero or parallel to the view direction");
-  return glm::mat4(handedness == Handedness::kLeft ? glm::lookAtLH(eye, target, up)
-                                                   : glm::lookAtRH(eye, target, up));
+  return floatMatrix(handedness == Handedness::kLeft ? glm::lookAtLH(eye, target, up)
+                                                     : glm::lookAtRH(eye, target, up),
+                     p, "the view matrix");
 }
 
 glm::mat4 parseProjection(const json& j, const std::string& p, Handedness handedness) {
@@ -241,10 +355,12 @@ glm::mat4 parseProjection(const json& j, const std::string& p, Handedness handed
     if (n <= 0.0) fail(child(p, "near"), "a perspective near plane must be positive");
     const bool zo = depth() == Depth::kZeroToOne;
     if (left)
-      return glm::mat4(zo ? glm::perspectiveLH_ZO(fov, aspect, n, f)
-                          : glm::perspectiveLH_NO(fov, aspect, n, f));
-    return glm::mat4(zo ? glm::perspectiveRH_ZO(fov, aspect, n, f)
-                        : glm::perspectiveRH_NO(fov, aspect, n, f));
+      return floatMatrix(
+          zo ? glm::perspectiveLH_ZO(fov, aspect, n, f) : glm::perspectiveLH_NO(fov, aspect, n, f),
+          p, "the projection matrix");
+    return floatMatrix(
+        zo ? glm::perspectiveRH_ZO(fov, aspect, n, f) : glm::perspectiveRH_NO(fov, aspect, n, f), p,
+        "the projection matrix");
   }
   expectObject(j, p, {"type", "left", "right", "bottom", "top", "near", "far", "depth"});
   double bounds[4];
@@ -258,10 +374,12 @@ glm::mat4 parseProjection(const json& j, const std::string& p, Handedness handed
   near_far(&n, &f);
   const bool zo = depth() == Depth::kZeroToOne;
   if (left)
-    return glm::mat4(zo ? glm::orthoLH_ZO(bounds[0], bounds[1], bounds[2], bounds[3], n, f)
-                        : glm::orthoLH_NO(bounds[0], bounds[1], bounds[2], bounds[3], n, f));
-  return glm::mat4(zo ? glm::orthoRH_ZO(bounds[0], bounds[1], bounds[2], bounds[3], n, f)
-                      : glm::orthoRH_NO(bounds[0], bounds[1], bounds[2], bounds[3], n, f));
+    return floatMatrix(zo ? glm::orthoLH_ZO(bounds[0], bounds[1], bounds[2], bounds[3], n, f)
+                          : glm::orthoLH_NO(bounds[0], bounds[1], bounds[2], bounds[3], n, f),
+                       p, "the projection matrix");
+  return floatMatrix(zo ? glm::orthoRH_ZO(bounds[0], bounds[1], bounds[2], bounds[3], n, f)
+                        : glm::orthoRH_NO(bounds[0], bounds[1], bounds[2], bounds[3], n, f),
+                     p, "the projection matrix");
 }
 
 void parseSkinning(const json& j, const std::string& p, SceneSpec* spec) {
@@ -357,7 +475,8 @@ glm::mat4 parseSphereMap(const json& j, const std::string& p, const SceneDesc& s
   }
   glm::mat4 m(1.0f);
   if (!sphereMapMatrix(layout, &m)) fail(p, "sphereMapMatrix rejected the layout");
-  return m;
+  // Computed in float: a large ellipse factor times the scale can overflow.
+  return floatMatrix(glm::dmat4(m), p, "the sphere-map matrix");
 }
 
 void parseTexture(const json& j, const std::string& p, SceneSpec* spec) {
@@ -471,7 +590,9 @@ Result loadSceneMesh(const SceneSpec& spec, const std::string& name, LoadedMesh*
 Result parseScene(const std::string& document, const std::string& name, SceneSpec* out) {
   SceneSpec spec;
   try {
-    const json root = json::parse(document);
+    json root;
+    DocumentReader reader(&root);
+    json::sax_parse(document, &reader);
     parseDocument(root, name, &spec);
   } catch (const JsonError& e) {
     return Result::failure(name + ": " + e.message);

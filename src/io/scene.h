@@ -4,6 +4,11 @@
 // unknown keys and bad values are errors that give the key's JSON pointer, e.g.
 // "torus.json: /camera/eye/1: expected a number".
 //
+// Every number is read as a float: one beyond the float range (about 3.4028235e38; JSON has no
+// infinity or NaN) is an error, "torus.json: /camera/eye/0: 1e+39 is outside the float range",
+// and so is a matrix computed from the numbers that leaves it (the lookAt of a far eye, a
+// projection whose near and far, or left and right, are a few ulps apart).
+//
 // {
 //   "mesh": "torus.obj",            // required; relative to the scene file, or "builtin:torus",
 //                                   // "builtin:sphere", "builtin:tube" (meshdata generators)

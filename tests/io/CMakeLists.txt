@@ -40,4 +40,13 @@ if(TARGET vertexpipe_tool)
   set_tests_properties(io_tool_info_tube PROPERTIES LABELS io PASS_REGULAR_EXPRESSION "bones +4")
   set_tests_properties(io_tool_bad_scene PROPERTIES LABELS io
                        PASS_REGULAR_EXPRESSION "bad-scene.json: /camera/eye/1: expected a number")
+  # A number beyond the float range is an error naming the field (it used to become an
+  # infinity, every output NaN, with exit status 0): the message, and the failing exit status.
+  add_test(NAME io_tool_float_range COMMAND $<TARGET_FILE:vertexpipe_tool> run
+           ${CMAKE_CURRENT_SOURCE_DIR}/data/float-range-scene.json --out ${_vp_io_work}/range.csv)
+  add_test(NAME io_tool_float_range_fails COMMAND $<TARGET_FILE:vertexpipe_tool> run
+           ${CMAKE_CURRENT_SOURCE_DIR}/data/float-range-scene.json --out ${_vp_io_work}/range.csv)
+  set_tests_properties(io_tool_float_range PROPERTIES LABELS io PASS_REGULAR_EXPRESSION
+                       "float-range-scene.json: /camera/eye/0: 1e\\+39 is outside the float range")
+  set_tests_properties(io_tool_float_range_fails PROPERTIES LABELS io WILL_FAIL TRUE)
 endif()

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <string>
 
 #include <glm/gtc/type_ptr.hpp>
@@ -165,6 +166,65 @@ TEST(SceneParse, ErrorsNameTheJsonPointer) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error.rfind("bad.json: invalid JSON: parse error at line 1, column 10", 0), 0u)
       << r.error;
+}
+
+// A finite number beyond the float range used to become an infinity in the matrices, and every
+// output NaN; it is an error naming the field, whatever kind of float field it is.
+TEST(SceneParse, NumbersBeyondTheFloatRangeAreErrors) {
+  const std::string mesh = R"("mesh": "builtin:torus", )";
+  expectError("{" + mesh + R"("camera": {"eye": [1e39, 0, 5], "target": [0, 0, 0]}})",
+              "/camera/eye/0: 1e+39 is outside the float range");
+  expectError("{" + mesh + R"("camera": {"eye": [0, 0, 5], "target": [0, 0, 0],
+              "up": [0, -3.5e38, 0]}})",
+              "/camera/up/1: -3.5e+38 is outside the float range");
+  expectError("{" + mesh + R"("world": {"matrix": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,1e39,1]}})",
+              "/world/matrix/14: 1e+39 is outside the float range");
+  expectError("{" + mesh + R"("world": {"translate": [0, 1e300, 0]}})",
+              "/world/translate/1: 1e+300 is outside the float range");
+  expectError("{" + mesh + R"("world": {"scale": 1e39}})",
+              "/world/scale: 1e+39 is outside the float range");
+  expectError("{" + mesh + R"("world": {"rotate": {"axis": [0, 1, 0], "degrees": 1e39}}})",
+              "/world/rotate/degrees: 1e+39 is outside the float range");
+  expectError("{" + mesh + R"("projection": {"type": "orthographic", "left": -1e39, "right": 1,
+              "bottom": -1, "top": 1, "near": 0, "far": 1}})",
+              "/projection/left: -1e+39 is outside the float range");
+  expectError("{" + mesh + R"("projection": {"type": "perspective", "fov_y_degrees": 50,
+              "aspect": 1, "near": 0.1, "far": 1e39}})",
+              "/projection/far: 1e+39 is outside the float range");
+  expectError("{" + mesh + R"("texture": {"matrix": [1e39,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]}})",
+              "/texture/matrix/0: 1e+39 is outside the float range");
+  expectError("{" + mesh + R"("texgen": {"mode": "reflection"}, "outputs": ["texcoord"],
+              "texture": {"sphere_map": {"ellipse": [1e39, 1]}}})",
+              "/texture/sphere_map/ellipse/0: 1e+39 is outside the float range");
+  expectError("{" + mesh + R"("time": 1e39})", "/time: 1e+39 is outside the float range");
+  // Beyond the double range too: nlohmann::json refuses those itself, and the message still
+  // names the place.
+  expectError("{" + mesh + R"("camera": {"eye": [0, 0, -1e400], "target": [0, 0, 0]}})",
+              "/camera/eye/2: -1e400 is outside the float range");
+  expectError("{" + mesh + R"("a/b": [{"c": 1e999}]})",
+              "/a~1b/0/c: 1e999 is outside the float range");
+  expectError("1e400", "/: 1e400 is outside the float range");
+  // FLT_MAX as printed (3.4028235e38) is a little above it as a double, and rounds to it.
+  const SceneSpec largest = parseOk("{" + mesh + R"("world": {"scale": 3.4028235e38}})");
+  EXPECT_EQ(largest.world[0][0], std::numeric_limits<float>::max());
+  expectError("{" + mesh + R"("world": {"scale": 3.40282357e38}})",
+              "/world/scale: 3.40282357e+38 is outside the float range");
+}
+
+// Matrices computed in double from numbers inside the float range can leave it.
+TEST(SceneParse, ComputedMatricesBeyondTheFloatRangeAreErrors) {
+  const std::string mesh = R"("mesh": "builtin:torus", )";
+  expectError("{" + mesh + R"("camera": {"eye": [3e38, 3e38, 3e38], "target": [0, 0, 0]}})",
+              "/camera: the view matrix is outside the float range (column 3, row 2: "
+              "5.196152422706633e+38)");
+  expectError("{" + mesh + R"("projection": {"type": "orthographic", "left": 0, "right": 1e-45,
+              "bottom": 0, "top": 1, "near": 0, "far": 1}})",
+              "/projection: the projection matrix is outside the float range (column 0, row 0: "
+              "2.0000000000000002e+45)");
+  expectError("{" + mesh + R"("texgen": {"mode": "reflection"}, "outputs": ["texcoord"],
+              "texture": {"sphere_map": {"ellipse": [3e38, 1], "scale": 1e6}}})",
+              "/texture/sphere_map: the sphere-map matrix is outside the float range (column 0, "
+              "row 0: inf)");
 }
 
 TEST(SceneBuild, InfluencesBeyondTheMeshAreAnError) {
