@@ -562,15 +562,21 @@ void parseDocument(const json& root, const std::string& name, SceneSpec* spec) {
   }
 }
 
+// The generated torus and sphere come with their exact normals and texture coordinates.
+void builtinMesh(meshdata::MeshData mesh, LoadedMesh* out) {
+  out->mesh = std::move(mesh);
+  out->loader = "builtin";
+  out->normals_from_file = true;
+  out->texcoords_from_file = true;
+}
+
 Result loadSceneMesh(const SceneSpec& spec, const std::string& name, LoadedMesh* out) {
   if (spec.mesh_path == "builtin:torus") {
-    out->mesh = meshdata::makeTorus();
-    out->loader = "builtin";
+    builtinMesh(meshdata::makeTorus(), out);
     return Result::success();
   }
   if (spec.mesh_path == "builtin:sphere") {
-    out->mesh = meshdata::makeSphere();
-    out->loader = "builtin";
+    builtinMesh(meshdata::makeSphere(), out);
     return Result::success();
   }
   LoadOptions options;
@@ -614,6 +620,11 @@ Result buildScene(const SceneSpec& spec, const std::string& name, Scene* out) {
   if (Result r = loadSceneMesh(spec, name, &loaded); !r) return r;
   const meshdata::MeshData& mesh = loaded.mesh;
   SceneDesc scene = spec.scene;
+  // The loaders give a mesh without texture coordinates zeros, which pass-through would output
+  // as if they were the mesh's.
+  if (scene.texgen == TexGen::kPassThrough && !loaded.texcoords_from_file)
+    return Result::failure(name + ": /texgen/mode: pass_through outputs the mesh's texture " +
+                           "coordinates, and " + spec.mesh_path + " has none");
   if (spec.influences_from_mesh) {
     scene.influences = mesh.influences;
   } else if (scene.influences > mesh.influences) {

@@ -29,6 +29,8 @@
 //   "normalize": true,
 //   "texgen": {"mode": "none" | "pass_through" | "camera_normal" | "camera_position" |
 //                      "reflection" | "sphere_map", "viewer": "local" | "orthogonal"},
+//                                   // pass_through: the mesh's own (u, v); an error if the
+//                                   // mesh has no texture coordinates
 //   "texture": {"matrix": [16 floats]                  // column-major, GLM order
 //               or "sphere_map": {"source": "linear" | "exact", "scale": 0.25,
 //                   "trim": 0.99 or {"texels": 256, "margin": 1},
@@ -82,8 +84,8 @@ struct Scene {
 
 // Parses JSON text; `name` is used in messages and its directory resolves the mesh path.
 Result parseScene(const std::string& text, const std::string& name, SceneSpec* out);
-// Loads the spec's mesh and completes the scene (fails if the scene asks for more influences
-// than the mesh has, or for texcoords the mesh lacks).
+// Loads the spec's mesh and completes the scene. Fails if the scene asks for more influences
+// than the mesh has, or for texgen pass_through on a mesh without texture coordinates.
 Result buildScene(const SceneSpec& spec, const std::string& name, Scene* out);
 // Reads the file, then parseScene() and buildScene().
 Result loadScene(const std::string& path, Scene* out);

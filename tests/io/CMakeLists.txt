@@ -49,4 +49,16 @@ if(TARGET vertexpipe_tool)
   set_tests_properties(io_tool_float_range PROPERTIES LABELS io PASS_REGULAR_EXPRESSION
                        "float-range-scene.json: /camera/eye/0: 1e\\+39 is outside the float range")
   set_tests_properties(io_tool_float_range_fails PROPERTIES LABELS io WILL_FAIL TRUE)
+  # texgen pass_through on a mesh without texture coordinates fails (it used to output zeros).
+  add_test(NAME io_tool_pass_through_without_texcoords COMMAND $<TARGET_FILE:vertexpipe_tool> run
+           ${CMAKE_CURRENT_SOURCE_DIR}/data/pass-through-cube.json --out ${_vp_io_work}/pt.csv)
+  add_test(NAME io_tool_pass_through_without_texcoords_fails
+           COMMAND $<TARGET_FILE:vertexpipe_tool> run
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/pass-through-cube.json
+                   --out ${_vp_io_work}/pt.csv)
+  set_tests_properties(io_tool_pass_through_without_texcoords PROPERTIES LABELS io
+                       PASS_REGULAR_EXPRESSION
+                       "pass-through-cube.json: /texgen/mode: pass_through outputs the mesh's texture coordinates, and [^\n]*/cube.obj has none")
+  set_tests_properties(io_tool_pass_through_without_texcoords_fails PROPERTIES LABELS io
+                       WILL_FAIL TRUE)
 endif()

@@ -237,6 +237,43 @@ TEST(SceneBuild, InfluencesBeyondTheMeshAreAnError) {
             "has 0");
 }
 
+// Pass-through outputs the mesh's texture coordinates: a mesh without them used to run with
+// zeros and succeed.
+TEST(SceneBuild, PassThroughNeedsTheMeshTexcoords) {
+  const std::string dir = workDir();
+  const std::string cube = std::string(VERTEXPIPE_IO_DATA_DIR) + "/cube.obj";
+  const auto build = [&](const std::string& mesh, Scene* scene) {
+    writeText(dir + "/scene.json", R"({"mesh": ")" + mesh + R"(",
+        "texgen": {"mode": "pass_through"}, "outputs": ["texcoord"]})");
+    return loadScene(dir + "/scene.json", scene);
+  };
+  Scene scene;
+  Result r = build(cube, &scene);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error, dir +
+                         "/scene.json: /texgen/mode: pass_through outputs the mesh's texture "
+                         "coordinates, and " +
+                         cube + " has none");
+  // Through Assimp: a glTF triangle of positions only (its buffer in a data URI).
+  writeText(dir + "/triangle.gltf",
+            R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":36,)"
+            R"("uri":"data:application/octet-stream;base64,)"
+            R"(AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}],)"
+            R"("bufferViews":[{"buffer":0,"byteLength":36}],)"
+            R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}],)"
+            R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"mode":4}]}],)"
+            R"("nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0})");
+  r = build("triangle.gltf", &scene);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error.find(dir + "/triangle.gltf has none"), std::string::npos) << r.error;
+  // Meshes that have them: a file's, and the builtin generators'.
+  ASSERT_TRUE(writeTube(TubeOptions{}, dir + "/tube.glb").ok());
+  EXPECT_TRUE(build("tube.glb", &scene).ok());
+  EXPECT_TRUE(build("builtin:torus", &scene).ok());
+  EXPECT_TRUE(build("builtin:sphere", &scene).ok());
+  EXPECT_TRUE(build("builtin:tube", &scene).ok());
+}
+
 TEST(SceneBuild, MissingMeshFileNamesTheFile) {
   const std::string dir = workDir();
   writeText(dir + "/scene.json", R"({"mesh": "absent.obj"})");
