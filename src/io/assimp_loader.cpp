@@ -6,6 +6,8 @@
 #include <exception>
 #include <filesystem>
 #include <map>
+#include <set>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -189,8 +191,9 @@ class PaletteBuilder {
   std::vector<glm::dmat4> offsets_;
 };
 
+// `file_normals`: the meshes whose normals are the file's (Assimp computed the others').
 Result fromScene(const aiScene* scene, const std::string& name, const LoadOptions& options,
-                 LoadedMesh* out) {
+                 const std::set<const aiMesh*>& file_normals, LoadedMesh* out) {
   if (scene->mRootNode == nullptr)
     return Result::failure(name + ": the file has no node hierarchy");
   std::vector<MeshInstance> instances;
@@ -220,8 +223,6 @@ Result fromScene(const aiScene* scene, const std::string& name, const LoadOption
 
   LoadedMesh loaded;
   loaded.loader = "assimp";
-  loaded.normals_from_file = true;
-  loaded.texcoords_from_file = true;
   meshdata::MeshData& m = loaded.mesh;
   m.name = name;
   Skinning& skin = loaded.skinning;
@@ -233,8 +234,8 @@ Result fromScene(const aiScene* scene, const std::string& name, const LoadOption
     const uint32_t base = static_cast<uint32_t>(m.vertexCount());
     const unsigned n = mesh->mNumVertices;
     if (mesh->mVertices == nullptr) return Result::failure(name + ": a mesh has no positions");
-    if (mesh->mNormals == nullptr) loaded.normals_from_file = false;
-    if (mesh->mTextureCoords[0] == nullptr) loaded.texcoords_from_file = false;
+    const bool normals_from_file = file_normals.count(mesh) != 0;
+    if (mesh->mTextureCoords[0] == nullptr) loaded.missing_texcoords += n;
     // Static files are baked into object space with their nodes' transforms at the time asked.
     glm::dmat4 bake(1.0);
     if (!skinned) pose.global(inst.node, &bake);
@@ -245,9 +246,29 @@ Result fromScene(const aiScene* scene, const std::string& name, const LoadOption
       glm::dvec3 nw(0.0);
       if (mesh->mNormals != nullptr) {
         const aiVector3D& q = mesh->mNormals[v];
-        nw = bake_normal * glm::dvec3(q.x, q.y, q.z);
+        const glm::dvec3 normal(q.x, q.y, q.z);
+        nw = bake_normal * normal;
         const double len = glm::length(nw);
-        if (len > 0.0 && std::isfinite(len)) nw /= len;
+        if (normals_from_file) {
+          // The file's normal as it is, zero or unnormalised: a static file's bake turns it and
+          // keeps its length.
+          if (!std::isfinite(glm::length(normal))) {
+            std::ostringstream text;
+            text << q.x << ", " << q.y << ", " << q.z;
+            return Result::failure(name + ": vertex " + std::to_string(base + v) +
+                                   ": the file's normal (" + text.str() + ") is not finite");
+          }
+          if (len > 0.0 && std::isfinite(len)) nw *= glm::length(normal) / len;
+        } else if (len > 0.0 && std::isfinite(len)) {
+          nw /= len;
+        }
+      }
+      if (!normals_from_file) {
+        // Assimp leaves a vertex in no face (or only in degenerate ones) without a normal.
+        if (!(std::fabs(glm::length(nw) - 1.0) <= 1e-3))
+          return Result::failure(name + ": vertex " + std::to_string(base + v) +
+                                 " has no normal: it is in no face, or only in degenerate ones");
+        ++loaded.computed_normals;
       }
       for (int c = 0; c < 3; ++c) {
         m.position[c].push_back(static_cast<float>(pw[c]));
@@ -303,6 +324,8 @@ Result fromScene(const aiScene* scene, const std::string& name, const LoadOption
     }
   }
 
+  loaded.normals_from_file = loaded.computed_normals == 0;
+  loaded.texcoords_from_file = loaded.missing_texcoords == 0;
   if (skinned) {
     if (palette.size() > 65536)
       return Result::failure(name + ": " + std::to_string(palette.size()) +
@@ -397,19 +420,33 @@ Result loadWithAssimp(const char* data, size_t size, const std::string& path,
     importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
                                 aiPrimitiveType_POINT | aiPrimitiveType_LINE);
     // The 4-influence limit is applied here, with a report, not by Assimp's LimitBoneWeights.
-    const unsigned flags = aiProcess_Triangulate | aiProcess_GenSmoothNormals |
-                           aiProcess_SortByPType | aiProcess_ValidateDataStructure;
+    // Normals are generated in a second step, so that the meshes whose normals are the file's
+    // are known.
+    const unsigned flags =
+        aiProcess_Triangulate | aiProcess_SortByPType | aiProcess_ValidateDataStructure;
     const aiScene* scene = path.empty()
                                ? importer.ReadFileFromMemory(data, size, flags, extension.c_str())
                                : importer.ReadFile(path, flags);
-    if (scene == nullptr) {
+    const auto failure = [&]() {
       std::string reason = importer.GetErrorString();
       if (reason.empty()) reason = "Assimp could not read the file";
       return Result::failure(name + ": " + reason);
-    }
+    };
+    if (scene == nullptr) return failure();
     if ((scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) != 0)
       return Result::failure(name + ": the file is incomplete (no meshes, or a partial scene)");
-    return fromScene(scene, name, options, out);
+    std::set<const aiMesh*> file_normals;
+    const bool recompute = options.normals == Normals::kRecompute;
+    for (unsigned i = 0; i < scene->mNumMeshes; ++i) {
+      const aiMesh* mesh = scene->mMeshes[i];
+      if (mesh != nullptr && mesh->mNormals != nullptr && !recompute) file_normals.insert(mesh);
+    }
+    // Smooth normals for the meshes without (every mesh with ForceGenNormals).
+    const unsigned normal_flags =
+        aiProcess_GenSmoothNormals | (recompute ? unsigned{aiProcess_ForceGenNormals} : 0u);
+    scene = importer.ApplyPostProcessing(normal_flags);
+    if (scene == nullptr) return failure();
+    return fromScene(scene, name, options, file_normals, out);
   } catch (const std::exception& e) {
     return Result::failure(name + ": " + e.what());
   }

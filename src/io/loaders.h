@@ -18,9 +18,18 @@ namespace vertexpipe::io::detail {
 // whitespace (what Assimp's Collada lists are split on).
 std::vector<std::string_view> splitWords(std::string_view s);
 
+// What OpenMesh's OBJ reader gives each vertex of the file (indexed as the file's `v` lines):
+// a normal, or texture coordinates, only when some face corner names them for that vertex; the
+// other vertices keep whatever the property held (OpenMesh leaves it uninitialised).
+struct ObjCornerAttributes {
+  std::vector<bool> named_normal;
+  std::vector<bool> named_texcoord;
+};
+
 // Each returns an empty string when the bytes are acceptable, otherwise the problem (without
-// the file name, which the caller prefixes).
-std::string checkObj(const char* data, size_t size, size_t max_vertices);
+// the file name, which the caller prefixes). checkObj() also fills `corners` if given.
+std::string checkObj(const char* data, size_t size, size_t max_vertices,
+                     ObjCornerAttributes* corners = nullptr);
 std::string checkPly(const char* data, size_t size, size_t max_vertices);
 std::string checkStl(const char* data, size_t size, size_t max_vertices, bool* binary);
 std::string checkOm(const char* data, size_t size, size_t max_vertices);

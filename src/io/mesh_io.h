@@ -1,9 +1,8 @@
 // SPDX-License-Identifier: MIT
 // Mesh loading into meshdata::MeshData (structure of arrays, one triangle list).
 //
-// Static meshes (OBJ, OFF, PLY, STL, OM) go through OpenMesh; when the file has no normals,
-// OpenMesh computes area-weighted vertex normals. Skinned meshes (glTF 2.0 .gltf/.glb, FBX,
-// Collada .dae, DirectX .x, and whatever else Assimp reads) go through Assimp:
+// Static meshes (OBJ, OFF, PLY, STL, OM) go through OpenMesh. Skinned meshes (glTF 2.0 .gltf/.glb,
+// FBX, Collada .dae, DirectX .x, and whatever else Assimp reads) go through Assimp:
 //   - every mesh of the file is merged into one MeshData; a mesh without bones that sits in a
 //     skinned file is attached rigidly to its node (one extra palette entry, weight 1), so the
 //     node's animation moves it too; a file without any bones is baked into object space with
@@ -14,6 +13,18 @@
 //     linearly, rotation keys by slerp, times outside the keys clamped to the first or last key,
 //     composed through the node hierarchy. palette[b] = global(node of b, t) * offset[b]: it maps
 //     the mesh's bind-pose vertices into the file's root space.
+//
+// Normals, in both loaders: a file's normals are kept as they are, zero and unnormalised ones
+// too (the library keeps a zero normal zero, and the scene's normalize decides about length;
+// a static Assimp file baked with its node transforms keeps each normal's length). They are
+// computed from the faces, by OpenMesh (the normalised sum of the adjacent faces' normals) or by
+// Assimp (smooth normals), only for the vertices the file gives none (an OBJ vertex that no
+// face corner names a normal for, every vertex of a file or Assimp mesh without normals), or for
+// every vertex with Normals::kRecompute. A vertex that then has none (in no face, or only in
+// degenerate ones) fails the load, naming the vertex, and so does a non-finite normal in the
+// file. Texture coordinates are the file's; a vertex the file gives none gets (0, 0), and
+// LoadedMesh counts them. When OpenMesh separates a non-manifold face onto copies of its
+// vertices, the copies get the normals and texture coordinates of the vertices they copy.
 //
 // Both entry points come in two forms: a path, and a byte buffer plus a name whose extension
 // picks the format (for fuzzing and for data already in memory). Malformed or unsupported input
@@ -37,11 +48,18 @@
 
 namespace vertexpipe::io {
 
+// Where a mesh's normals come from (see above).
+enum class Normals {
+  kFile,       // the file's, computed only for the vertices it gives none
+  kRecompute,  // computed from the faces for every vertex, whatever the file has
+};
+
 struct LoadOptions {
   double time_seconds = 0.0;  // animation time of the palette (skinned meshes)
   uint32_t animation = 0;     // which of the file's animations; ignored if it has none
   // Refuse files with more vertices than this (a garbage header must not allocate gigabytes).
   size_t max_vertices = size_t{1} << 24;
+  Normals normals = Normals::kFile;
 };
 
 // What a skinned load found besides the streams, and the load report.
@@ -63,15 +81,16 @@ struct LoadedMesh {
   meshdata::MeshData mesh;  // mesh.palette holds the frame at LoadOptions::time_seconds
   Skinning skinning;        // empty for static meshes
   std::string loader;       // "openmesh" or "assimp"
-  // false: computed by OpenMesh or Assimp. OpenMesh formats: a file's normals are used only if
-  // every vertex has a unit one (within 1e-3); otherwise (a vertex left without a normal, a zero
-  // or unnormalised or non-finite one) all normals are computed from the faces, since the
-  // pipeline's inputs are unit normals, and a vertex that then still has none (in no face, or
-  // only in degenerate ones) fails the load, naming the vertex. OFF is parsed by vertexpipe
-  // (OpenMesh's stream reader ignores the header's ST/C/N/4 prefix), so the normals and texture
-  // coordinates of an NOFF / STOFF file are the file's, under the same rule.
+  // Every vertex's normal is the file's; otherwise `computed_normals` of them were computed from
+  // the faces (all of them for a file without normals, or with Normals::kRecompute). OFF is
+  // parsed by vertexpipe (OpenMesh's stream reader ignores the header's ST/C/N/4 prefix), so
+  // the normals and texture coordinates of an NOFF / STOFF file are the file's.
   bool normals_from_file = false;
+  size_t computed_normals = 0;
+  // Every vertex has the file's texture coordinates; otherwise `missing_texcoords` of them
+  // have none and hold (0, 0).
   bool texcoords_from_file = false;
+  size_t missing_texcoords = 0;
 };
 
 // Lower-case extension without the dot ("glb"), empty if none.
@@ -87,5 +106,8 @@ Result loadMeshFromMemory(const void* data, size_t size, const std::string& name
 // Writes a static mesh (positions, normals, texcoords, triangles) through OpenMesh; the format
 // follows the extension (obj, off, ply, stl, om). PLY is written binary.
 Result writeStaticMesh(const meshdata::MeshData& mesh, const std::string& path);
+// The same file in memory; `extension` as above.
+Result staticMeshBlob(const meshdata::MeshData& mesh, const std::string& extension,
+                      std::vector<char>* out);
 
 }  // namespace vertexpipe::io

@@ -137,9 +137,11 @@ std::vector<std::string_view> splitWords(std::string_view s) {
   return words;
 }
 
-std::string checkObj(const char* data, size_t size, size_t max_vertices) {
+std::string checkObj(const char* data, size_t size, size_t max_vertices,
+                     ObjCornerAttributes* corners) {
   if (std::string problem = textProblem(std::string_view(data, size)); !problem.empty())
     return problem;
+  ObjCornerAttributes named;
   LineReader lines(data, size);
   std::string_view line;
   size_t positions = 0, texcoords = 0, normals = 0, faces = 0;
@@ -155,6 +157,8 @@ std::string checkObj(const char* data, size_t size, size_t max_vertices) {
                              "vertex coordinate '" + std::string(words[i]) + "' is not a number");
       if (++positions > max_vertices)
         return "more than " + std::to_string(max_vertices) + " vertices";
+      named.named_normal.push_back(false);
+      named.named_texcoord.push_back(false);
     } else if (words[0] == "vt" || words[0] == "vn") {
       const bool is_normal = words[0] == "vn";
       if (words.size() < (is_normal ? 4u : 2u))
@@ -172,6 +176,7 @@ std::string checkObj(const char* data, size_t size, size_t max_vertices) {
         std::string_view corner = words[i];
         const size_t defined[3] = {positions, texcoords, normals};
         const char* kinds[3] = {"vertex", "texture coordinate", "normal"};
+        size_t vertex = 0;  // 0-based, once part 0 is read
         for (int part = 0; part < 3; ++part) {
           const size_t slash = corner.find('/');
           const std::string_view field = corner.substr(0, slash);
@@ -184,6 +189,12 @@ std::string checkObj(const char* data, size_t size, size_t max_vertices) {
               return lineMessage(lines.number(), std::string("face ") + kinds[part] + " index " +
                                                      std::to_string(index) + " out of range (" +
                                                      std::to_string(defined[part]) + " defined)");
+            if (part == 0) {
+              vertex = index > 0 ? static_cast<size_t>(index - 1)
+                                 : positions - static_cast<size_t>(-index);
+            } else {
+              (part == 1 ? named.named_texcoord : named.named_normal)[vertex] = true;
+            }
           }
           if (slash == std::string_view::npos) break;
           corner.remove_prefix(slash + 1);
@@ -194,6 +205,7 @@ std::string checkObj(const char* data, size_t size, size_t max_vertices) {
   }
   if (positions == 0) return "no vertices";
   if (faces == 0) return "no faces";
+  if (corners != nullptr) *corners = std::move(named);
   return {};
 }
 

@@ -4,9 +4,12 @@
 // computed here by hand. The influence limit, and malformed files of each format.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <initializer_list>
+#include <iterator>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -118,6 +121,87 @@ TEST_P(SkinnedFormats, SameSkinAsTheGlb) {
 
 INSTANTIATE_TEST_SUITE_P(Formats, SkinnedFormats,
                          ::testing::Values("glb", "gltf", "dae", "fbx", "x"));
+
+// A one-triangle glTF document with positions and `normals`, its buffer in a data URI.
+std::string triangleWithNormals(const float (&normals)[9]) {
+  float data[18] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  std::copy(std::begin(normals), std::end(normals), data + 9);
+  const auto* bytes = reinterpret_cast<const unsigned char*>(data);
+  static const char kAlphabet[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string base64;
+  for (size_t i = 0; i < sizeof(data); i += 3) {  // 72 bytes: no padding
+    const uint32_t v = (uint32_t{bytes[i]} << 16) | (uint32_t{bytes[i + 1]} << 8) | bytes[i + 2];
+    for (int k = 18; k >= 0; k -= 6) base64 += kAlphabet[(v >> k) & 63];
+  }
+  return R"({"asset":{"version":"2.0"},)"
+         R"("buffers":[{"byteLength":72,"uri":"data:application/octet-stream;base64,)" +
+         base64 +
+         R"("}],"bufferViews":[{"buffer":0,"byteLength":72}],)"
+         R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"},)"
+         R"({"bufferView":0,"byteOffset":36,"componentType":5126,"count":3,"type":"VEC3"}],)"
+         R"("meshes":[{"primitives":[{"attributes":{"POSITION":0,"NORMAL":1},"mode":4}]}],)"
+         R"("nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0})";
+}
+
+// Assimp's loader used to normalise every normal: a file's normals are now kept as they are,
+// zero and unnormalised ones too, and computed (by Assimp) only when the file has none or when
+// asked.
+TEST(AssimpNormals, TheFileNormalsAreKeptAsTheyAre) {
+  const std::string doc = triangleWithNormals({0, 0, 0, 0, 0, 2, 0, 0, 1});
+  LoadedMesh kept;
+  Result r = loadMeshFromMemory(doc.data(), doc.size(), "zero.gltf", {}, &kept);
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_TRUE(kept.normals_from_file);
+  EXPECT_EQ(kept.computed_normals, 0u);
+  EXPECT_FALSE(kept.texcoords_from_file);
+  EXPECT_EQ(kept.missing_texcoords, 3u);
+  const float expected_z[3] = {0.0f, 2.0f, 1.0f};
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(kept.mesh.normal[0][i], 0.0f) << i;
+    EXPECT_EQ(kept.mesh.normal[1][i], 0.0f) << i;
+    EXPECT_EQ(kept.mesh.normal[2][i], expected_z[i]) << i;
+  }
+  LoadOptions recompute;
+  recompute.normals = Normals::kRecompute;
+  LoadedMesh computed;
+  r = loadMeshFromMemory(doc.data(), doc.size(), "zero.gltf", recompute, &computed);
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_FALSE(computed.normals_from_file);
+  EXPECT_EQ(computed.computed_normals, 3u);
+  for (size_t i = 0; i < 3; ++i) EXPECT_NEAR(computed.mesh.normal[2][i], 1.0f, 1e-6f) << i;
+
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const std::string bad = triangleWithNormals({0, 0, 1, 0, 0, 1, nan, 0, 1});
+  r = loadMeshFromMemory(bad.data(), bad.size(), "nan.gltf", {}, &computed);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error, "nan.gltf: vertex 2: the file's normal (nan, 0, 1) is not finite");
+  r = loadMeshFromMemory(bad.data(), bad.size(), "nan.gltf", recompute, &computed);
+  EXPECT_TRUE(r.ok()) << r.error;
+}
+
+TEST(AssimpNormals, ComputedWhenTheFileHasNoneOrWhenAsked) {
+  const std::string dir = workDir();
+  ASSERT_TRUE(writeTube(TubeOptions{}, dir + "/tube.glb").ok());
+  const LoadedMesh file = loadAt(dir + "/tube.glb", 0.0);
+  EXPECT_TRUE(file.normals_from_file);
+  EXPECT_TRUE(file.texcoords_from_file);
+  LoadOptions recompute;
+  recompute.normals = Normals::kRecompute;
+  LoadedMesh computed;
+  const Result r = loadMesh(dir + "/tube.glb", recompute, &computed);
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_FALSE(computed.normals_from_file);
+  EXPECT_EQ(computed.computed_normals, computed.mesh.vertexCount());
+  expectConsistent(computed.mesh);
+  // Assimp's smooth normals of the tube's side point out from its axis, as the file's do.
+  ASSERT_EQ(computed.mesh.vertexCount(), file.mesh.vertexCount());
+  for (size_t i = 0; i < file.mesh.vertexCount(); ++i) {
+    const double along = double(computed.mesh.normal[0][i]) * file.mesh.normal[0][i] +
+                         double(computed.mesh.normal[2][i]) * file.mesh.normal[2][i];
+    ASSERT_GT(along, 0.5) << "vertex " << i;
+  }
+}
 
 TEST(Skinned, KeepsTheFourLargestInfluencesAndReports) {
   TubeOptions wide;

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -61,6 +62,12 @@ TEST_P(StaticRoundTrip, TorusKeepsItsVerticesAndTriangles) {
     // joins corners of bit-identical positions (the seam's duplicates differ in the last bits and
     // stay apart), and the vertex normals are computed from the faces.
     EXPECT_FALSE(loaded.normals_from_file);
+    EXPECT_EQ(loaded.computed_normals, loaded.mesh.vertexCount());
+    // Nor texture coordinates: OpenMesh's STL reader left them uninitialised, and reported them.
+    EXPECT_FALSE(loaded.texcoords_from_file);
+    EXPECT_EQ(loaded.missing_texcoords, loaded.mesh.vertexCount());
+    for (const auto& t : loaded.mesh.texcoord)
+      for (const float c : t) ASSERT_EQ(c, 0.0f);
     ASSERT_LE(loaded.mesh.vertexCount(), torus.vertexCount());
     for (size_t t = 0; t < torus.triangles.size(); ++t)
       for (int c = 0; c < 3; ++c)
@@ -143,6 +150,129 @@ TEST(StaticMesh, OffKeepsWhatItsKeywordDeclares) {
   EXPECT_FALSE(homogeneous.normals_from_file);
   EXPECT_FLOAT_EQ(homogeneous.mesh.position[0][1], 1.0f);
   EXPECT_FLOAT_EQ(homogeneous.mesh.position[1][2], 2.0f);
+}
+
+LoadedMesh loadWith(const std::string& path, Normals normals) {
+  LoadOptions options;
+  options.normals = normals;
+  LoadedMesh loaded;
+  const Result r = loadMesh(path, options, &loaded);
+  EXPECT_TRUE(r.ok()) << r.error;
+  return loaded;
+}
+
+void expectNormal(const meshdata::MeshData& m, size_t i, float x, float y, float z) {
+  ASSERT_LT(i, m.vertexCount());
+  EXPECT_EQ(m.normal[0][i], x) << "vertex " << i;
+  EXPECT_EQ(m.normal[1][i], y) << "vertex " << i;
+  EXPECT_EQ(m.normal[2][i], z) << "vertex " << i;
+}
+
+// The loader used to recompute every normal unless all were unit, so a file's zero normals
+// never reached the library: now a file's normals are kept as they are, in every format that
+// stores them, and recomputed only when asked.
+TEST(StaticNormals, TheFileNormalsAreKeptAsTheyAre) {
+  const std::string dir = workDir();
+  // A zero normal, a normal of length 2 and a unit one, in each format that stores normals.
+  writeText(dir + "/zero.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 0\nvn 0 0 2\nvn 0 0 1\nf 1//1 2//2 3//3\n");
+  writeText(dir + "/zero.off", "NOFF\n3 1 0\n0 0 0 0 0 0\n1 0 0 0 0 2\n0 1 0 0 0 1\n3 0 1 2\n");
+  writeText(dir + "/zero.ply",
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+            "property float z\nproperty float nx\nproperty float ny\nproperty float nz\n"
+            "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+            "0 0 0 0 0 0\n1 0 0 0 0 2\n0 1 0 0 0 1\n3 0 1 2\n");
+  meshdata::MeshData triangle;
+  for (int c = 0; c < 3; ++c) {
+    triangle.position[c] = {0.0f, c == 0 ? 1.0f : 0.0f, c == 1 ? 1.0f : 0.0f};
+    triangle.normal[c] = {0.0f, 0.0f, 0.0f};
+  }
+  triangle.normal[2] = {0.0f, 2.0f, 1.0f};
+  triangle.triangles = {0, 1, 2};
+  ASSERT_TRUE(writeStaticMesh(triangle, dir + "/zero.om").ok());
+  for (const char* file : {"zero.obj", "zero.off", "zero.ply", "zero.om"}) {
+    SCOPED_TRACE(file);
+    const LoadedMesh kept = loadOk(dir + "/" + file);
+    EXPECT_TRUE(kept.normals_from_file);
+    EXPECT_EQ(kept.computed_normals, 0u);
+    expectNormal(kept.mesh, 0, 0.0f, 0.0f, 0.0f);
+    expectNormal(kept.mesh, 1, 0.0f, 0.0f, 2.0f);
+    expectNormal(kept.mesh, 2, 0.0f, 0.0f, 1.0f);
+    // Asked to, the loader computes them all from the faces.
+    const LoadedMesh computed = loadWith(dir + "/" + file, Normals::kRecompute);
+    EXPECT_FALSE(computed.normals_from_file);
+    EXPECT_EQ(computed.computed_normals, 3u);
+    for (size_t i = 0; i < 3; ++i) expectNormal(computed.mesh, i, 0.0f, 0.0f, 1.0f);
+  }
+  // Without normals in the file, both ways compute them.
+  const std::string cube = std::string(VERTEXPIPE_IO_DATA_DIR) + "/cube.obj";
+  EXPECT_EQ(loadWith(cube, Normals::kFile).computed_normals, 8u);
+  EXPECT_EQ(loadWith(cube, Normals::kRecompute).computed_normals, 8u);
+}
+
+// An OBJ gives a vertex a normal (and texture coordinates) only through a face corner that
+// names one: the other vertices get theirs computed (and (0, 0)), not what OpenMesh's property
+// happened to hold.
+TEST(StaticNormals, OnlyTheNormalsTheFileLacksAreComputed) {
+  const std::string dir = workDir();
+  writeText(dir + "/partial.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0.25 0.5\nvn 0 0.6 0\nvn 0 0 1\n"
+            "f 1/1/1 2/1/2 3/1/2\nf 2 4 3\n");
+  const LoadedMesh partial = loadOk(dir + "/partial.obj");
+  EXPECT_FALSE(partial.normals_from_file);
+  EXPECT_EQ(partial.computed_normals, 1u);
+  expectNormal(partial.mesh, 0, 0.0f, 0.6f, 0.0f);
+  expectNormal(partial.mesh, 1, 0.0f, 0.0f, 1.0f);
+  expectNormal(partial.mesh, 3, 0.0f, 0.0f, 1.0f);  // computed: face 2 4 3 faces +z
+  EXPECT_FALSE(partial.texcoords_from_file);
+  EXPECT_EQ(partial.missing_texcoords, 1u);
+  EXPECT_EQ(partial.mesh.texcoord[0][2], 0.25f);
+  EXPECT_EQ(partial.mesh.texcoord[0][3], 0.0f);
+  EXPECT_EQ(partial.mesh.texcoord[1][3], 0.0f);
+  // A vertex the file gives no normal, in no face, has none at all.
+  writeText(dir + "/lonely.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 5 5 5\nvn 0 0 1\nf 1//1 2//1 3//1\n");
+  expectRejected(dir + "/lonely.obj",
+                 "vertex 3 has no normal: the file gives it none, and it is in no face, or only in "
+                 "degenerate ones");
+}
+
+// OpenMesh adds a face that would make the mesh non-manifold on copies of its corners, which
+// get the position only: they take the normals and texture coordinates of what they copy.
+TEST(StaticNormals, CopiesOfNonManifoldCornersKeepTheFileAttributes) {
+  const std::string dir = workDir();
+  writeText(dir + "/fin.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0.1 0.2\nvt 0.3 0.4\nvn 0 0 0\nvn 0 0 2\n"
+            "f 1/1/1 2/1/1 3/1/1\nf 2/2/2 4/2/2 3/2/2\nf 2/2/2 4/2/2 3/2/2\n");
+  const LoadedMesh fin = loadOk(dir + "/fin.obj");
+  ASSERT_EQ(fin.mesh.vertexCount(), 7u);  // the third face is on copies of vertices 2, 4, 3
+  EXPECT_TRUE(fin.normals_from_file);
+  EXPECT_TRUE(fin.texcoords_from_file);
+  const meshdata::MeshData& m = fin.mesh;
+  for (size_t copy = 4; copy < 7; ++copy) {
+    expectNormal(m, copy, 0.0f, 0.0f, 2.0f);
+    EXPECT_EQ(m.texcoord[0][copy], 0.3f);
+    EXPECT_EQ(m.texcoord[1][copy], 0.4f);
+  }
+}
+
+TEST(StaticNormals, ANonFiniteFileNormalIsAnError) {
+  const std::string dir = workDir();
+  meshdata::MeshData triangle;
+  for (int c = 0; c < 3; ++c) {
+    triangle.position[c] = {0.0f, c == 0 ? 1.0f : 0.0f, c == 1 ? 1.0f : 0.0f};
+    triangle.normal[c] = {0.0f, 0.0f, 0.0f};
+  }
+  triangle.normal[2] = {1.0f, 1.0f, 1.0f};
+  triangle.normal[1][1] = std::numeric_limits<float>::quiet_NaN();
+  triangle.triangles = {0, 1, 2};
+  for (const char* extension : {"ply", "om"}) {  // binary: the checks pass any float
+    const std::string path = dir + "/nan." + extension;
+    ASSERT_TRUE(writeStaticMesh(triangle, path).ok());
+    expectRejected(path, "vertex 1: the file's normal (0, nan, 1) is not finite");
+    // Recomputed, the file's normals are not used at all.
+    EXPECT_EQ(loadWith(path, Normals::kRecompute).computed_normals, 3u);
+  }
 }
 
 TEST(StaticMesh, LoadsFromMemoryLikeFromAFile) {

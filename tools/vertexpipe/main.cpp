@@ -102,8 +102,20 @@ void printInfo(const std::string& path, const io::LoadedMesh& loaded) {
   std::printf("mesh        %s (%s)\n", path.c_str(), loaded.loader.c_str());
   std::printf("vertices    %zu\n", m.vertexCount());
   std::printf("triangles   %zu\n", m.triangles.size() / 3);
-  std::printf("normals     %s\n", loaded.normals_from_file ? "from the file" : "computed");
-  std::printf("texcoords   %s\n", loaded.texcoords_from_file ? "from the file" : "none (zero)");
+  if (loaded.normals_from_file)
+    std::printf("normals     from the file\n");
+  else if (loaded.computed_normals < m.vertexCount())
+    std::printf("normals     from the file, %zu computed (the file gives them none)\n",
+                loaded.computed_normals);
+  else
+    std::printf("normals     computed\n");
+  if (loaded.texcoords_from_file)
+    std::printf("texcoords   from the file\n");
+  else if (loaded.missing_texcoords < m.vertexCount())
+    std::printf("texcoords   from the file, %zu vertices without (zero)\n",
+                loaded.missing_texcoords);
+  else
+    std::printf("texcoords   none (zero)\n");
   std::printf("influences  %u\n", m.influences);
   if (m.influences == 0) return;
   const io::Skinning& skin = loaded.skinning;
