@@ -512,9 +512,10 @@ uint32_t parseOutputs(const json& j, const std::string& p) {
 }
 
 void parseDocument(const json& root, const std::string& name, SceneSpec* spec) {
-  expectObject(root, "",
-               {"mesh", "time", "animation", "handedness", "world", "camera", "projection",
-                "skinning", "normalize", "texgen", "texture", "outputs", "precision", "isa"});
+  expectObject(
+      root, "",
+      {"mesh", "time", "animation", "handedness", "world", "camera", "projection", "skinning",
+       "normals", "normalize", "texgen", "texture", "outputs", "precision", "isa"});
   SceneDesc& s = spec->scene;
   const json* mesh = member(root, "mesh");
   if (mesh == nullptr) fail("/mesh", "missing (a path relative to the scene, or builtin:NAME)");
@@ -544,6 +545,11 @@ void parseDocument(const json& root, const std::string& name, SceneSpec* spec) {
   if (const json* v = member(root, "projection"))
     spec->projection = parseProjection(*v, "/projection", s.handedness);
   if (const json* v = member(root, "skinning")) parseSkinning(*v, "/skinning", spec);
+  if (const json* v = member(root, "normals")) {
+    static const Choice<Normals> kSources[] = {{"file", Normals::kFile},
+                                               {"recompute", Normals::kRecompute}};
+    spec->normals = choice(*v, "/normals", kSources);
+  }
   if (const json* v = member(root, "normalize")) s.normalize = boolean(*v, "/normalize");
   if (const json* v = member(root, "texgen")) parseTexgen(*v, "/texgen", &s);
   if (const json* v = member(root, "texture")) parseTexture(*v, "/texture", spec);
@@ -562,26 +568,35 @@ void parseDocument(const json& root, const std::string& name, SceneSpec* spec) {
   }
 }
 
-// The generated torus and sphere come with their exact normals and texture coordinates.
-void builtinMesh(meshdata::MeshData mesh, LoadedMesh* out) {
-  out->mesh = std::move(mesh);
+// The generated torus and sphere come with their exact normals and texture coordinates. Asked
+// to recompute the normals, the mesh goes through an in-memory .om file and the loader, so they
+// are computed exactly as for a file.
+Result builtinMesh(meshdata::MeshData mesh, const std::string& name, const LoadOptions& options,
+                   LoadedMesh* out) {
+  if (options.normals == Normals::kRecompute) {
+    std::vector<char> blob;
+    if (Result r = staticMeshBlob(mesh, "om", &blob); !r) return r;
+    if (Result r = loadMeshFromMemory(blob.data(), blob.size(), name + ".om", options, out); !r)
+      return r;
+    out->mesh.name = mesh.name;
+  } else {
+    out->mesh = std::move(mesh);
+    out->normals_from_file = true;
+    out->texcoords_from_file = true;
+  }
   out->loader = "builtin";
-  out->normals_from_file = true;
-  out->texcoords_from_file = true;
+  return Result::success();
 }
 
 Result loadSceneMesh(const SceneSpec& spec, const std::string& name, LoadedMesh* out) {
-  if (spec.mesh_path == "builtin:torus") {
-    builtinMesh(meshdata::makeTorus(), out);
-    return Result::success();
-  }
-  if (spec.mesh_path == "builtin:sphere") {
-    builtinMesh(meshdata::makeSphere(), out);
-    return Result::success();
-  }
   LoadOptions options;
   options.time_seconds = spec.time_seconds;
   options.animation = spec.animation;
+  options.normals = spec.normals;
+  if (spec.mesh_path == "builtin:torus")
+    return builtinMesh(meshdata::makeTorus(), spec.mesh_path, options, out);
+  if (spec.mesh_path == "builtin:sphere")
+    return builtinMesh(meshdata::makeSphere(), spec.mesh_path, options, out);
   if (spec.mesh_path == "builtin:tube") {
     std::vector<unsigned char> blob;
     if (Result r = tubeBlob(TubeOptions{}, "glb", &blob); !r)
@@ -620,11 +635,17 @@ Result buildScene(const SceneSpec& spec, const std::string& name, Scene* out) {
   if (Result r = loadSceneMesh(spec, name, &loaded); !r) return r;
   const meshdata::MeshData& mesh = loaded.mesh;
   SceneDesc scene = spec.scene;
-  // The loaders give a mesh without texture coordinates zeros, which pass-through would output
+  // The loaders give a vertex without texture coordinates zeros, which pass-through would output
   // as if they were the mesh's.
-  if (scene.texgen == TexGen::kPassThrough && !loaded.texcoords_from_file)
+  if (scene.texgen == TexGen::kPassThrough && !loaded.texcoords_from_file) {
+    const size_t n = mesh.vertexCount();
     return Result::failure(name + ": /texgen/mode: pass_through outputs the mesh's texture " +
-                           "coordinates, and " + spec.mesh_path + " has none");
+                           "coordinates, and " + spec.mesh_path +
+                           (loaded.missing_texcoords >= n
+                                ? std::string(" has none")
+                                : " gives " + std::to_string(loaded.missing_texcoords) +
+                                      " of its " + std::to_string(n) + " vertices none"));
+  }
   if (spec.influences_from_mesh) {
     scene.influences = mesh.influences;
   } else if (scene.influences > mesh.influences) {

@@ -26,6 +26,11 @@
 //   "skinning": {"influences": 0..4 (default: the mesh's), "weights": "explicit" |
 //                "implicit_last", "index_type": "u8" | "u16" (default: u8 when it fits),
 //                "normal_matrix": "inverse_transpose" | "bone_matrix"},
+//   "normals": "file",              // "file" (default): the mesh file's normals as they are,
+//                                   // zero and unnormalised ones too, computed from the faces
+//                                   // only for vertices the file gives none (mesh_io.h);
+//                                   // "recompute": computed from the faces for every vertex
+//                                   // (the builtin meshes' too)
 //   "normalize": true,
 //   "texgen": {"mode": "none" | "pass_through" | "camera_normal" | "camera_position" |
 //                      "reflection" | "sphere_map", "viewer": "local" | "orthogonal"},
@@ -66,6 +71,7 @@ struct SceneSpec {
   uint32_t animation = 0;
   bool influences_from_mesh = true;  // "skinning/influences" absent: use the mesh's
   bool index_type_from_mesh = true;  // "skinning/index_type" absent: u8 when bones fit
+  Normals normals = Normals::kFile;  // "normals": the file's, or recomputed from the faces
   SceneDesc scene;                   // influences/bone_count/index_type completed by buildScene()
   PlanOptions options;               // the ISA (honour_environment stays true for "auto")
   glm::mat4 world{1.0f}, view{1.0f}, projection{1.0f}, texture{1.0f};

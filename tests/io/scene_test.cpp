@@ -117,8 +117,8 @@ TEST(SceneParse, ErrorsNameTheJsonPointer) {
               "/camera: eye and target coincide");
   expectError("{" + mesh + R"("colour": 3})",
               "/colour: unknown key (expected one of: mesh, time, animation, handedness, world, "
-              "camera, projection, skinning, normalize, texgen, texture, outputs, precision, "
-              "isa)");
+              "camera, projection, skinning, normals, normalize, texgen, texture, outputs, "
+              "precision, isa)");
   expectError("{" + mesh + R"("texgen": {"mode": "sphere", "viewer": "local"}})",
               "/texgen/mode: unknown value 'sphere' (expected one of: none, pass_through, "
               "camera_normal, camera_position, reflection, sphere_map)");
@@ -159,8 +159,8 @@ TEST(SceneParse, ErrorsNameTheJsonPointer) {
   expectError(R"([1, 2])", "/: expected an object");
   expectError(R"({"a/b": 1, "mesh": "x.obj"})",
               "/a~1b: unknown key (expected one of: mesh, time, animation, handedness, world, "
-              "camera, projection, skinning, normalize, texgen, texture, outputs, precision, "
-              "isa)");
+              "camera, projection, skinning, normals, normalize, texgen, texture, outputs, "
+              "precision, isa)");
   SceneSpec spec;
   const Result r = parseScene("{\"mesh\": ", "bad.json", &spec);
   ASSERT_FALSE(r.ok());
@@ -266,12 +266,65 @@ TEST(SceneBuild, PassThroughNeedsTheMeshTexcoords) {
   r = build("triangle.gltf", &scene);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error.find(dir + "/triangle.gltf has none"), std::string::npos) << r.error;
+  // An OBJ gives texture coordinates only to the vertices its face corners name them for.
+  writeText(dir + "/partial.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0.5 0.5\nf 1/1 2/1 3/1\nf 2 4 3\n");
+  r = build("partial.obj", &scene);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error.find(dir + "/partial.obj gives 1 of its 4 vertices none"), std::string::npos)
+      << r.error;
   // Meshes that have them: a file's, and the builtin generators'.
   ASSERT_TRUE(writeTube(TubeOptions{}, dir + "/tube.glb").ok());
   EXPECT_TRUE(build("tube.glb", &scene).ok());
   EXPECT_TRUE(build("builtin:torus", &scene).ok());
   EXPECT_TRUE(build("builtin:sphere", &scene).ok());
   EXPECT_TRUE(build("builtin:tube", &scene).ok());
+}
+
+// A mesh file's normals reach the library as they are, a zero one too (the scene's normalize
+// keeps it zero, semantics.md), unless the scene asks for normals computed from the faces.
+TEST(SceneBuild, NormalsAreTheFileUnlessTheSceneAsksToRecompute) {
+  const std::string dir = workDir();
+  writeText(dir + "/zero.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 0\nvn 0 0 2\nvn 0 0 1\nf 1//1 2//2 3//3\n");
+  const auto run = [&](const std::string& mesh, const std::string& normals, Scene* scene,
+                       meshdata::OutputData* out) {
+    writeText(dir + "/scene.json", R"({"mesh": ")" + mesh + R"(", )" + normals +
+                                       R"("normalize": false, "outputs": ["normal"]})");
+    const Result loaded = loadScene(dir + "/scene.json", scene);
+    ASSERT_TRUE(loaded.ok()) << loaded.error;
+    Plan plan;
+    const Result ran = runScene(*scene, &plan, out);
+    ASSERT_TRUE(ran.ok()) << ran.error;
+  };
+  Scene scene;
+  meshdata::OutputData out;
+  for (const std::string normals : {"", R"("normals": "file", )"}) {
+    run("zero.obj", normals, &scene, &out);
+    EXPECT_EQ(scene.spec.normals, Normals::kFile);
+    EXPECT_EQ(out.normal[2][0], 0.0f);
+    EXPECT_EQ(out.normal[2][1], 2.0f);  // normalize off: the file's length
+    EXPECT_EQ(out.normal[2][2], 1.0f);
+  }
+  run("zero.obj", R"("normals": "recompute", )", &scene, &out);
+  EXPECT_EQ(scene.spec.normals, Normals::kRecompute);
+  for (size_t i = 0; i < 3; ++i) EXPECT_NEAR(out.normal[2][i], 1.0f, 1e-6f) << i;
+  // The builtin generators' exact normals, or the loader's computed from their faces.
+  run("builtin:torus", "", &scene, &out);
+  const meshdata::MeshData exact = scene.workload.mesh;
+  run("builtin:torus", R"("normals": "recompute", )", &scene, &out);
+  EXPECT_EQ(scene.loader, "builtin");
+  ASSERT_EQ(scene.workload.mesh.vertexCount(), exact.vertexCount());
+  double worst = 0.0;
+  for (size_t i = 0; i < exact.vertexCount(); ++i) {
+    double dot = 0.0;
+    for (int c = 0; c < 3; ++c) dot += double(exact.normal[c][i]) * out.normal[c][i];
+    worst = std::max(worst, std::acos(std::min(dot, 1.0)));
+  }
+  EXPECT_GT(worst, 0.0);  // computed, not copied
+  EXPECT_LT(worst, 0.2);  // but close to the exact ones (the seam sees half its faces)
+  expectError(R"({"mesh": "builtin:torus", "normals": "computed"})",
+              "/normals: unknown value 'computed' (expected one of: file, recompute)");
 }
 
 TEST(SceneBuild, MissingMeshFileNamesTheFile) {
