@@ -1,9 +1,11 @@
 # SPDX-License-Identifier: MIT
 # Install rules (VERTEXPIPE_INSTALL): the public headers, the library, the CMake package
-# (vertexpipe::vertexpipe through find_package(vertexpipe)) and a pkg-config file. Everything
-# goes into the component "vertexpipe", so `cmake --install <build> --component vertexpipe`
-# installs the library alone. The per-ISA kernels are object files inside the library and their
-# flags are private: a consumer compiles with no special options.
+# (vertexpipe::vertexpipe through find_package(vertexpipe)) and a pkg-config file, in the
+# component "vertexpipe", so `cmake --install <build> --component vertexpipe` installs the
+# library alone; and the `vertexpipe` command-line tool, when it is built
+# (VERTEXPIPE_BUILD_TOOLS), in the component "tools". `cmake --install <build>` installs both.
+# The per-ISA kernels are object files inside the library and their flags are private: a
+# consumer compiles with no special options.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
@@ -52,3 +54,14 @@ configure_file(${CMAKE_CURRENT_LIST_DIR}/vertexpipe.pc.in ${PROJECT_BINARY_DIR}/
                @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/vertexpipe.pc
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig COMPONENT vertexpipe)
+
+# The tool links the mesh I/O statically and uses the system's OpenMesh, Assimp (and, with the
+# renderer, OSMesa and libpng) shared libraries. Linked against a shared vertexpipe, it finds
+# the one the "vertexpipe" component installs through a relative RPATH, so the prefix can move.
+if(TARGET vertexpipe_tool)
+  install(TARGETS vertexpipe_tool RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT tools)
+  if(VERTEXPIPE_SHARED)
+    file(RELATIVE_PATH _vp_bin_to_lib /${CMAKE_INSTALL_BINDIR} /${CMAKE_INSTALL_LIBDIR})
+    set_target_properties(vertexpipe_tool PROPERTIES INSTALL_RPATH "$ORIGIN/${_vp_bin_to_lib}")
+  endif()
+endif()

@@ -2,7 +2,9 @@
 # Consumer smoke tests: vertexpipe used the two ways engines use it, each building and running
 # consumer.cpp (a skinned strip checked against hand-computed values).
 #  - consumer_find_package: installs this build into a temporary prefix, then find_package()
-#    and pkg-config consumers against it. Needs VERTEXPIPE_INSTALL (on when top level).
+#    and pkg-config consumers against it; with the tool built, also installs the "tools"
+#    component there and runs the installed `vertexpipe` on a builtin scene. Needs
+#    VERTEXPIPE_INSTALL (on when top level).
 #  - consumer_subdirectory: add_subdirectory() of this source tree, built as a shared library
 #    (VERTEXPIPE_SHARED: hidden symbols, the export macro). It recompiles the library, so it
 #    builds the scalar kernel only to keep the test command short; the find_package consumer
@@ -25,8 +27,13 @@ set(_vp_consumer_args
     "-DCXX_FLAGS=${_vp_consumer_flags}")
 
 if(VERTEXPIPE_INSTALL)
+  set(_vp_check_tool OFF)
+  if(TARGET vertexpipe_tool)
+    set(_vp_check_tool ON)
+  endif()
   add_test(NAME consumer_find_package
            COMMAND ${CMAKE_COMMAND} ${_vp_consumer_args} -DMODE=install
+                   -DCHECK_TOOL=${_vp_check_tool}
                    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/find_package
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
   set_tests_properties(consumer_find_package PROPERTIES LABELS consumer TIMEOUT 600)

@@ -9,9 +9,12 @@
 #   GENERATOR, MAKE_PROGRAM, CXX_COMPILER, BUILD_TYPE, CXX_FLAGS (e.g. sanitizer flags)
 #   SUBPROJECT_SHARED, SUBPROJECT_SCALAR_ONLY  VERTEXPIPE_SHARED / VERTEXPIPE_SCALAR_ONLY of the
 #                 vertexpipe subproject (subdirectory mode; OFF when not given)
+#   CHECK_TOOL    install mode: the library component alone installs no tool; then install the
+#                 "tools" component into the same prefix and run bin/vertexpipe on a scene of the
+#                 builtin torus (OFF when not given)
 cmake_minimum_required(VERSION 3.25)
 
-foreach(option SUBPROJECT_SHARED SUBPROJECT_SCALAR_ONLY)
+foreach(option SUBPROJECT_SHARED SUBPROJECT_SCALAR_ONLY CHECK_TOOL)
   if(NOT ${option})
     set(${option} OFF)
   endif()
@@ -42,6 +45,9 @@ endif()
 if(MODE STREQUAL "install")
   set(prefix ${WORK_DIR}/prefix)
   step(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix} --component vertexpipe)
+  if(EXISTS ${prefix}/bin/vertexpipe)
+    message(FATAL_ERROR "--component vertexpipe installed the tool (it belongs to \"tools\")")
+  endif()
 
   # The package must not leak the kernels' ISA flags or the internal headers to consumers.
   file(GLOB_RECURSE package_files ${prefix}/*.cmake ${prefix}/*.pc)
@@ -62,6 +68,21 @@ if(MODE STREQUAL "install")
        -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_FIND_PACKAGE_NO_PACKAGE_REGISTRY=ON)
   step(${CMAKE_COMMAND} --build ${WORK_DIR}/build --parallel 2)
   step(${WORK_DIR}/build/vertexpipe_consumer)
+
+  if(CHECK_TOOL)
+    # What users run: the installed tool, on a scene that needs no mesh file.
+    step(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix} --component tools)
+    if(NOT EXISTS ${prefix}/bin/vertexpipe)
+      message(FATAL_ERROR "--component tools installed no ${prefix}/bin/vertexpipe")
+    endif()
+    file(WRITE ${WORK_DIR}/torus.json
+         "{\"mesh\": \"builtin:torus\", \"outputs\": [\"position\", \"clip\"]}\n")
+    step(${prefix}/bin/vertexpipe run ${WORK_DIR}/torus.json --out ${WORK_DIR}/torus.csv)
+    file(STRINGS ${WORK_DIR}/torus.csv csv_header LIMIT_COUNT 1)
+    if(NOT csv_header STREQUAL "index,px,py,pz,cx,cy,cz,cw")
+      message(FATAL_ERROR "the installed tool wrote '${csv_header}' as the CSV header")
+    endif()
+  endif()
 
   find_program(PKG_CONFIG_EXECUTABLE pkg-config)
   file(GLOB_RECURSE pc_file ${prefix}/vertexpipe.pc)
