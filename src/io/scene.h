@@ -4,6 +4,11 @@
 // unknown keys and bad values are errors that give the key's JSON pointer, e.g.
 // "torus.json: /camera/eye/1: expected a number".
 //
+// Every number is read as a float: one beyond the float range (about 3.4028235e38; JSON has no
+// infinity or NaN) is an error, "torus.json: /camera/eye/0: 1e+39 is outside the float range",
+// and so is a matrix computed from the numbers that leaves it (the lookAt of a far eye, a
+// projection whose near and far, or left and right, are a few ulps apart).
+//
 // {
 //   "mesh": "torus.obj",            // required; relative to the scene file, or "builtin:torus",
 //                                   // "builtin:sphere", "builtin:tube" (meshdata generators)
@@ -21,9 +26,16 @@
 //   "skinning": {"influences": 0..4 (default: the mesh's), "weights": "explicit" |
 //                "implicit_last", "index_type": "u8" | "u16" (default: u8 when it fits),
 //                "normal_matrix": "inverse_transpose" | "bone_matrix"},
+//   "normals": "file",              // "file" (default): the mesh file's normals as they are,
+//                                   // zero and unnormalised ones too, computed from the faces
+//                                   // only for vertices the file gives none (mesh_io.h);
+//                                   // "recompute": computed from the faces for every vertex
+//                                   // (the builtin meshes' too)
 //   "normalize": true,
 //   "texgen": {"mode": "none" | "pass_through" | "camera_normal" | "camera_position" |
 //                      "reflection" | "sphere_map", "viewer": "local" | "orthogonal"},
+//                                   // pass_through: the mesh's own (u, v); an error if the
+//                                   // mesh has no texture coordinates
 //   "texture": {"matrix": [16 floats]                  // column-major, GLM order
 //               or "sphere_map": {"source": "linear" | "exact", "scale": 0.25,
 //                   "trim": 0.99 or {"texels": 256, "margin": 1},
@@ -44,8 +56,8 @@
 
 #include <glm/mat4x4.hpp>
 
-#include "meshdata.h"
 #include "mesh_io.h"
+#include "meshdata.h"
 #include "result.h"
 #include "vertexpipe/vertexpipe.h"
 
@@ -53,14 +65,15 @@ namespace vertexpipe::io {
 
 // The parsed file, before the mesh is loaded. Pure data: parseScene() reads no other file.
 struct SceneSpec {
-  std::string mesh;          // as written in the file ("torus.obj", "builtin:torus")
-  std::string mesh_path;     // resolved against the scene's directory; == mesh for builtins
+  std::string mesh;       // as written in the file ("torus.obj", "builtin:torus")
+  std::string mesh_path;  // resolved against the scene's directory; == mesh for builtins
   double time_seconds = 0.0;
   uint32_t animation = 0;
   bool influences_from_mesh = true;  // "skinning/influences" absent: use the mesh's
   bool index_type_from_mesh = true;  // "skinning/index_type" absent: u8 when bones fit
-  SceneDesc scene;           // influences/bone_count/index_type completed by buildScene()
-  PlanOptions options;       // the ISA (honour_environment stays true for "auto")
+  Normals normals = Normals::kFile;  // "normals": the file's, or recomputed from the faces
+  SceneDesc scene;                   // influences/bone_count/index_type completed by buildScene()
+  PlanOptions options;               // the ISA (honour_environment stays true for "auto")
   glm::mat4 world{1.0f}, view{1.0f}, projection{1.0f}, texture{1.0f};
 };
 
@@ -71,14 +84,14 @@ struct Scene {
   SceneSpec spec;
   meshdata::Workload workload;
   PlanOptions options;
-  Skinning skinning;       // the load report of a skinned mesh
-  std::string loader;      // "builtin", "openmesh" or "assimp"
+  Skinning skinning;   // the load report of a skinned mesh
+  std::string loader;  // "builtin", "openmesh" or "assimp"
 };
 
 // Parses JSON text; `name` is used in messages and its directory resolves the mesh path.
 Result parseScene(const std::string& text, const std::string& name, SceneSpec* out);
-// Loads the spec's mesh and completes the scene (fails if the scene asks for more influences
-// than the mesh has, or for texcoords the mesh lacks).
+// Loads the spec's mesh and completes the scene. Fails if the scene asks for more influences
+// than the mesh has, or for texgen pass_through on a mesh without texture coordinates.
 Result buildScene(const SceneSpec& spec, const std::string& name, Scene* out);
 // Reads the file, then parseScene() and buildScene().
 Result loadScene(const std::string& path, Scene* out);

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <string>
 
 #include <glm/gtc/type_ptr.hpp>
@@ -116,8 +117,8 @@ TEST(SceneParse, ErrorsNameTheJsonPointer) {
               "/camera: eye and target coincide");
   expectError("{" + mesh + R"("colour": 3})",
               "/colour: unknown key (expected one of: mesh, time, animation, handedness, world, "
-              "camera, projection, skinning, normalize, texgen, texture, outputs, precision, "
-              "isa)");
+              "camera, projection, skinning, normals, normalize, texgen, texture, outputs, "
+              "precision, isa)");
   expectError("{" + mesh + R"("texgen": {"mode": "sphere", "viewer": "local"}})",
               "/texgen/mode: unknown value 'sphere' (expected one of: none, pass_through, "
               "camera_normal, camera_position, reflection, sphere_map)");
@@ -158,13 +159,72 @@ TEST(SceneParse, ErrorsNameTheJsonPointer) {
   expectError(R"([1, 2])", "/: expected an object");
   expectError(R"({"a/b": 1, "mesh": "x.obj"})",
               "/a~1b: unknown key (expected one of: mesh, time, animation, handedness, world, "
-              "camera, projection, skinning, normalize, texgen, texture, outputs, precision, "
-              "isa)");
+              "camera, projection, skinning, normals, normalize, texgen, texture, outputs, "
+              "precision, isa)");
   SceneSpec spec;
   const Result r = parseScene("{\"mesh\": ", "bad.json", &spec);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error.rfind("bad.json: invalid JSON: parse error at line 1, column 10", 0), 0u)
       << r.error;
+}
+
+// A finite number beyond the float range used to become an infinity in the matrices, and every
+// output NaN; it is an error naming the field, whatever kind of float field it is.
+TEST(SceneParse, NumbersBeyondTheFloatRangeAreErrors) {
+  const std::string mesh = R"("mesh": "builtin:torus", )";
+  expectError("{" + mesh + R"("camera": {"eye": [1e39, 0, 5], "target": [0, 0, 0]}})",
+              "/camera/eye/0: 1e+39 is outside the float range");
+  expectError("{" + mesh + R"("camera": {"eye": [0, 0, 5], "target": [0, 0, 0],
+              "up": [0, -3.5e38, 0]}})",
+              "/camera/up/1: -3.5e+38 is outside the float range");
+  expectError("{" + mesh + R"("world": {"matrix": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,1e39,1]}})",
+              "/world/matrix/14: 1e+39 is outside the float range");
+  expectError("{" + mesh + R"("world": {"translate": [0, 1e300, 0]}})",
+              "/world/translate/1: 1e+300 is outside the float range");
+  expectError("{" + mesh + R"("world": {"scale": 1e39}})",
+              "/world/scale: 1e+39 is outside the float range");
+  expectError("{" + mesh + R"("world": {"rotate": {"axis": [0, 1, 0], "degrees": 1e39}}})",
+              "/world/rotate/degrees: 1e+39 is outside the float range");
+  expectError("{" + mesh + R"("projection": {"type": "orthographic", "left": -1e39, "right": 1,
+              "bottom": -1, "top": 1, "near": 0, "far": 1}})",
+              "/projection/left: -1e+39 is outside the float range");
+  expectError("{" + mesh + R"("projection": {"type": "perspective", "fov_y_degrees": 50,
+              "aspect": 1, "near": 0.1, "far": 1e39}})",
+              "/projection/far: 1e+39 is outside the float range");
+  expectError("{" + mesh + R"("texture": {"matrix": [1e39,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]}})",
+              "/texture/matrix/0: 1e+39 is outside the float range");
+  expectError("{" + mesh + R"("texgen": {"mode": "reflection"}, "outputs": ["texcoord"],
+              "texture": {"sphere_map": {"ellipse": [1e39, 1]}}})",
+              "/texture/sphere_map/ellipse/0: 1e+39 is outside the float range");
+  expectError("{" + mesh + R"("time": 1e39})", "/time: 1e+39 is outside the float range");
+  // Beyond the double range too: nlohmann::json refuses those itself, and the message still
+  // names the place.
+  expectError("{" + mesh + R"("camera": {"eye": [0, 0, -1e400], "target": [0, 0, 0]}})",
+              "/camera/eye/2: -1e400 is outside the float range");
+  expectError("{" + mesh + R"("a/b": [{"c": 1e999}]})",
+              "/a~1b/0/c: 1e999 is outside the float range");
+  expectError("1e400", "/: 1e400 is outside the float range");
+  // FLT_MAX as printed (3.4028235e38) is a little above it as a double, and rounds to it.
+  const SceneSpec largest = parseOk("{" + mesh + R"("world": {"scale": 3.4028235e38}})");
+  EXPECT_EQ(largest.world[0][0], std::numeric_limits<float>::max());
+  expectError("{" + mesh + R"("world": {"scale": 3.40282357e38}})",
+              "/world/scale: 3.40282357e+38 is outside the float range");
+}
+
+// Matrices computed in double from numbers inside the float range can leave it.
+TEST(SceneParse, ComputedMatricesBeyondTheFloatRangeAreErrors) {
+  const std::string mesh = R"("mesh": "builtin:torus", )";
+  expectError("{" + mesh + R"("camera": {"eye": [3e38, 3e38, 3e38], "target": [0, 0, 0]}})",
+              "/camera: the view matrix is outside the float range (column 3, row 2: "
+              "5.196152422706633e+38)");
+  expectError("{" + mesh + R"("projection": {"type": "orthographic", "left": 0, "right": 1e-45,
+              "bottom": 0, "top": 1, "near": 0, "far": 1}})",
+              "/projection: the projection matrix is outside the float range (column 0, row 0: "
+              "2.0000000000000002e+45)");
+  expectError("{" + mesh + R"("texgen": {"mode": "reflection"}, "outputs": ["texcoord"],
+              "texture": {"sphere_map": {"ellipse": [3e38, 1], "scale": 1e6}}})",
+              "/texture/sphere_map: the sphere-map matrix is outside the float range (column 0, "
+              "row 0: inf)");
 }
 
 TEST(SceneBuild, InfluencesBeyondTheMeshAreAnError) {
@@ -175,6 +235,96 @@ TEST(SceneBuild, InfluencesBeyondTheMeshAreAnError) {
   EXPECT_EQ(r.error,
             "scene.json: /skinning/influences: the scene asks for 2 influences, builtin:torus "
             "has 0");
+}
+
+// Pass-through outputs the mesh's texture coordinates: a mesh without them used to run with
+// zeros and succeed.
+TEST(SceneBuild, PassThroughNeedsTheMeshTexcoords) {
+  const std::string dir = workDir();
+  const std::string cube = std::string(VERTEXPIPE_IO_DATA_DIR) + "/cube.obj";
+  const auto build = [&](const std::string& mesh, Scene* scene) {
+    writeText(dir + "/scene.json", R"({"mesh": ")" + mesh + R"(",
+        "texgen": {"mode": "pass_through"}, "outputs": ["texcoord"]})");
+    return loadScene(dir + "/scene.json", scene);
+  };
+  Scene scene;
+  Result r = build(cube, &scene);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error, dir +
+                         "/scene.json: /texgen/mode: pass_through outputs the mesh's texture "
+                         "coordinates, and " +
+                         cube + " has none");
+  // Through Assimp: a glTF triangle of positions only (its buffer in a data URI).
+  writeText(dir + "/triangle.gltf",
+            R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":36,)"
+            R"("uri":"data:application/octet-stream;base64,)"
+            R"(AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}],)"
+            R"("bufferViews":[{"buffer":0,"byteLength":36}],)"
+            R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}],)"
+            R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"mode":4}]}],)"
+            R"("nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0})");
+  r = build("triangle.gltf", &scene);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error.find(dir + "/triangle.gltf has none"), std::string::npos) << r.error;
+  // An OBJ gives texture coordinates only to the vertices its face corners name them for.
+  writeText(dir + "/partial.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0.5 0.5\nf 1/1 2/1 3/1\nf 2 4 3\n");
+  r = build("partial.obj", &scene);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error.find(dir + "/partial.obj gives 1 of its 4 vertices none"), std::string::npos)
+      << r.error;
+  // Meshes that have them: a file's, and the builtin generators'.
+  ASSERT_TRUE(writeTube(TubeOptions{}, dir + "/tube.glb").ok());
+  EXPECT_TRUE(build("tube.glb", &scene).ok());
+  EXPECT_TRUE(build("builtin:torus", &scene).ok());
+  EXPECT_TRUE(build("builtin:sphere", &scene).ok());
+  EXPECT_TRUE(build("builtin:tube", &scene).ok());
+}
+
+// A mesh file's normals reach the library as they are, a zero one too (the scene's normalize
+// keeps it zero, semantics.md), unless the scene asks for normals computed from the faces.
+TEST(SceneBuild, NormalsAreTheFileUnlessTheSceneAsksToRecompute) {
+  const std::string dir = workDir();
+  writeText(dir + "/zero.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 0\nvn 0 0 2\nvn 0 0 1\nf 1//1 2//2 3//3\n");
+  const auto run = [&](const std::string& mesh, const std::string& normals, Scene* scene,
+                       meshdata::OutputData* out) {
+    writeText(dir + "/scene.json", R"({"mesh": ")" + mesh + R"(", )" + normals +
+                                       R"("normalize": false, "outputs": ["normal"]})");
+    const Result loaded = loadScene(dir + "/scene.json", scene);
+    ASSERT_TRUE(loaded.ok()) << loaded.error;
+    Plan plan;
+    const Result ran = runScene(*scene, &plan, out);
+    ASSERT_TRUE(ran.ok()) << ran.error;
+  };
+  Scene scene;
+  meshdata::OutputData out;
+  for (const std::string normals : {"", R"("normals": "file", )"}) {
+    run("zero.obj", normals, &scene, &out);
+    EXPECT_EQ(scene.spec.normals, Normals::kFile);
+    EXPECT_EQ(out.normal[2][0], 0.0f);
+    EXPECT_EQ(out.normal[2][1], 2.0f);  // normalize off: the file's length
+    EXPECT_EQ(out.normal[2][2], 1.0f);
+  }
+  run("zero.obj", R"("normals": "recompute", )", &scene, &out);
+  EXPECT_EQ(scene.spec.normals, Normals::kRecompute);
+  for (size_t i = 0; i < 3; ++i) EXPECT_NEAR(out.normal[2][i], 1.0f, 1e-6f) << i;
+  // The builtin generators' exact normals, or the loader's computed from their faces.
+  run("builtin:torus", "", &scene, &out);
+  const meshdata::MeshData exact = scene.workload.mesh;
+  run("builtin:torus", R"("normals": "recompute", )", &scene, &out);
+  EXPECT_EQ(scene.loader, "builtin");
+  ASSERT_EQ(scene.workload.mesh.vertexCount(), exact.vertexCount());
+  double worst = 0.0;
+  for (size_t i = 0; i < exact.vertexCount(); ++i) {
+    double dot = 0.0;
+    for (int c = 0; c < 3; ++c) dot += double(exact.normal[c][i]) * out.normal[c][i];
+    worst = std::max(worst, std::acos(std::min(dot, 1.0)));
+  }
+  EXPECT_GT(worst, 0.0);  // computed, not copied
+  EXPECT_LT(worst, 0.2);  // but close to the exact ones (the seam sees half its faces)
+  expectError(R"({"mesh": "builtin:torus", "normals": "computed"})",
+              "/normals: unknown value 'computed' (expected one of: file, recompute)");
 }
 
 TEST(SceneBuild, MissingMeshFileNamesTheFile) {
@@ -234,7 +384,8 @@ TEST_P(SkinnedSceneAgainstReference, OutputsAgree) {
   double worst_position = 0, worst_normal = 0, worst_uv = 0;
   for (size_t i = 0; i < n; ++i) {
     for (int c = 0; c < 3; ++c) {
-      worst_position = std::max(worst_position, std::fabs(out.position[c][i] - expected.position[c][i]));
+      worst_position =
+          std::max(worst_position, std::fabs(out.position[c][i] - expected.position[c][i]));
       worst_normal = std::max(worst_normal, std::fabs(out.normal[c][i] - expected.normal[c][i]));
     }
     for (int c = 0; c < 2; ++c)
