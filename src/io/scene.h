@@ -64,6 +64,13 @@
 namespace vertexpipe::io {
 
 // The parsed file, before the mesh is loaded. Pure data: parseScene() reads no other file.
+// The plan options of the tool's scenes: the environment may choose an automatic ISA.
+inline PlanOptions harnessOptions() {
+  PlanOptions options;
+  options.honour_environment = true;
+  return options;
+}
+
 struct SceneSpec {
   std::string mesh;       // as written in the file ("torus.obj", "builtin:torus")
   std::string mesh_path;  // resolved against the scene's directory; == mesh for builtins
@@ -73,7 +80,9 @@ struct SceneSpec {
   bool index_type_from_mesh = true;  // "skinning/index_type" absent: u8 when bones fit
   Normals normals = Normals::kFile;  // "normals": the file's, or recomputed from the faces
   SceneDesc scene;                   // influences/bone_count/index_type completed by buildScene()
-  PlanOptions options;               // the ISA (honour_environment stays true for "auto")
+  // The ISA. The tool is a harness: with "auto" it lets VERTEXPIPE_ISA choose (the library's
+  // default is not to).
+  PlanOptions options = harnessOptions();
   glm::mat4 world{1.0f}, view{1.0f}, projection{1.0f}, texture{1.0f};
 };
 
