@@ -479,6 +479,27 @@ void packBlock(const Pipeline& p, const StridedLayout& layout, size_t first, siz
   }
 }
 
+// The block arguments of vertex `at` from those of vertex 0: the caller's packed streams move
+// with the block, the block arrays that stand in for strided streams stay where they are.
+void offsetPacked(const Binding& b, size_t at, kernels::BlockArgs* args) {
+  auto move = [at](auto* pointers, const auto* streams, int n) {
+    for (int c = 0; c < n; ++c) {
+      if (streams[c].data != nullptr && packed(streams[c])) pointers[c] += at;
+    }
+  };
+  move(args->position, b.in.position, 3);
+  move(args->normal, b.in.normal, 3);
+  move(args->texcoord, b.in.texcoord, 2);
+  move(args->index_u8, b.in.bone_index_u8, kernels::kMaxInfluences);
+  move(args->index_u16, b.in.bone_index_u16, kernels::kMaxInfluences);
+  move(args->weight, b.in.weight, kernels::kMaxInfluences);
+  move(args->out_clip, b.out.clip, 4);
+  move(args->out_texcoord, b.out.texcoord, 4);
+  // P_c and N_c are the caller's packed outputs, or the block scratch (blockArgs()).
+  move(args->camera_position, b.out.position, 3);
+  move(args->camera_normal, b.out.normal, 3);
+}
+
 void runStrided(const Pipeline& p, const kernels::FrameData& frame, const Binding& binding,
                 size_t first, size_t count, BlockScratch& scratch) {
   StridedScratch strided;
@@ -494,26 +515,16 @@ void runStrided(const Pipeline& p, const kernels::FrameData& frame, const Bindin
   }
   const size_t width = static_cast<size_t>(p.width);
   const size_t full = count - count % width;
+  const kernels::BlockArgs at_zero = blockArgs(p, layout.in, layout.out, scratch, 0, kSB);
   for (size_t done = 0; done < full; done += kSB) {
     const size_t n = std::min(kSB, full - done);
     const size_t at = first + done;
     unpackBlock(p, layout, at, n);
 
-    // Packed streams offset to the block; strided ones are the block arrays at 0.
-    InputStreams in = layout.in;
-    OutputStreams out = layout.out;
-    auto shift = [&](auto* streams, int c_count, const auto* original) {
-      for (int c = 0; c < c_count; ++c) {
-        if (streams[c].data != nullptr && packed(original[c])) streams[c].data += at;
-      }
-    };
-    shift(in.position, 3, binding.in.position), shift(in.normal, 3, binding.in.normal);
-    shift(in.texcoord, 2, binding.in.texcoord), shift(in.weight, 4, binding.in.weight);
-    shift(in.bone_index_u8, 4, binding.in.bone_index_u8);
-    shift(in.bone_index_u16, 4, binding.in.bone_index_u16);
-    shift(out.position, 3, binding.out.position), shift(out.clip, 4, binding.out.clip);
-    shift(out.normal, 3, binding.out.normal), shift(out.texcoord, 4, binding.out.texcoord);
-    runStages(p, frame, blockArgs(p, in, out, scratch, 0, n));
+    kernels::BlockArgs args = at_zero;
+    args.count = n;
+    offsetPacked(binding, at, &args);
+    runStages(p, frame, args);
     if (lines != nullptr) {
       packBlock(p, layout, at, n, vertex_base, lines->stage());
       lines->filled += n * vertex_stride;
