@@ -226,7 +226,8 @@ std::vector<float> gather(const OutputStreams& out, size_t count) {
 }
 
 bool sameBytes(const std::vector<float>& a, const std::vector<float>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0);
 }
 
 Plan makePlan(const SceneDesc& scene, Isa isa, const TestMesh& mesh) {
