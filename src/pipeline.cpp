@@ -32,8 +32,10 @@ StageKey stageKey(const SceneDesc& scene) {
     key.normalize = scene.normalize;
   }
   key.clip = (scene.outputs & kOutputClip) != 0;
+  key.bounds = scene.bounds == BoundsSpace::kCamera;
   key.position_needed = (scene.outputs & kOutputPosition) != 0 || key.clip ||
-                        scene.texgen == TexGen::kCameraSpacePosition || (reflects && local);
+                        scene.texgen == TexGen::kCameraSpacePosition || (reflects && local) ||
+                        key.bounds;
   switch (scene.texgen) {
     case TexGen::kNone:
       key.texgen = TexGenStage::kNone;
@@ -78,6 +80,7 @@ Pipeline makePipeline(const kernels::StageTable& table, const StageKey& key,
   if (key.shading) {
     p.shading = table.shading[static_cast<int>(key.texgen)][key.normalize ? 1 : 0][precision];
   }
+  if (key.bounds) p.bounds = table.bounds;
   p.texcoord_count = scene.texcoord_count;
   if (scene.influences > 0) {
     if (scene.index_type == IndexType::kU16) p.flags |= kernels::kFlagIndexU16;
@@ -323,8 +326,9 @@ void offsetInto(const Stream<T> (&from)[N], size_t first, T* (&to)[N]) {
 // and N_c written straight into the output streams when the scene outputs them (the shading
 // stage reads them back from there, still in L1), else into the scratch.
 kernels::BlockArgs blockArgs(const Pipeline& p, const InputStreams& in, const OutputStreams& out,
-                             BlockScratch& scratch, size_t first, size_t count) {
+                             BlockScratch& scratch, size_t first, size_t count, float* box) {
   kernels::BlockArgs b;
+  b.bounds = box;
   offsetInto(in.position, first, b.position);
   offsetInto(in.normal, first, b.normal);
   offsetInto(in.texcoord, first, b.texcoord);
@@ -352,9 +356,22 @@ kernels::BlockArgs blockArgs(const Pipeline& p, const InputStreams& in, const Ou
   return b;
 }
 
-void runStages(const Pipeline& p, const kernels::FrameData& frame, const kernels::BlockArgs& b) {
+// The stages over one block. In a padded tail only the first `valid` lanes are vertices: their
+// P_c is copied over the padding lanes' before the bounds stage, so the box sees each valid
+// vertex once or more and no padding (a duplicate changes no minimum or maximum).
+void runStages(const Pipeline& p, const kernels::FrameData& frame, const kernels::BlockArgs& b,
+               size_t valid) {
   if (p.transform != nullptr) p.transform(frame, b);
   if (p.shading != nullptr) p.shading(frame, b);
+  if (p.bounds != nullptr) {
+    for (int c = 0; c < 3; ++c)
+      std::fill(b.camera_position[c] + valid, b.camera_position[c] + b.count,
+                b.camera_position[c][0]);
+    p.bounds(frame, b);
+  }
+}
+void runStages(const Pipeline& p, const kernels::FrameData& frame, const kernels::BlockArgs& b) {
+  runStages(p, frame, b, b.count);
 }
 
 inline constexpr size_t kMaxWidth = 16;
@@ -368,7 +385,8 @@ const char* elementAt(const Stream<T>& s, size_t i) {
 // stages run on it as on any block, and only the valid results are copied out. Padding lanes
 // read index 0 and weight 0 (finite values) and their results are dropped.
 void runTail(const Pipeline& p, const kernels::FrameData& frame, const InputStreams& in,
-             const OutputStreams& out, size_t first, size_t valid, BlockScratch& scratch) {
+             const OutputStreams& out, size_t first, size_t valid, BlockScratch& scratch,
+             float* box) {
   struct TailScratch {
     float position[3][kMaxWidth], normal[3][kMaxWidth], texcoord[2][kMaxWidth];
     float weight[kernels::kMaxInfluences][kMaxWidth];
@@ -405,7 +423,8 @@ void runTail(const Pipeline& p, const kernels::FrameData& frame, const InputStre
   redirect(out.normal, padded_out.normal, tail.out_normal, 3);
   redirect(out.texcoord, padded_out.texcoord, tail.out_texcoord, 4);
   runStages(p, frame,
-            blockArgs(p, padded_in, padded_out, scratch, 0, static_cast<size_t>(p.width)));
+            blockArgs(p, padded_in, padded_out, scratch, 0, static_cast<size_t>(p.width), box),
+            valid);
   auto copyOut = [&](const Stream<float>* to, const float(*buffer)[kMaxWidth], int n) {
     for (int c = 0; c < n; ++c) {
       if (to[c].data == nullptr) continue;
@@ -501,7 +520,7 @@ void offsetPacked(const Binding& b, size_t at, kernels::BlockArgs* args) {
 }
 
 void runStrided(const Pipeline& p, const kernels::FrameData& frame, const Binding& binding,
-                size_t first, size_t count, BlockScratch& scratch) {
+                size_t first, size_t count, BlockScratch& scratch, float* box) {
   StridedScratch strided;
   StridedLayout layout;
   stridedLayout(binding, strided, scratch, &layout);
@@ -515,7 +534,7 @@ void runStrided(const Pipeline& p, const kernels::FrameData& frame, const Bindin
   }
   const size_t width = static_cast<size_t>(p.width);
   const size_t full = count - count % width;
-  const kernels::BlockArgs at_zero = blockArgs(p, layout.in, layout.out, scratch, 0, kSB);
+  const kernels::BlockArgs at_zero = blockArgs(p, layout.in, layout.out, scratch, 0, kSB, box);
   for (size_t done = 0; done < full; done += kSB) {
     const size_t n = std::min(kSB, full - done);
     const size_t at = first + done;
@@ -536,7 +555,9 @@ void runStrided(const Pipeline& p, const kernels::FrameData& frame, const Bindin
   if (lines != nullptr) {
     lines->finish();
   }
-  if (full < count) runTail(p, frame, binding.in, binding.out, first + full, count - full, scratch);
+  if (full < count) {
+    runTail(p, frame, binding.in, binding.out, first + full, count - full, scratch, box);
+  }
 }
 
 }  // namespace
@@ -575,26 +596,51 @@ bool wholeLineLayout(const OutputStreams& out, char** vertex, size_t* stride) {
   return true;
 }
 
-void runPipeline(const Pipeline& p, const kernels::FrameData& frame, const Binding& binding,
-                 size_t first, size_t count) {
-  static_assert(kBlockVertices % kMaxWidth == 0, "blocks hold whole lane groups of every ISA");
-  static_assert(kStridedBlockVertices % kMaxWidth == 0, "strided blocks too");
+namespace {
+
+void runBlocks(const Pipeline& p, const kernels::FrameData& frame, const Binding& binding,
+               size_t first, size_t count, float* box) {
   BlockScratch scratch;
   if (anyStrided(binding)) {
-    runStrided(p, frame, binding, first, count, scratch);
+    runStrided(p, frame, binding, first, count, scratch, box);
     return;
   }
   const size_t width = static_cast<size_t>(p.width);
   const size_t full = count - count % width;
   // A transform alone writes only output streams: it needs no blocks, and their setup would be
-  // a fifth of the fastest paths' time.
-  const size_t block = p.shading != nullptr ? kBlockVertices : full;
+  // a fifth of the fastest paths' time. The bounds stage needs them: it reads P_c back from L1
+  // (and from the block scratch when P_c is not an output).
+  const size_t block = p.shading != nullptr || p.bounds != nullptr ? kBlockVertices : full;
   for (size_t done = 0; done < full; done += block) {
     const size_t n = std::min(block, full - done);
-    runStages(p, frame, blockArgs(p, binding.in, binding.out, scratch, first + done, n));
+    runStages(p, frame, blockArgs(p, binding.in, binding.out, scratch, first + done, n, box));
   }
   if (full < count) {
-    runTail(p, frame, binding.in, binding.out, first + full, count - full, scratch);
+    runTail(p, frame, binding.in, binding.out, first + full, count - full, scratch, box);
+  }
+}
+
+}  // namespace
+
+void runPipeline(const Pipeline& p, const kernels::FrameData& frame, const Binding& binding,
+                 size_t first, size_t count, Bounds* bounds) {
+  static_assert(kBlockVertices % kMaxWidth == 0, "blocks hold whole lane groups of every ISA");
+  static_assert(kStridedBlockVertices % kMaxWidth == 0, "strided blocks too");
+  if (bounds == nullptr) {
+    runBlocks(p, frame, binding, first, count, nullptr);
+    return;
+  }
+  const Bounds empty;
+  float box[6] = {empty.min[0], empty.min[1], empty.min[2],
+                  empty.max[0], empty.max[1], empty.max[2]};
+  runBlocks(p, frame, binding, first, count, box);
+  // Which of +0 and -0 a comparison keeps depends on the order the lanes met them, which differs
+  // between ISAs and ranges: a zero bound is made +0 so that every ISA and split gives the same
+  // bits.
+  for (float& v : box) v = v == 0.0f ? 0.0f : v;
+  for (int c = 0; c < 3; ++c) {
+    bounds->min[c] = box[c];
+    bounds->max[c] = box[3 + c];
   }
 }
 

@@ -16,10 +16,11 @@ struct StageKey {
   uint32_t influences = 0;
   kernels::NormalSource normal_source = kernels::NormalSource::kNone;  // kNone: no N_c
   bool normalize = false;
-  bool position_needed = false;  // P_c: an output, the clip stage or the texgen reads it
+  bool position_needed = false;  // P_c: an output, or the clip, texgen or bounds stage reads it
   bool clip = false;
   kernels::TexGenStage texgen = kernels::TexGenStage::kNone;
   bool shading = false;  // anything after the transform: normalize, clip or a texgen
+  bool bounds = false;   // the box of P_c (SceneDesc::bounds)
   // The scene's precision, or kExact where no stage takes a root or a divide and the mode
   // would change nothing but the name (kDeterministic stays: it turns fusing off).
   kernels::PrecisionStage precision = kernels::PrecisionStage::kExact;
@@ -33,6 +34,7 @@ struct Pipeline {
   StageKey key;
   kernels::StageFn transform = nullptr;
   kernels::StageFn shading = nullptr;
+  kernels::StageFn bounds = nullptr;
   // The format stages of strided streams, by component count - 1 (always present).
   kernels::UnpackFn unpack[kernels::kMaxGroupComponents] = {};
   kernels::PackFn pack[kernels::kMaxGroupComponents] = {};
@@ -68,8 +70,9 @@ bool wholeLineLayout(const OutputStreams& out, char** vertex, size_t* stride);
 
 // Runs every stage of `pipeline` over vertices [first, first + count) of a binding bind()
 // accepted. Reads only within each input stream's readable bytes (vertexpipe.h) and writes
-// exactly the output elements of the range.
+// exactly the output elements of the range, and, with the bounds stage, the range's box to
+// *bounds (non-null exactly then).
 void runPipeline(const Pipeline& pipeline, const kernels::FrameData& frame, const Binding& binding,
-                 size_t first, size_t count);
+                 size_t first, size_t count, Bounds* bounds);
 
 }  // namespace vertexpipe::detail

@@ -430,6 +430,10 @@ Status validateScene(const SceneDesc& s) {
     return fail(ErrorCode::kInvalidScene, "scene.precision", "unknown Precision",
                 static_cast<uint64_t>(s.precision));
   }
+  if (static_cast<unsigned>(s.bounds) > static_cast<unsigned>(BoundsSpace::kCamera)) {
+    return fail(ErrorCode::kInvalidScene, "scene.bounds", "unknown BoundsSpace",
+                static_cast<uint64_t>(s.bounds));
+  }
   return kOkStatus;
 }
 
@@ -651,6 +655,7 @@ void describePlan(const Plan::Impl& p, char* buffer, size_t capacity) {
                 s.divide_per_vertex ? ",divide-per-vertex" : "");
   }
   if ((s.outputs & kOutputClip) != 0) line.append(" clip");
+  if (k.bounds) line.append(" bounds(camera)");
   line.append(" out:");
   const char* separator = "";
   const struct {
@@ -766,7 +771,21 @@ Status Plan::bind(const InputStreams& in, const OutputStreams& out, size_t verte
 }
 
 Status Plan::run(const Pose& pose, const Binding& binding, size_t first, size_t count) const {
+  return run(pose, binding, first, count, nullptr);
+}
+
+Status Plan::run(const Pose& pose, const Binding& binding, size_t first, size_t count,
+                 Bounds* bounds) const {
   if (impl_ == nullptr) return fail(ErrorCode::kPlanNotReady, "plan", "create() has not succeeded");
+  // Like a stream: given exactly when the scene asks for it, so a forgotten box is an error.
+  if (impl_->pipeline.key.bounds && bounds == nullptr) {
+    return fail(ErrorCode::kNullStream, "bounds",
+                "the scene asks for bounds (scene.bounds): pass a Bounds to run()");
+  }
+  if (!impl_->pipeline.key.bounds && bounds != nullptr) {
+    return fail(ErrorCode::kUnexpectedStream, "bounds",
+                "bounds given but scene.bounds is kNone (pass nullptr)");
+  }
   if (binding.plan_id != impl_->id) {
     return fail(ErrorCode::kPlanNotReady, "binding.plan_id",
                 "binding was not made by this plan's bind()", binding.plan_id);
@@ -788,16 +807,23 @@ Status Plan::run(const Pose& pose, const Binding& binding, size_t first, size_t 
                 "pose was prepared for another palette layout (bone count or normal mode)",
                 pose.impl_->layout.bone_count);
   }
-  if (count == 0) return kOkStatus;
+  if (count == 0) {
+    if (bounds != nullptr) *bounds = Bounds{};
+    return kOkStatus;
+  }
 
   ScopedMxcsr fp_state(impl_->flush_denormals);
-  detail::runPipeline(impl_->pipeline, pose.impl_->frame, binding, first, count);
+  detail::runPipeline(impl_->pipeline, pose.impl_->frame, binding, first, count, bounds);
   return kOkStatus;
 }
 
 Status Plan::run(const Binding& binding, size_t first, size_t count) const {
+  return run(binding, first, count, nullptr);
+}
+
+Status Plan::run(const Binding& binding, size_t first, size_t count, Bounds* bounds) const {
   if (impl_ == nullptr) return fail(ErrorCode::kPlanNotReady, "plan", "create() has not succeeded");
-  return run(impl_->own_pose, binding, first, count);
+  return run(impl_->own_pose, binding, first, count, bounds);
 }
 
 Status Plan::run(const InputStreams& in, const OutputStreams& out, size_t vertex_count) const {

@@ -58,6 +58,7 @@ struct ParallelRun {
   size_t blocks;  // 64-vertex blocks in the mesh, the last one possibly partial
   size_t jobs;
   Status* results;  // one per job
+  Bounds* boxes;    // one per job, or null when the scene has no bounds
 
   // Job i gets blocks [i * blocks / jobs, (i + 1) * blocks / jobs): sizes differ by at most
   // one block, and no job is empty because jobs <= blocks.
@@ -65,11 +66,11 @@ struct ParallelRun {
     const size_t n = binding->vertex_count;
     const size_t first = std::min(n, (i * blocks / jobs) * kRangeAlignment);
     const size_t end = std::min(n, ((i + 1) * blocks / jobs) * kRangeAlignment);
-    results[i] = run(first, end - first);
+    results[i] = run(first, end - first, boxes != nullptr ? &boxes[i] : nullptr);
   }
-  Status run(size_t first, size_t count) const {
-    return pose != nullptr ? plan->run(*pose, *binding, first, count)
-                           : plan->run(*binding, first, count);
+  Status run(size_t first, size_t count, Bounds* box) const {
+    return pose != nullptr ? plan->run(*pose, *binding, first, count, box)
+                           : plan->run(*binding, first, count, box);
   }
 
   static void entry(void* context, size_t i) {
@@ -112,30 +113,34 @@ void detail::setWorkerStartHook(WorkerStartHook hook) {
 namespace {
 
 Status runParallelWith(const Plan& plan, const Pose* pose, const Binding& binding, size_t job_count,
-                       JobSubmitter submit, void* user) {
-  ParallelRun work{&plan, pose, &binding, 0, 0, nullptr};
-  // An empty range runs every check of run() (plan and pose ready, binding from this plan)
-  // without touching memory, so a bad call fails before any thread starts.
-  if (Status s = work.run(0, 0); !s) return s;
+                       JobSubmitter submit, void* user, Bounds* bounds) {
+  ParallelRun work{&plan, pose, &binding, 0, 0, nullptr, nullptr};
+  // An empty range runs every check of run() (plan and pose ready, binding from this plan, a
+  // box exactly when the scene asks for one) without touching memory, so a bad call fails before
+  // any thread starts. It leaves *bounds empty, the box of an empty mesh.
+  if (Status s = work.run(0, 0, bounds); !s) return s;
   const size_t n = binding.vertex_count;
   if (n == 0) return Status{};
   const size_t blocks = n / kRangeAlignment + (n % kRangeAlignment != 0 ? 1 : 0);
   // hardware_concurrency() may return 0; treat a job count of 0 as "no parallelism".
   const size_t jobs = std::clamp<size_t>(job_count, 1, blocks);
-  if (jobs == 1 && submit == nullptr) return work.run(0, n);
+  if (jobs == 1 && submit == nullptr) return work.run(0, n, bounds);
 
   // A job the submitter never runs keeps this status, so a lost job cannot pass as success.
   const Status not_run{ErrorCode::kInvalidRange, "submit", "the submitter did not run every job",
                        0};
   std::vector<Status> results;
+  std::vector<Bounds> boxes;
   try {
     results.assign(jobs, not_run);
+    if (bounds != nullptr) boxes.resize(jobs);
   } catch (const std::bad_alloc&) {
     return Status{ErrorCode::kOutOfMemory, "job_count", "cannot allocate the job results", jobs};
   }
   work.blocks = blocks;
   work.jobs = jobs;
   work.results = results.data();
+  work.boxes = bounds != nullptr ? boxes.data() : nullptr;
   if (submit != nullptr) {
     submit(user, jobs, &ParallelRun::entry, &work);
   } else {
@@ -144,6 +149,13 @@ Status runParallelWith(const Plan& plan, const Pose* pose, const Binding& bindin
   for (const Status& s : results) {
     if (!s) return s;
   }
+  // The job boxes hold no NaN and no -0 (run() makes zero bounds +0), so their merge in any
+  // order is the box one run over the mesh gives.
+  if (bounds != nullptr) {
+    Bounds merged;
+    for (const Bounds& box : boxes) merged.merge(box);
+    *bounds = merged;
+  }
   return Status{};
 }
 
@@ -151,12 +163,22 @@ Status runParallelWith(const Plan& plan, const Pose* pose, const Binding& bindin
 
 Status runParallel(const Plan& plan, const Pose& pose, const Binding& binding, size_t job_count,
                    JobSubmitter submit, void* user) {
-  return runParallelWith(plan, &pose, binding, job_count, submit, user);
+  return runParallelWith(plan, &pose, binding, job_count, submit, user, nullptr);
 }
 
 Status runParallel(const Plan& plan, const Binding& binding, size_t job_count, JobSubmitter submit,
                    void* user) {
-  return runParallelWith(plan, nullptr, binding, job_count, submit, user);
+  return runParallelWith(plan, nullptr, binding, job_count, submit, user, nullptr);
+}
+
+Status runParallel(const Plan& plan, const Pose& pose, const Binding& binding, size_t job_count,
+                   JobSubmitter submit, void* user, Bounds* bounds) {
+  return runParallelWith(plan, &pose, binding, job_count, submit, user, bounds);
+}
+
+Status runParallel(const Plan& plan, const Binding& binding, size_t job_count, JobSubmitter submit,
+                   void* user, Bounds* bounds) {
+  return runParallelWith(plan, nullptr, binding, job_count, submit, user, bounds);
 }
 
 }  // namespace vertexpipe

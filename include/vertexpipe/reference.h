@@ -14,6 +14,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include <glm/mat3x3.hpp>
@@ -26,6 +27,15 @@
 
 namespace vertexpipe::reference {
 
+// The box of the positions P_c of a range (SceneDesc::bounds), as vertexpipe::Bounds defines
+// it: componentwise minimum and maximum, NaN components ignored, zero bounds +0, an empty range
+// min = +Inf and max = -Inf.
+template <class T>
+struct Box {
+  glm::vec<3, T> min{std::numeric_limits<T>::infinity()};
+  glm::vec<3, T> max{-std::numeric_limits<T>::infinity()};
+};
+
 // Output arrays in precision T, laid out like OutputStreams: component c of vertex i is
 // position[c][i] and so on. Null arrays are not written. Indexed by absolute vertex index.
 template <class T>
@@ -34,6 +44,7 @@ struct OutputArrays {
   T* clip[4] = {};
   T* normal[3] = {};
   T* texcoord[4] = {};
+  Box<T>* bounds = nullptr;  // SceneDesc::bounds == kCamera: the box of the range's P_c
 };
 
 // The frame's constants prepared in precision T: view folded into the palette (or the world
@@ -53,7 +64,8 @@ template <class T>
 Frame<T> prepareFrame(const SceneDesc& scene, const FrameConstants& frame);
 
 // Runs every stage the scene asks for on vertices [first, first + count), writing the
-// outputs the scene lists into `out` (each array needs first + count elements).
+// outputs the scene lists into `out` (each array needs first + count elements) and, with
+// bounds, the range's box to *out.bounds (started empty).
 template <class T>
 void run(const SceneDesc& scene, const Frame<T>& frame, const InputStreams& in, size_t first,
          size_t count, const OutputArrays<T>& out);
@@ -190,6 +202,10 @@ Vec4<T> applyTextureMatrix(const Mat4<T>& texture, const Vec4<T>& t, uint32_t co
 // projection * [p_c, 1], all four components.
 template <class T>
 Vec4<T> clipPosition(const Mat4<T>& projection, const Vec3<T>& p_c);
+
+// Grows `box` to contain p_c, component by component; a NaN component leaves its axis alone.
+template <class T>
+void growBox(Box<T>* box, const Vec3<T>& p_c);
 
 // Whether the scene computes N_c at all: it outputs normals or its texgen reads them.
 bool sceneNeedsNormal(const SceneDesc& scene);

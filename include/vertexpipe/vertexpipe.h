@@ -46,6 +46,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <type_traits>
 
 #include <glm/mat4x4.hpp>
@@ -244,6 +245,14 @@ enum Output : uint32_t {
   kOutputTexcoord = 1u << 3,  // OutputStreams::texcoord (exactly when texgen != kNone)
 };
 
+// Whether run() also returns the axis-aligned box of the positions it computed (struct Bounds),
+// from the same pass, for culling.
+enum class BoundsSpace : uint8_t {
+  kNone,    // no box (the default; costs nothing)
+  kCamera,  // the box of the camera-space positions P_c of the range run, whether or not P_c is
+            // an output. A model-space box is not provided (docs/semantics.md says why).
+};
+
 struct SceneDesc {
   // Bone influences per vertex, 0..4. 0 means one world matrix for the whole mesh.
   uint32_t influences = 0;
@@ -270,6 +279,32 @@ struct SceneDesc {
   bool divide_per_vertex = false;
   uint32_t outputs = kOutputPosition;  // a combination of Output bits, at least one
   Precision precision = Precision::kRefined;
+  // kCamera: every run() of the plan takes a Bounds* and fills it (see Bounds).
+  BoundsSpace bounds = BoundsSpace::kNone;
+};
+
+// The axis-aligned box of the positions a run computed (SceneDesc::bounds), component by
+// component: min[c] <= P_c[c] <= max[c] for every vertex of the range, and both are attained.
+// Exactly the float minimum and maximum: no rounding, no margin. A NaN component is ignored
+// (the other components of that vertex still count); +-Inf counts. A zero bound is +0, never
+// -0. An empty range, or one whose every component c is NaN, gives min[c] = +Inf and
+// max[c] = -Inf (empty() is then true), which contains nothing and merges as nothing.
+struct Bounds {
+  static constexpr float kInf = std::numeric_limits<float>::infinity();
+  float min[3] = {kInf, kInf, kInf};
+  float max[3] = {-kInf, -kInf, -kInf};
+
+  // True when no vertex contributed to some axis (that axis has min > max).
+  constexpr bool empty() const {
+    return !(min[0] <= max[0] && min[1] <= max[1] && min[2] <= max[2]);
+  }
+  // Grows this box to contain `other` (the box of the union of both ranges).
+  constexpr void merge(const Bounds& other) {
+    for (int c = 0; c < 3; ++c) {
+      if (other.min[c] < min[c]) min[c] = other.min[c];
+      if (other.max[c] > max[c]) max[c] = other.max[c];
+    }
+  }
 };
 
 // The streams `scene` needs (all flags false if the scene is invalid: see Plan::create).
@@ -397,8 +432,17 @@ class VERTEXPIPE_API Plan {
   // system that call run() need stacks of 64 KiB or more.
   Status run(const Pose& pose, const Binding& binding, size_t first, size_t count) const;
 
+  // run() of a scene with bounds (SceneDesc::bounds != kNone): also writes the box of the range's
+  // positions to *bounds (an empty box for count 0). As with streams, what the scene asks for
+  // must be given and nothing else: a null `bounds` for a scene with bounds (also the overload
+  // above) is kNullStream, a non-null one for a scene without is kUnexpectedStream, both with
+  // field "bounds". *bounds is written only on success.
+  Status run(const Pose& pose, const Binding& binding, size_t first, size_t count,
+             Bounds* bounds) const;
+
   // run() with the pose of the last setFrame().
   Status run(const Binding& binding, size_t first, size_t count) const;
+  Status run(const Binding& binding, size_t first, size_t count, Bounds* bounds) const;
 
   // bind() and run() over the whole mesh in one call.
   Status run(const InputStreams& in, const OutputStreams& out, size_t vertex_count) const;
@@ -444,6 +488,14 @@ VERTEXPIPE_API Status runParallel(const Plan& plan, const Pose& pose, const Bind
 // runParallel() with the pose of the plan's last setFrame().
 VERTEXPIPE_API Status runParallel(const Plan& plan, const Binding& binding, size_t job_count,
                                   JobSubmitter submit = nullptr, void* user = nullptr);
+// runParallel() of a scene with bounds: each job computes the box of its range and the boxes
+// are merged (Bounds::merge) into *bounds, which equals the box of one run() over the mesh
+// bit for bit. `bounds` follows the rules of Plan::run(..., Bounds*).
+VERTEXPIPE_API Status runParallel(const Plan& plan, const Pose& pose, const Binding& binding,
+                                  size_t job_count, JobSubmitter submit, void* user,
+                                  Bounds* bounds);
+VERTEXPIPE_API Status runParallel(const Plan& plan, const Binding& binding, size_t job_count,
+                                  JobSubmitter submit, void* user, Bounds* bounds);
 
 // ---------------------------------------------------------------------------------------------
 // Load-time checking of skinning data: run once per mesh, not per frame. The kernels clamp bad

@@ -8,6 +8,7 @@
 
 #ifdef VERTEXPIPE_KERNEL_PART
 #include VERTEXPIPE_KERNEL_LANE
+#include "kernels/stage_bounds.h"
 #include "kernels/stage_format.h"
 #include "kernels/stage_shading.h"
 #include "kernels/stage_transform.h"
@@ -75,6 +76,7 @@ constexpr ShadingSlice makeShadingSlice() {
   slice.width = Lane::kWidth;
   fillTexGens(slice, std::make_integer_sequence<int, kTexGenStages>{});
   fillFormats(slice, std::make_integer_sequence<int, kMaxGroupComponents>{});
+  slice.bounds = &BoundsStage<Lane>::run;
   return slice;
 }
 
@@ -112,6 +114,7 @@ StageTable assembleTable() {
     table.unpack[c] = shading.unpack[c];
     table.pack[c] = shading.pack[c];
   }
+  table.bounds = shading.bounds;
   return table;
 }
 }  // namespace

@@ -22,6 +22,7 @@ struct ShadingSlice {
   StageFn fn[kTexGenStages][2][kPrecisions];
   UnpackFn unpack[kMaxGroupComponents];  // the format stages ride in the shading part
   PackFn pack[kMaxGroupComponents];
+  StageFn bounds;  // so does the bounds stage
 };
 
 template <int kInfluences>

@@ -106,6 +106,7 @@ struct Lane {
   static F rsqrtEstimate(F a) { return F{_mm512_rsqrt14_ps(a.v)}; }
   static F abs(F a) { return F{_mm512_abs_ps(a.v)}; }
   static F max(F a, F b) { return F{_mm512_max_ps(a.v, b.v)}; }
+  static F min(F a, F b) { return F{_mm512_min_ps(a.v, b.v)}; }
   static Mask equal(F a, F b) { return _mm512_cmp_ps_mask(a.v, b.v, _CMP_EQ_OQ); }
   static F select(Mask m, F a, F b) { return F{_mm512_mask_blend_ps(m, b.v, a.v)}; }
 

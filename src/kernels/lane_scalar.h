@@ -3,6 +3,7 @@
 // and the baseline against which the SIMD lanes are checked bit for bit in deterministic mode,
 // so every operation below is written to match the SIMD instructions lane by lane:
 //   max(a, b)      = a > b ? a : b              (maxps: the second operand when either is NaN)
+//   min(a, b)      = a < b ? a : b              (minps: the second operand when either is NaN)
 //   select(m,a,b)  = m ? a : b
 //   madd<fma>(a,b,c) = a * b + c, one rounding when fma and the ISA has FMA (never here)
 //   rsqrtEstimate  = 1 / sqrt(x)                (the scalar lane has no estimate instruction)
@@ -53,6 +54,7 @@ struct Lane {
   static F rsqrtEstimate(F a) { return F{1.0f / std::sqrt(a.v)}; }
   static F abs(F a) { return F{std::fabs(a.v)}; }
   static F max(F a, F b) { return a.v > b.v ? a : b; }
+  static F min(F a, F b) { return a.v < b.v ? a : b; }
   static Mask equal(F a, F b) { return a.v == b.v; }
   static F select(Mask m, F a, F b) { return m ? a : b; }
 

@@ -47,6 +47,7 @@ struct Lane {
   static F rsqrtEstimate(F a) { return F{_mm_rsqrt_ps(a.v)}; }
   static F abs(F a) { return F{_mm_andnot_ps(_mm_set1_ps(-0.0f), a.v)}; }
   static F max(F a, F b) { return F{_mm_max_ps(a.v, b.v)}; }
+  static F min(F a, F b) { return F{_mm_min_ps(a.v, b.v)}; }
   static Mask equal(F a, F b) { return _mm_cmpeq_ps(a.v, b.v); }
   static F select(Mask m, F a, F b) { return F{_mm_blendv_ps(b.v, a.v, m)}; }
 

@@ -118,6 +118,9 @@ struct BlockArgs {
   // The clip-space and texture-coordinate outputs (texcoord_count of them).
   float* out_clip[4] = {};
   float* out_texcoord[4] = {};
+  // The bounds stage's running box of P_c: min x, y, z then max x, y, z (null without the
+  // stage). It folds the block in; the pipeline starts it empty and writes it out.
+  float* bounds = nullptr;
   size_t count = 0;
   uint32_t texcoord_count = 2;  // 2..4
   uint32_t flags = 0;           // CallFlags
@@ -149,6 +152,7 @@ struct StageTable {
   StageFn shading[kTexGenStages][2][kPrecisions];  // [texgen][normalize][precision]
   UnpackFn unpack[kMaxGroupComponents];
   PackFn pack[kMaxGroupComponents];
+  StageFn bounds;  // the box of P_c (SceneDesc::bounds): one variant
 };
 
 // One getter per ISA translation unit. Only the ones built are defined: CMake sets

@@ -55,6 +55,8 @@ void run(const SceneDesc& scene, const Frame<T>& frame, const InputStreams& in, 
          size_t count, const OutputArrays<T>& out) {
   const bool needs_normal = sceneNeedsNormal(scene);
   const bool needs_texcoord = (scene.outputs & kOutputTexcoord) != 0;
+  const bool bounds = scene.bounds == BoundsSpace::kCamera && out.bounds != nullptr;
+  if (bounds) *out.bounds = Box<T>{};
   for (size_t v = first; v < first + count; ++v) {
     const Influences<T> influences = readInfluences<T>(scene, in, v, frame.skin.size());
     const Vec3<T> p_c = skinPosition(frame, influences, readVec3<T>(in.position, v));
@@ -65,6 +67,7 @@ void run(const SceneDesc& scene, const Frame<T>& frame, const InputStreams& in, 
       if (scene.normalize) n_c = normalizeOrZero(n_c);
     }
 
+    if (bounds) growBox(out.bounds, p_c);
     if (scene.outputs & kOutputPosition) writeComponents(out.position, v, p_c);
     if (scene.outputs & kOutputClip)
       writeComponents(out.clip, v, clipPosition(frame.projection, p_c));
@@ -78,6 +81,13 @@ void run(const SceneDesc& scene, const Frame<T>& frame, const InputStreams& in, 
       const Vec4<T> t_out = applyTextureMatrix(frame.texture, t, scene.texcoord_count,
                                                scene.projected, scene.divide_per_vertex);
       writeComponents(out.texcoord, v, t_out, scene.texcoord_count);
+    }
+  }
+  if (bounds) {
+    // std::min keeps the first of two equal values: +0 and -0 would depend on vertex order.
+    for (int c = 0; c < 3; ++c) {
+      if (out.bounds->min[c] == T{0}) out.bounds->min[c] = T{0};
+      if (out.bounds->max[c] == T{0}) out.bounds->max[c] = T{0};
     }
   }
 }

@@ -2,6 +2,7 @@
 // The reference stages, one function each, as docs/semantics.md states them. Plain GLM in T
 // with ordinary IEEE operations; the only tricks are the power-of-two prescaling that keeps
 // lengths finite and exact over the whole float range.
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
 #include <limits>
@@ -220,6 +221,15 @@ Vec4<T> clipPosition(const Mat4<T>& projection, const Vec3<T>& p_c) {
   return projection * Vec4<T>(p_c, T{1});
 }
 
+template <class T>
+void growBox(Box<T>* box, const Vec3<T>& p_c) {
+  for (int c = 0; c < 3; ++c) {
+    if (std::isnan(p_c[c])) continue;
+    box->min[c] = std::min(box->min[c], p_c[c]);
+    box->max[c] = std::max(box->max[c], p_c[c]);
+  }
+}
+
 bool sceneNeedsNormal(const SceneDesc& scene) {
   const bool texgen_reads_normal = scene.texgen == TexGen::kCameraSpaceNormal ||
                                    scene.texgen == TexGen::kReflection ||
@@ -242,7 +252,8 @@ bool sceneNeedsNormal(const SceneDesc& scene) {
   template Vec4<T> generateTexcoord<T>(const SceneDesc&, const Vec3<T>&, const Vec3<T>&,           \
                                        const Vec2<T>&);                                            \
   template Vec4<T> applyTextureMatrix<T>(const Mat4<T>&, const Vec4<T>&, uint32_t, bool, bool);    \
-  template Vec4<T> clipPosition<T>(const Mat4<T>&, const Vec3<T>&);
+  template Vec4<T> clipPosition<T>(const Mat4<T>&, const Vec3<T>&);                                \
+  template void growBox<T>(Box<T>*, const Vec3<T>&);
 
 VERTEXPIPE_REFERENCE_INSTANTIATE_STAGES(float)
 VERTEXPIPE_REFERENCE_INSTANTIATE_STAGES(double)
