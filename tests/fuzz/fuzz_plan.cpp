@@ -28,6 +28,10 @@
 //     count, and a run with a separately prepared Pose give the bytes of one whole run; a
 //     deterministic-precision plan gives the same values on the scalar kernel as on the ISA chosen
 //     (NaN matches any NaN).
+//   - Bounds (SceneDesc::bounds): a run takes a Bounds exactly when the scene asks for one, and
+//     the box it returns is the componentwise min and max (NaN ignored) of the positions it
+//     wrote, or, without a position output, of those a second plan with one computes; split
+//     runs and runParallel() merge to the whole run's box.
 #include <sanitizer/asan_interface.h>  // ASAN_(UN)POISON_MEMORY_REGION: no-ops without ASan
 
 #include <algorithm>
@@ -181,6 +185,7 @@ SceneDesc takeScene(FuzzInput& input) {
   const uint8_t outputs = input.byte();
   scene.outputs = outputs < 240 ? (outputs % 15u) + 1u : outputs;
   scene.precision = static_cast<Precision>(takeChoice(input, 4));
+  scene.bounds = static_cast<BoundsSpace>(takeChoice(input, 2));
   return scene;
 }
 
@@ -474,8 +479,11 @@ class Case {
         runRange(binding, input_.take<uint64_t>(), input_.take<uint64_t>());
         break;
       case 3:
-        checkedCall([&] { return plan_.run(in_, out_, vertex_count_); },
-                    rangeMask(0, vertex_count_), true);
+        // Without a Bounds argument: refused when the scene asks for bounds.
+        VERTEXPIPE_FUZZ_CHECK(!checkedCall([&] { return plan_.run(in_, out_, vertex_count_); },
+                                           rangeMask(0, vertex_count_), true) ||
+                                  !wantsBounds(),
+                              "run(in, out, count) refuses a scene with bounds");
         break;
       case 4:
         splitRun(binding, run_mode >> 3);
@@ -565,41 +573,127 @@ class Case {
                           "first_bad_vertex is a vertex");
   }
 
-  // A valid range only opens its own bytes; an invalid one opens nothing and must fail.
-  Status runRange(const Binding& binding, size_t first, size_t count) {
+  bool wantsBounds() const { return scene_.bounds == BoundsSpace::kCamera; }
+
+  // A valid range only opens its own bytes; an invalid one opens nothing and must fail. With
+  // bounds, *box gets the range's box (or is checked against the positions, box == nullptr).
+  Status runRange(const Binding& binding, size_t first, size_t count, Bounds* box = nullptr) {
     const bool valid = first <= vertex_count_ && count <= vertex_count_ - first;
-    const Status s = checkedCall([&] { return plan_.run(binding, first, count); },
+    Bounds own_box;
+    Bounds* bounds = wantsBounds() ? (box != nullptr ? box : &own_box) : nullptr;
+    const Status s = checkedCall([&] { return plan_.run(binding, first, count, bounds); },
                                  valid ? rangeMask(first, count) : ByteMask(kArenaBytes, 0), true);
     VERTEXPIPE_FUZZ_CHECK(valid || !s, "run() refuses a range past the vertex count");
     VERTEXPIPE_FUZZ_CHECK(frame_set_ || !s, "run() fails before a successful setFrame()");
+    if (s && wantsBounds()) {
+      const Status without = checkedCall([&] { return plan_.run(binding, first, count); },
+                                         ByteMask(kArenaBytes, 0), true);
+      VERTEXPIPE_FUZZ_CHECK(without.code == ErrorCode::kNullStream,
+                            "run() without a Bounds fails when the scene asks for bounds");
+      checkBox(binding, first, count, *bounds);
+    }
     return s;
+  }
+
+  // The box of P_c over [first, first + count): from the written positions, or from a second
+  // plan on the same ISA with a position output (the transform computes P_c the same way).
+  void checkBox(const Binding& binding, size_t first, size_t count, const Bounds& box) {
+    if (box_checks_++ >= 4) return;  // enough per case: a second plan per range is slow
+    std::vector<float> computed[3];
+    Stream<float> position[3];
+    for (int c = 0; c < 3; ++c) position[c] = binding.out.position[c];
+    std::vector<float> extra[4 + 3 + 4];
+    if (position[0].data == nullptr) {
+      SceneDesc scene = scene_;
+      scene.outputs |= kOutputPosition;
+      scene.bounds = BoundsSpace::kNone;
+      PlanOptions options;
+      options.isa = plan_.isa();
+      Plan other;
+      VERTEXPIPE_FUZZ_CHECK(Plan::create(scene, options, &other).ok(),
+                            "a bounds scene with a position output is valid");
+      if (!other.setFrame(prepared_frame_)) return;
+      const StreamSet::Outputs need = requiredStreams(scene).out;
+      OutputStreams out;
+      for (int c = 0; c < 3; ++c) {
+        computed[c].assign(std::max<size_t>(vertex_count_, 1), 0.0f);
+        out.position[c] = {computed[c].data(), vertex_count_};
+        position[c] = out.position[c];
+      }
+      auto allocate = [&](Stream<float>* streams, const bool* needed, int n,
+                          std::vector<float>* at) {
+        for (int c = 0; c < n; ++c) {
+          if (!needed[c]) continue;
+          at[c].assign(std::max<size_t>(vertex_count_, 1), 0.0f);
+          streams[c] = {at[c].data(), vertex_count_};
+        }
+      };
+      allocate(out.clip, need.clip, 4, extra);
+      allocate(out.normal, need.normal, 3, extra + 4);
+      allocate(out.texcoord, need.texcoord, 4, extra + 7);
+      const Status s = other.run(binding.in, out, vertex_count_);
+      VERTEXPIPE_FUZZ_CHECK(s.ok(), "the same scene with a position output runs");
+      if (!s) return;
+    }
+    Bounds want;
+    for (size_t i = first; i < first + count; ++i) {
+      for (int c = 0; c < 3; ++c) {
+        const float v = position[c][i];
+        if (std::isnan(v)) continue;
+        want.min[c] = std::min(want.min[c], v);
+        want.max[c] = std::max(want.max[c], v);
+      }
+    }
+    for (int c = 0; c < 3; ++c) {
+      VERTEXPIPE_FUZZ_CHECK(want.min[c] == box.min[c], "the box's min is the least component");
+      VERTEXPIPE_FUZZ_CHECK(want.max[c] == box.max[c], "the box's max is the greatest component");
+      VERTEXPIPE_FUZZ_CHECK(!(box.min[c] == 0.0f && std::signbit(box.min[c])) &&
+                                !(box.max[c] == 0.0f && std::signbit(box.max[c])),
+                            "zero bounds are +0");
+    }
+  }
+
+  static bool sameBox(const Bounds& a, const Bounds& b) {
+    return std::memcmp(&a, &b, sizeof(Bounds)) == 0;
   }
 
   Status runWhole(const Binding& binding) { return runRange(binding, 0, binding.vertex_count); }
 
   // Two ranges and runParallel() must reproduce the bytes of one whole run.
   void splitRun(const Binding& binding, size_t job_count) {
-    if (!runWhole(binding)) return;
+    Bounds whole_box;
+    if (!runRange(binding, 0, vertex_count_, &whole_box)) return;
     const ByteMask outputs = rangeMask(0, vertex_count_, false, true);
     const std::vector<uint8_t> whole = outputBytes(arena_, outputs);
     if (whole.empty()) return;
 
     scribble(outputs, 0xa5);
     const size_t split = input_.take<uint16_t>() % (vertex_count_ + 1);
-    VERTEXPIPE_FUZZ_CHECK(
-        runRange(binding, 0, split).ok() && runRange(binding, split, vertex_count_ - split).ok(),
-        "valid ranges of a bound mesh run");
+    Bounds head, tail;
+    VERTEXPIPE_FUZZ_CHECK(runRange(binding, 0, split, &head).ok() &&
+                              runRange(binding, split, vertex_count_ - split, &tail).ok(),
+                          "valid ranges of a bound mesh run");
     VERTEXPIPE_FUZZ_CHECK(outputBytes(arena_, outputs) == whole,
                           "two ranges give the bytes of one run");
+    if (wantsBounds()) {
+      head.merge(tail);
+      VERTEXPIPE_FUZZ_CHECK(sameBox(head, whole_box), "two ranges' boxes merge to the whole box");
+    }
 
     scribble(outputs, 0x5a);
+    Bounds parallel_box;
+    Bounds* parallel_bounds = wantsBounds() ? &parallel_box : nullptr;
     const Status parallel = checkedCall(
-        [&] { return runParallel(plan_, binding, job_count, serialSubmitter, nullptr); },
+        [&] {
+          return runParallel(plan_, binding, job_count, serialSubmitter, nullptr, parallel_bounds);
+        },
         rangeMask(0, vertex_count_), true);
     VERTEXPIPE_FUZZ_CHECK(job_count == 0 || parallel.ok(), "runParallel() runs a valid binding");
     if (parallel) {
       VERTEXPIPE_FUZZ_CHECK(outputBytes(arena_, outputs) == whole,
                             "runParallel() gives the bytes of one run");
+      VERTEXPIPE_FUZZ_CHECK(!wantsBounds() || sameBox(parallel_box, whole_box),
+                            "runParallel() gives the box of one run");
     }
 
     // The frame that made the whole run, prepared into a pose of its own.
@@ -607,8 +701,14 @@ class Case {
     VERTEXPIPE_FUZZ_CHECK(plan_.prepare(prepared_frame_, &pose).ok(),
                           "the plan's frame prepares a pose");
     scribble(outputs, 0x3c);
-    const Status posed = checkedCall([&] { return plan_.run(pose, binding, 0, vertex_count_); },
-                                     rangeMask(0, vertex_count_), true);
+    Bounds posed_box;
+    const Status posed = checkedCall(
+        [&] {
+          return plan_.run(pose, binding, 0, vertex_count_, wantsBounds() ? &posed_box : nullptr);
+        },
+        rangeMask(0, vertex_count_), true);
+    VERTEXPIPE_FUZZ_CHECK(!wantsBounds() || sameBox(posed_box, whole_box),
+                          "a prepared pose gives the box of the plan's own");
     VERTEXPIPE_FUZZ_CHECK(posed.ok() && outputBytes(arena_, outputs) == whole,
                           "a prepared pose gives the bytes of the plan's own");
   }
@@ -635,8 +735,15 @@ class Case {
     const ByteMask outputs = rangeMask(0, vertex_count_, false, true);
     const std::vector<uint8_t> simd = outputBytes(arena_, outputs);
     scribble(outputs, 0xa5);
-    const Status s = checkedCall([&] { return scalar.run(in_, out_, vertex_count_); },
-                                 rangeMask(0, vertex_count_), true);
+    Bounds box;
+    const Status s = checkedCall(
+        [&] {
+          Binding scalar_binding;
+          const Status bound = scalar.bind(in_, out_, vertex_count_, &scalar_binding);
+          if (!bound) return bound;
+          return scalar.run(scalar_binding, 0, vertex_count_, wantsBounds() ? &box : nullptr);
+        },
+        rangeMask(0, vertex_count_), true);
     VERTEXPIPE_FUZZ_CHECK(s.ok(), "the scalar plan runs what the other plan ran");
     VERTEXPIPE_FUZZ_CHECK(sameValues(outputBytes(arena_, outputs), simd),
                           "deterministic precision gives the same values on every ISA");
@@ -658,6 +765,7 @@ class Case {
   FrameConstants prepared_frame_;  // the last frame setFrame() accepted
   bool frame_set_ = false;
   size_t vertex_count_ = 0;
+  int box_checks_ = 0;
   InputStreams in_;
   OutputStreams out_;
   std::vector<Slot> slots_;

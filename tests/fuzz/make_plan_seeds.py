@@ -31,7 +31,8 @@ IDENTITY = bytes([0])
 
 def seed(influences=0, weights="explicit", index="u8", bones=0, bone_matrix=False,
          normalize=True, texgen="none", orthogonal=False, right=False, count=2, projected=False,
-         divide=False, outputs=("position",), precision="refined", isa="auto", frame_mode=0,
+         divide=False, outputs=("position",), precision="refined", bounds=False, isa="auto",
+         frame_mode=0,
          vertices=64, streams=None, run="whole", run_high=0, raw_fill=False, tail=b"",
          scene_bytes=None):
     b = bytearray()
@@ -58,6 +59,7 @@ def seed(influences=0, weights="explicit", index="u8", bones=0, bone_matrix=Fals
         b.append(1 if divide else 0)
         b.append(sum(OUT[o] for o in outputs) - 1)
         b.append(PRECISION[precision])
+        b.append(1 if bounds else 0)
         bones_in_frame = bones
     b.append(ISA[isa])
     b.append(frame_mode)
@@ -116,7 +118,13 @@ SEEDS = {
     "second_setframe_short": seed(influences=4, bones=6, frame_mode=240, vertices=24),
     "no_setframe": seed(influences=1, bones=2, frame_mode=224, vertices=24),
     "influences_out_of_range": seed(influences=250, bones=4, vertices=8),
-    "unknown_isa": seed(vertices=8)[:14] + bytes([250]) + seed(vertices=8)[15:],  # 14 scene bytes
+    "unknown_isa": seed(vertices=8)[:15] + bytes([250]) + seed(vertices=8)[16:],  # 15 scene bytes
+    "bounds_clip_only_split": seed(influences=2, bones=5, bounds=True, outputs=("clip",),
+                                   vertices=70, run="split", run_high=3),
+    "bounds_sphere_range": seed(bounds=True, texgen="sphere", outputs=("position", "texcoord"),
+                                 vertices=45, run="range",
+                                 tail=struct.pack("<II", 3, 40) + bytes(range(5, 250, 3))),
+    "unknown_bounds": seed(vertices=8)[:14] + bytes([250]) + seed(vertices=8)[15:],
     "raw_matrices_raw_fill": seed(influences=2, bones=3, texgen="sphere",
                                   outputs=("normal", "texcoord"), vertices=64, raw_fill=True,
                                   tail=struct.pack("<8f", float("nan"), float("inf"), 1e-40,

@@ -200,6 +200,19 @@ TEST(SceneValidity, Precision) {
   expectRejected(s, ErrorCode::kInvalidScene, "scene.precision");
 }
 
+TEST(SceneValidity, Bounds) {
+  SceneDesc s;
+  s.bounds = BoundsSpace::kCamera;
+  expectAccepted(s);
+  // Bounds need no position output: the transform still computes P_c for the stage.
+  s.outputs = kOutputClip;
+  expectAccepted(s);
+  for (unsigned value : {2u, 3u, 255u}) {
+    s.bounds = static_cast<BoundsSpace>(value);
+    expectRejected(s, ErrorCode::kInvalidScene, "scene.bounds");
+  }
+}
+
 TEST(SceneValidity, IrrelevantFieldsAreIgnored) {
   // normalize without normals, the viewer without reflection, the normal-matrix mode without
   // normals: legal and harmless, so the defaults of an unused stage never fail a scene.
