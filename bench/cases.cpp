@@ -91,10 +91,12 @@ void runPlan(CaseResult* r, Context& context) {
   if (spec.threads > 1)
     pool = std::make_unique<WorkerPool>(spec.threads, context.worker_cpus, context.pin);
   Status run_status;
+  Bounds box;
+  Bounds* bounds = spec.scene.bounds != BoundsSpace::kNone ? &box : nullptr;
   const auto run = [&] {
-    const Status rs = pool
-                          ? runParallel(plan, binding, spec.threads, WorkerPool::submit, pool.get())
-                          : plan.run(binding, 0, r->vertices);
+    const Status rs =
+        pool ? runParallel(plan, binding, spec.threads, WorkerPool::submit, pool.get(), bounds)
+             : plan.run(binding, 0, r->vertices, bounds);
     if (!rs && run_status) run_status = rs;
     clobberMemory(out.position[0].data);
   };
@@ -119,6 +121,8 @@ void runReference(CaseResult* r, Context& context) {
   for (int c = 0; c < 4; ++c) arrays.clip[c] = out.clip[c].data;
   for (int c = 0; c < 3; ++c) arrays.normal[c] = out.normal[c].data;
   for (int c = 0; c < 4; ++c) arrays.texcoord[c] = out.texcoord[c].data;
+  reference::Box<float> box;
+  if (spec.scene.bounds != BoundsSpace::kNone) arrays.bounds = &box;
   r->stages = "reference<float> (GLM, one function per stage)";
   r->bytes_per_vertex = bytesPerVertex(in, out);
   const auto run = [&] {

@@ -155,6 +155,7 @@ struct Stage {
   Viewer viewer;
   uint32_t texcoord_count;
   enum { kIdentity, kLinearSphereMap, kExactSphereMap } texture;
+  bool bounds = false;  // SceneDesc::bounds = kCamera: the box of P_c from the same pass
 };
 
 constexpr uint32_t kPos = kOutputPosition;
@@ -181,6 +182,9 @@ constexpr Stage kStages[] = {
      Stage::kLinearSphereMap},
     {"+ exact sphere map", 4, kPosTex, true, TexGen::kSphereMap, Viewer::kLocal, 2,
      Stage::kExactSphereMap},
+    // The culling box: the budget is 3 % of the full pipeline (the row above).
+    {"+ bounds (camera-space box)", 4, kPosTex, true, TexGen::kSphereMap, Viewer::kLocal, 2,
+     Stage::kExactSphereMap, true},
 };
 
 void stageTable(Run& run) {
@@ -211,6 +215,7 @@ void stageTable(Run& run) {
     s.texgen = st.texgen;
     s.viewer = st.viewer;
     s.texcoord_count = st.texcoord_count;
+    s.bounds = st.bounds ? BoundsSpace::kCamera : BoundsSpace::kNone;
     spec.texture = glm::mat4(1.0f);
     if (st.texture == Stage::kLinearSphereMap) spec.texture = w.texture;
     if (st.texture == Stage::kExactSphereMap) {

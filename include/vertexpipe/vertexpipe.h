@@ -7,7 +7,8 @@
 //   2. the normal transform (inverse transpose) and optional normalization,
 //   3. a generated texture coordinate (camera-space normal, camera-space position, reflection
 //      vector with a local or an orthogonal viewer, exact sphere map, or pass-through),
-//   4. the 4x4 texture matrix on that coordinate, and the camera- and clip-space position.
+//   4. the 4x4 texture matrix on that coordinate, and the camera- and clip-space position,
+//   5. optionally the axis-aligned box of the camera-space positions, for culling (Bounds).
 // docs/semantics.md fixes every formula, sign and edge case; this header is the contract.
 //
 // Usage: build a Plan once when a mesh is loaded (it validates the scene and picks the ISA and
