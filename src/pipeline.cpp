@@ -364,9 +364,10 @@ void runStages(const Pipeline& p, const kernels::FrameData& frame, const kernels
   if (p.transform != nullptr) p.transform(frame, b);
   if (p.shading != nullptr) p.shading(frame, b);
   if (p.bounds != nullptr) {
-    for (int c = 0; c < 3; ++c)
-      std::fill(b.camera_position[c] + valid, b.camera_position[c] + b.count,
-                b.camera_position[c][0]);
+    for (int c = 0; c < 3; ++c) {
+      float* position = b.camera_position[c];
+      std::fill(position + valid, position + b.count, position[0]);
+    }
     p.bounds(frame, b);
   }
 }
