@@ -117,10 +117,14 @@ Status runParallelWith(const Plan& plan, const Pose* pose, const Binding& bindin
   ParallelRun work{&plan, pose, &binding, 0, 0, nullptr, nullptr};
   // An empty range runs every check of run() (plan and pose ready, binding from this plan, a
   // box exactly when the scene asks for one) without touching memory, so a bad call fails before
-  // any thread starts. It leaves *bounds empty, the box of an empty mesh.
-  if (Status s = work.run(0, 0, bounds); !s) return s;
+  // any thread starts. Its box goes to a local: *bounds is written only on success.
+  Bounds checked;
+  if (Status s = work.run(0, 0, bounds != nullptr ? &checked : nullptr); !s) return s;
   const size_t n = binding.vertex_count;
-  if (n == 0) return Status{};
+  if (n == 0) {
+    if (bounds != nullptr) *bounds = checked;  // the empty box
+    return Status{};
+  }
   const size_t blocks = n / kRangeAlignment + (n % kRangeAlignment != 0 ? 1 : 0);
   // hardware_concurrency() may return 0; treat a job count of 0 as "no parallelism".
   const size_t jobs = std::clamp<size_t>(job_count, 1, blocks);

@@ -271,6 +271,14 @@ TEST_P(CullingBounds, RunParallelMergesToOneRunsBox) {
       ASSERT_TRUE(s.ok()) << s.field << ": " << s.message;
       expectSameBox(whole, own_pose, "own pose, jobs " + std::to_string(jobs));
     }
+    // A submitter that loses the jobs: an error, and the box is left as it was.
+    const JobSubmitter lose_every_job = [](void*, size_t, void (*)(void*, size_t), void*) {};
+    Bounds untouched;
+    untouched.min[0] = 42.0f;
+    const Status s = runParallel(plan, pose, binding, 3, lose_every_job, nullptr, &untouched);
+    EXPECT_STREQ("submit", s.field);
+    EXPECT_EQ(42.0f, untouched.min[0]);
+    EXPECT_EQ(Bounds{}.max[0], untouched.max[0]);
   }
 }
 
