@@ -66,24 +66,19 @@ uint32_t Rng::below(uint32_t n) {
 }
 
 InputStreams MeshData::streams(const SceneDesc& scene) const {
+  const StreamSet::Inputs need = requiredStreams(scene).in;
   InputStreams in;
-  for (int c = 0; c < 3; ++c) in.position[c] = view(position[c]);
-  const bool needs_normals =
-      (scene.outputs & kOutputNormal) != 0 || scene.texgen == TexGen::kCameraSpaceNormal ||
-      scene.texgen == TexGen::kReflection || scene.texgen == TexGen::kSphereMap;
-  if (needs_normals)
-    for (int c = 0; c < 3; ++c) in.normal[c] = view(normal[c]);
-  if (scene.texgen == TexGen::kPassThrough)
-    for (int c = 0; c < 2; ++c) in.texcoord[c] = view(texcoord[c]);
-  const uint32_t k = std::min(scene.influences, influences);
-  for (uint32_t j = 0; j < k; ++j) {
-    if (scene.index_type == IndexType::kU8)
-      in.bone_index_u8[j] = view(index_u8[j]);
-    else
-      in.bone_index_u16[j] = view(index_u16[j]);
-  }
-  const uint32_t stored = scene.weight_mode == WeightMode::kImplicitLast && k > 0 ? k - 1 : k;
-  for (uint32_t j = 0; j < stored; ++j) in.weight[j] = view(weight[j]);
+  auto pick = [](auto* to, const auto* from, const bool* needed, int n) {
+    for (int c = 0; c < n; ++c) {
+      if (needed[c]) to[c] = view(from[c]);
+    }
+  };
+  pick(in.position, position, need.position, 3);
+  pick(in.normal, normal, need.normal, 3);
+  pick(in.texcoord, texcoord, need.texcoord, 2);
+  pick(in.bone_index_u8, index_u8, need.bone_index_u8, 4);
+  pick(in.bone_index_u16, index_u16, need.bone_index_u16, 4);
+  pick(in.weight, weight, need.weight, 4);
   return in;
 }
 

@@ -210,33 +210,9 @@ glm::mat4 takeMatrix(FuzzInput& input) {
   return m;
 }
 
-// What a caller that follows the header would pass for this scene (a guess, used only to make
-// valid bindings likely; the checks never rely on it).
-struct Needs {
-  bool normal = false, texcoord = false;
-  uint32_t index_u8 = 0, index_u16 = 0, weights = 0;
-  bool out_position = false, out_clip = false, out_normal = false;
-  uint32_t out_texcoord = 0;
-};
-
-Needs needsOf(const SceneDesc& scene) {
-  Needs n;
-  const uint32_t influences = std::min(scene.influences, 4u);
-  const bool texgen_normal = scene.texgen == TexGen::kCameraSpaceNormal ||
-                             scene.texgen == TexGen::kReflection ||
-                             scene.texgen == TexGen::kSphereMap;
-  n.out_position = (scene.outputs & kOutputPosition) != 0;
-  n.out_clip = (scene.outputs & kOutputClip) != 0;
-  n.out_normal = (scene.outputs & kOutputNormal) != 0;
-  n.out_texcoord = (scene.outputs & kOutputTexcoord) != 0 ? std::min(scene.texcoord_count, 4u) : 0;
-  n.normal = n.out_normal || (n.out_texcoord > 0 && texgen_normal);
-  n.texcoord = n.out_texcoord > 0 && scene.texgen == TexGen::kPassThrough;
-  (scene.index_type == IndexType::kU16 ? n.index_u16 : n.index_u8) = influences;
-  n.weights = scene.weight_mode == WeightMode::kImplicitLast && influences > 0 ? influences - 1
-                                                                               : influences;
-  return n;
-}
-
+// What a caller that follows the header passes for this scene (requiredStreams(); used only
+// to make valid bindings likely, the checks never rely on it). An invalid scene needs nothing,
+// so its streams are all the placer's other modes.
 // Places streams in the arena as the input says.
 class StreamPlacer {
  public:
@@ -336,18 +312,21 @@ class StreamPlacer {
 
 void placeStreams(FuzzInput& input, Arena& arena, const SceneDesc& scene, size_t vertex_count,
                   InputStreams* in, OutputStreams* out) {
-  const Needs n = needsOf(scene);
+  const StreamSet need = requiredStreams(scene);
   StreamPlacer placer(input, arena, vertex_count);
-  for (auto& s : in->position) placer.place(&s, true);
-  for (auto& s : in->normal) placer.place(&s, n.normal);
-  for (auto& s : in->texcoord) placer.place(&s, n.texcoord);
-  for (uint32_t j = 0; j < 4; ++j) placer.place(&in->bone_index_u8[j], j < n.index_u8);
-  for (uint32_t j = 0; j < 4; ++j) placer.place(&in->bone_index_u16[j], j < n.index_u16);
-  for (uint32_t j = 0; j < 4; ++j) placer.place(&in->weight[j], j < n.weights);
-  for (auto& s : out->position) placer.place(&s, n.out_position);
-  for (auto& s : out->clip) placer.place(&s, n.out_clip);
-  for (auto& s : out->normal) placer.place(&s, n.out_normal);
-  for (uint32_t j = 0; j < 4; ++j) placer.place(&out->texcoord[j], j < n.out_texcoord);
+  auto place = [&](auto* streams, const bool* needed, int n) {
+    for (int c = 0; c < n; ++c) placer.place(&streams[c], needed[c]);
+  };
+  place(in->position, need.in.position, 3);
+  place(in->normal, need.in.normal, 3);
+  place(in->texcoord, need.in.texcoord, 2);
+  place(in->bone_index_u8, need.in.bone_index_u8, 4);
+  place(in->bone_index_u16, need.in.bone_index_u16, 4);
+  place(in->weight, need.in.weight, 4);
+  place(out->position, need.out.position, 3);
+  place(out->clip, need.out.clip, 4);
+  place(out->normal, need.out.normal, 3);
+  place(out->texcoord, need.out.texcoord, 4);
   out->memory = input.flag() ? OutputStreams::Memory::kWriteOnce : OutputStreams::Memory::kCached;
 }
 

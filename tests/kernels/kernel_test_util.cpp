@@ -168,26 +168,19 @@ TestMesh makeMesh(size_t count, uint32_t bone_count, bool right_handed, uint64_t
 }
 
 InputStreams TestMesh::streams(const SceneDesc& scene) const {
+  const StreamSet::Inputs need = requiredStreams(scene).in;
   InputStreams in;
-  for (int c = 0; c < 3; ++c) in.position[c] = {position[c].data(), count};
-  const bool normals = (scene.outputs & kOutputNormal) != 0 ||
-                       scene.texgen == TexGen::kCameraSpaceNormal ||
-                       scene.texgen == TexGen::kReflection || scene.texgen == TexGen::kSphereMap;
-  if (normals) {
-    for (int c = 0; c < 3; ++c) in.normal[c] = {normal[c].data(), count};
-  }
-  if (scene.texgen == TexGen::kPassThrough) {
-    for (int c = 0; c < 2; ++c) in.texcoord[c] = {texcoord[c].data(), count};
-  }
-  for (uint32_t j = 0; j < scene.influences; ++j) {
-    if (scene.index_type == IndexType::kU16) {
-      in.bone_index_u16[j] = {index_u16[j].data(), count};
-    } else {
-      in.bone_index_u8[j] = {index_u8[j].data(), count};
+  auto pick = [&](auto* to, const auto* from, const bool* needed, int n) {
+    for (int c = 0; c < n; ++c) {
+      if (needed[c]) to[c] = {from[c].data(), count};
     }
-    const bool stored = scene.weight_mode == WeightMode::kExplicit || j + 1 < scene.influences;
-    if (stored) in.weight[j] = {weight[j].data(), count};
-  }
+  };
+  pick(in.position, position, need.position, 3);
+  pick(in.normal, normal, need.normal, 3);
+  pick(in.texcoord, texcoord, need.texcoord, 2);
+  pick(in.bone_index_u8, index_u8, need.bone_index_u8, 4);
+  pick(in.bone_index_u16, index_u16, need.bone_index_u16, 4);
+  pick(in.weight, weight, need.weight, 4);
   return in;
 }
 

@@ -99,6 +99,36 @@ TEST_P(StreamValidity, CompleteStreamsBind) {
   EXPECT_TRUE(plan_.bind(mesh.in(), mesh.out(), kVertices - 5, &binding));
 }
 
+// requiredStreams() is the public statement of the rule this file checks bind() against with
+// its own (plan_test_util.h): the two agree stream by stream, and streamNames() names them.
+TEST_P(StreamValidity, RequiredStreamsAreTheOnesBindNeeds) {
+  MeshBuffers mesh(GetParam().scene, kVertices);
+  InputStreams in = mesh.in();
+  OutputStreams out = mesh.out();
+  const StreamSet need = requiredStreams(GetParam().scene);
+  const bool* flags[] = {need.in.position,      need.in.normal,         need.in.texcoord,
+                         need.in.bone_index_u8, need.in.bone_index_u16, need.in.weight,
+                         need.out.position,     need.out.clip,          need.out.normal,
+                         need.out.texcoord};
+  const int counts[] = {3, 3, 2, 4, 4, 4, 3, 4, 3, 4};
+  std::vector<bool> required;
+  for (int g = 0; g < 10; ++g) {
+    for (int c = 0; c < counts[g]; ++c) required.push_back(flags[g][c]);
+  }
+  std::vector<std::string> given_names;
+  size_t index = 0;
+  forEachStream(in, out, [&](const std::string& name, const auto& stream) {
+    EXPECT_EQ(stream.data != nullptr, static_cast<bool>(required[index])) << name;
+    if (stream.data != nullptr) given_names.push_back(name);
+    ++index;
+  });
+  const char* names[kStreamCount];
+  const size_t n = streamNames(need, names, kStreamCount);
+  ASSERT_EQ(n, given_names.size());
+  for (size_t i = 0; i < n; ++i) EXPECT_EQ(given_names[i], names[i]);
+  EXPECT_EQ(streamNames(need, nullptr, 0), n);  // counts without writing
+}
+
 TEST_P(StreamValidity, EachStreamNullShortOrUnexpected) {
   MeshBuffers mesh(GetParam().scene, kVertices);
   OutputStreams outputs = mesh.out();
