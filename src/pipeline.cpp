@@ -111,15 +111,14 @@ constexpr size_t kSB = kStridedBlockVertices;
 
 // Packed copies of a block's strided streams, and the outputs waiting to be packed.
 struct StridedScratch {
-  static constexpr size_t kRow = kSB;
-  alignas(64) float position[3][kRow], normal[3][kRow], texcoord[2][kRow];
-  alignas(64) float weight[kernels::kMaxInfluences][kRow];
-  alignas(64) float out_clip[4][kRow], out_texcoord[4][kRow];
-  alignas(64) uint16_t index_u16[kernels::kMaxInfluences][kRow];
-  alignas(64) uint8_t index_u8[kernels::kMaxInfluences][kRow];
+  alignas(64) float position[3][kSB], normal[3][kSB], texcoord[2][kSB];
+  alignas(64) float weight[kernels::kMaxInfluences][kSB];
+  alignas(64) float out_clip[4][kSB], out_texcoord[4][kSB];
+  alignas(64) uint16_t index_u16[kernels::kMaxInfluences][kSB];
+  alignas(64) uint8_t index_u8[kernels::kMaxInfluences][kSB];
 };
 
-// Up to 4 float components of one attribute, side by side in every vertex.
+// Up to 4 float streams that sit side by side in every vertex (of one attribute or several).
 struct FloatGroup {
   char* base = nullptr;  // component 0 of vertex 0
   size_t stride = 0;
@@ -137,6 +136,7 @@ struct IndexGroup {
   void* packed[kernels::kMaxInfluences] = {};
 };
 
+// At most one group per float stream: the input and output float streams of Input/OutputStreams.
 constexpr int kMaxGroups = 3 + 3 + 2 + 4 + 3 + 4 + 3 + 4;
 
 struct StridedLayout {
