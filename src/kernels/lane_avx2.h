@@ -9,6 +9,7 @@
 #include <immintrin.h>
 
 #include "kernels/static_for.h"
+#include "kernels/store_first.h"
 
 namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 
@@ -153,31 +154,17 @@ struct Lane {
     });
     transposeHalves(rows);
   }
-  // The inverse, writing exactly kComponents floats per lane.
+  // The inverse, in place: rows[c] = component c of the lanes (the rows past kComponents are
+  // padding); writes exactly kComponents floats per lane.
   template <int kComponents>
-  [[gnu::always_inline]] static inline void storeRows(char* base, size_t stride,
-                                                      const F* components) {
-    F rows[4] = {components[0], kComponents > 1 ? components[1] : zero(),
-                 kComponents > 2 ? components[2] : zero(),
-                 kComponents > 3 ? components[3] : zero()};
+  [[gnu::always_inline]] static inline void storeRows(char* base, size_t stride, F* rows) {
     transposeHalves(rows);  // its own inverse: rows[l] = [lane l | lane l + 4]
     staticFor<4>([&](auto l) {
-      storeFirst<kComponents>(reinterpret_cast<float*>(base + l * stride),
-                              _mm256_castps256_ps128(rows[l].v));
-      storeFirst<kComponents>(reinterpret_cast<float*>(base + (l + 4) * stride),
-                              _mm256_extractf128_ps(rows[l].v, 1));
+      storeFirstFloats<kComponents>(reinterpret_cast<float*>(base + l * stride),
+                                    _mm256_castps256_ps128(rows[l].v));
+      storeFirstFloats<kComponents>(reinterpret_cast<float*>(base + (l + 4) * stride),
+                                    _mm256_extractf128_ps(rows[l].v, 1));
     });
-  }
-  template <int kComponents>
-  [[gnu::always_inline]] static inline void storeFirst(float* p, __m128 v) {
-    if constexpr (kComponents == 4) {
-      _mm_storeu_ps(p, v);
-    } else if constexpr (kComponents == 1) {
-      _mm_store_ss(p, v);
-    } else {
-      _mm_storel_pi(reinterpret_cast<__m64*>(p), v);
-      if constexpr (kComponents == 3) _mm_store_ss(p + 2, _mm_movehl_ps(v, v));
-    }
   }
 };
 

@@ -9,6 +9,7 @@
 #include <immintrin.h>
 
 #include "kernels/static_for.h"
+#include "kernels/store_first.h"
 
 namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 
@@ -201,24 +202,15 @@ struct Lane {
     });
     transposeQuarters(rows);
   }
-  // The inverse, writing exactly kComponents floats per lane.
+  // The inverse, in place: rows[c] = component c of the lanes (the rows past kComponents are
+  // padding); writes exactly kComponents floats per lane.
   template <int kComponents>
-  [[gnu::always_inline]] static inline void storeRows(char* base, size_t stride,
-                                                      const F* components) {
-    F rows[4] = {components[0], kComponents > 1 ? components[1] : zero(),
-                 kComponents > 2 ? components[2] : zero(),
-                 kComponents > 3 ? components[3] : zero()};
+  [[gnu::always_inline]] static inline void storeRows(char* base, size_t stride, F* rows) {
     transposeQuarters(rows);
-    constexpr __mmask16 kMask = static_cast<__mmask16>((1u << kComponents) - 1);
     staticFor<4>([&](auto l) {
       staticFor<4>([&](auto block) {
-        const __m128 v = _mm512_extractf32x4_ps(rows[l].v, block);
-        float* p = reinterpret_cast<float*>(base + (l + 4 * block) * stride);
-        if constexpr (kComponents == 4) {
-          _mm_storeu_ps(p, v);
-        } else {
-          _mm512_mask_storeu_ps(p, kMask, _mm512_castps128_ps512(v));
-        }
+        storeFirstFloats<kComponents>(reinterpret_cast<float*>(base + (l + 4 * block) * stride),
+                                      _mm512_extractf32x4_ps(rows[l].v, block));
       });
     });
   }

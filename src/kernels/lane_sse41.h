@@ -10,6 +10,7 @@
 #include <smmintrin.h>
 
 #include "kernels/static_for.h"
+#include "kernels/store_first.h"
 
 namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 
@@ -96,29 +97,14 @@ struct Lane {
     });
     transposeSquare(rows);
   }
-  // The inverse, writing exactly kComponents floats per lane.
+  // The inverse, in place: rows[c] = component c of the lanes (the rows past kComponents are
+  // padding); writes exactly kComponents floats per lane.
   template <int kComponents>
-  [[gnu::always_inline]] static inline void storeRows(char* base, size_t stride,
-                                                      const F* components) {
-    F rows[4] = {components[0], kComponents > 1 ? components[1] : zero(),
-                 kComponents > 2 ? components[2] : zero(),
-                 kComponents > 3 ? components[3] : zero()};
+  [[gnu::always_inline]] static inline void storeRows(char* base, size_t stride, F* rows) {
     transposeSquare(rows);
     staticFor<4>([&](auto l) {
-      storeFirst<kComponents>(reinterpret_cast<float*>(base + l * stride), rows[l].v);
+      storeFirstFloats<kComponents>(reinterpret_cast<float*>(base + l * stride), rows[l].v);
     });
-  }
-  // The first kComponents floats of v at p.
-  template <int kComponents>
-  [[gnu::always_inline]] static inline void storeFirst(float* p, __m128 v) {
-    if constexpr (kComponents == 4) {
-      _mm_storeu_ps(p, v);
-    } else if constexpr (kComponents == 1) {
-      _mm_store_ss(p, v);
-    } else {
-      _mm_storel_pi(reinterpret_cast<__m64*>(p), v);
-      if constexpr (kComponents == 3) _mm_store_ss(p + 2, _mm_movehl_ps(v, v));
-    }
   }
 };
 

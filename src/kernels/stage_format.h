@@ -46,7 +46,7 @@ struct FormatStage {
     staticFor<kComponents>([&](auto c) { from[c] = components[c]; });
     size_t i = 0;
     for (; i + kWidth <= count; i += kWidth) {
-      F rows[4];
+      F rows[4] = {L::zero(), L::zero(), L::zero(), L::zero()};  // rows past the group: padding
       staticFor<kComponents>([&](auto c) { rows[c] = L::load(from[c] + i); });
       L::template storeRows<kComponents>(base + i * stride, stride, rows);
     }
