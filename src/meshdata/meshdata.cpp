@@ -43,11 +43,6 @@ void gridTriangles(MeshData& m, uint32_t rows, uint32_t columns) {
   }
 }
 
-template <class T>
-Stream<const T> view(const std::vector<T>& v) {
-  return {v.data(), v.size()};
-}
-
 }  // namespace
 
 uint64_t Rng::next() {
@@ -66,20 +61,7 @@ uint32_t Rng::below(uint32_t n) {
 }
 
 InputStreams MeshData::streams(const SceneDesc& scene) const {
-  const StreamSet::Inputs need = requiredStreams(scene).in;
-  InputStreams in;
-  auto pick = [](auto* to, const auto* from, const bool* needed, int n) {
-    for (int c = 0; c < n; ++c) {
-      if (needed[c]) to[c] = view(from[c]);
-    }
-  };
-  pick(in.position, position, need.position, 3);
-  pick(in.normal, normal, need.normal, 3);
-  pick(in.texcoord, texcoord, need.texcoord, 2);
-  pick(in.bone_index_u8, index_u8, need.bone_index_u8, 4);
-  pick(in.bone_index_u16, index_u16, need.bone_index_u16, 4);
-  pick(in.weight, weight, need.weight, 4);
-  return in;
+  return inputStreamsOf(*this, scene, vertexCount());
 }
 
 MeshData makeTorus(float major, float minor, uint32_t rings, uint32_t sides) {

@@ -40,6 +40,27 @@ struct MeshData {
   InputStreams streams(const SceneDesc& scene) const;
 };
 
+// The input streams `scene` needs (requiredStreams()) from per-component arrays (members
+// position[3], normal[3], texcoord[2], index_u8[4], index_u16[4], weight[4] of any contiguous
+// containers), each `count` elements; the streams the scene does not use stay empty.
+template <class Arrays>
+InputStreams inputStreamsOf(const Arrays& arrays, const SceneDesc& scene, size_t count) {
+  const StreamSet::Inputs need = requiredStreams(scene).in;
+  InputStreams in;
+  auto pick = [count](auto* to, const auto* from, const bool* needed, int n) {
+    for (int c = 0; c < n; ++c) {
+      if (needed[c]) to[c] = {from[c].data(), count};
+    }
+  };
+  pick(in.position, arrays.position, need.position, 3);
+  pick(in.normal, arrays.normal, need.normal, 3);
+  pick(in.texcoord, arrays.texcoord, need.texcoord, 2);
+  pick(in.bone_index_u8, arrays.index_u8, need.bone_index_u8, 4);
+  pick(in.bone_index_u16, arrays.index_u16, need.bone_index_u16, 4);
+  pick(in.weight, arrays.weight, need.weight, 4);
+  return in;
+}
+
 // The output streams of per-component buffers (members position[3], clip[4], normal[3],
 // texcoord[4] of any contiguous float container, e.g. reference::OutputBuffers<float>): every
 // non-empty buffer is bound, the empty ones are outputs not asked for.

@@ -168,20 +168,7 @@ TestMesh makeMesh(size_t count, uint32_t bone_count, bool right_handed, uint64_t
 }
 
 InputStreams TestMesh::streams(const SceneDesc& scene) const {
-  const StreamSet::Inputs need = requiredStreams(scene).in;
-  InputStreams in;
-  auto pick = [&](auto* to, const auto* from, const bool* needed, int n) {
-    for (int c = 0; c < n; ++c) {
-      if (needed[c]) to[c] = {from[c].data(), count};
-    }
-  };
-  pick(in.position, position, need.position, 3);
-  pick(in.normal, normal, need.normal, 3);
-  pick(in.texcoord, texcoord, need.texcoord, 2);
-  pick(in.bone_index_u8, index_u8, need.bone_index_u8, 4);
-  pick(in.bone_index_u16, index_u16, need.bone_index_u16, 4);
-  pick(in.weight, weight, need.weight, 4);
-  return in;
+  return meshdata::inputStreamsOf(*this, scene, count);
 }
 
 FrameConstants TestMesh::frame(const SceneDesc& scene) const {
