@@ -13,8 +13,16 @@ else()
 endif()
 add_library(vertexpipe::vertexpipe ALIAS vertexpipe)
 
-target_sources(vertexpipe PRIVATE plan.cpp pipeline.cpp cpu.cpp status.cpp threads.cpp scan.cpp
-                                  spheremap.cpp stream_rules.cpp mesh_buffers.cpp)
+target_sources(vertexpipe PRIVATE
+  plan.cpp             # Plan: create, prepare, bind, run
+  scene_validation.cpp # SceneDesc checks
+  stream_checks.cpp    # stream presence, bounds and overlap (bind, scanSkinning)
+  stream_rules.cpp     # requiredStreams(): which streams a scene needs
+  pose.cpp             # Pose storage and the palette
+  plan_description.cpp # Plan::describe()
+  pipeline.cpp         # the stage chain over blocks of vertices
+  cpu.cpp              # CPU detection and the ISA choice
+  status.cpp threads.cpp scan.cpp spheremap.cpp mesh_buffers.cpp)
 target_include_directories(vertexpipe
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

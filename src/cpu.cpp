@@ -1,8 +1,12 @@
 // SPDX-License-Identifier: MIT
-// CPU detection (cpuid plus the OS's XSAVE state) and the list of built kernel tables.
+// CPU detection (cpuid plus the OS's XSAVE state), the list of built kernel tables and the
+// ISA choice of Plan::create().
 #include "cpu.h"
 
+#include "status_helpers.h"
+
 #include <cctype>
+#include <cstdlib>
 #include <initializer_list>
 
 #if defined(__x86_64__) || defined(__i386__) || defined(_M_X64) || defined(_M_IX86)
@@ -135,6 +139,43 @@ const kernels::StageTable* stageTable(Isa isa) {
     default:
       return nullptr;
   }
+}
+
+Status chooseIsa(const PlanOptions& options, Isa* chosen) {
+  if (static_cast<unsigned>(options.isa) > static_cast<unsigned>(Isa::kAvx512)) {
+    return fail(ErrorCode::kIsaUnavailable, "options.isa", "unknown Isa",
+                static_cast<uint64_t>(options.isa));
+  }
+  Isa wanted = options.isa;
+  const char* field = "options.isa";
+  if (wanted == Isa::kAuto && options.honour_environment) {
+    const char* env = std::getenv("VERTEXPIPE_ISA");
+    if (env != nullptr && env[0] != '\0') {
+      field = "VERTEXPIPE_ISA";
+      if (!parseIsa(env, &wanted)) {
+        return fail(ErrorCode::kIsaUnavailable, field,
+                    "unknown ISA name (scalar, sse4.1, avx2, avx512, auto)");
+      }
+    }
+  }
+  if (wanted == Isa::kAuto) wanted = bestIsa();
+  const kernels::StageTable* table = stageTable(wanted);
+  if (table == nullptr) {
+    return fail(ErrorCode::kIsaUnavailable, field, "ISA not built into this library",
+                static_cast<uint64_t>(wanted));
+  }
+  if (!cpuRunsIsa(wanted)) {
+    return fail(ErrorCode::kIsaUnavailable, field, "ISA not supported by this CPU or OS",
+                static_cast<uint64_t>(wanted));
+  }
+  // Link self-check: a table compiled for another ISA here means the build mixed up its
+  // object files, and running it could fault on this CPU.
+  if (table->isa != wanted) {
+    return fail(ErrorCode::kIsaUnavailable, field, "kernel table reports another ISA (build error)",
+                static_cast<uint64_t>(table->isa));
+  }
+  *chosen = wanted;
+  return kOkStatus;
 }
 
 }  // namespace detail

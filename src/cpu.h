@@ -14,4 +14,8 @@ bool cpuRunsIsa(Isa isa);
 // The table of `isa` if this library was built with it, else nullptr. kAuto gives nullptr.
 const kernels::StageTable* stageTable(Isa isa);
 
+// The ISA a plan runs: options.isa, or under kAuto the best this CPU runs (or VERTEXPIPE_ISA
+// when options.honour_environment), checked against the tables built and the CPU.
+Status chooseIsa(const PlanOptions& options, Isa* chosen);
+
 }  // namespace vertexpipe::detail

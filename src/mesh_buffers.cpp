@@ -10,14 +10,14 @@
 #include <type_traits>
 #include <utility>
 
-#include "plan_streams.h"
+#include "scene_validation.h"
+#include "status_helpers.h"
+#include "stream_checks.h"
 
 namespace vertexpipe {
 namespace {
 
-constexpr Status fail(ErrorCode code, const char* field, const char* message, uint64_t value = 0) {
-  return Status{code, field, message, value};
-}
+using detail::fail;
 
 static_assert(kStreamPageBytes % kStreamAlignmentBytes == 0 &&
                   kStreamStaggerBytes % kStreamAlignmentBytes == 0,

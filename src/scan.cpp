@@ -5,7 +5,8 @@
 #include <cmath>
 #include <cstdint>
 
-#include "plan_streams.h"
+#include "scene_validation.h"
+#include "stream_checks.h"
 #include "vertexpipe/vertexpipe.h"
 
 namespace vertexpipe {

@@ -2,7 +2,7 @@
 // Which streams a scene reads and writes: the one rule behind Plan::bind(), MeshBuffers, and
 // every tool, test and benchmark that sets up streams (requiredStreams() in vertexpipe.h).
 #include "pipeline.h"
-#include "plan_streams.h"
+#include "scene_validation.h"
 #include "vertexpipe/vertexpipe.h"
 
 namespace vertexpipe {
