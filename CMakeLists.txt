@@ -63,14 +63,10 @@ endif()
 
 add_subdirectory(src)
 
-# Support libraries for tests, bench and tools; never installed. src/io needs OpenMesh and
-# Assimp; meshdata and metrics need GLM only.
+# Support libraries for tests, bench and tools (tools/support); never installed. Its io needs
+# OpenMesh, Assimp and nlohmann-json; meshdata and metrics need GLM only.
 if(VERTEXPIPE_BUILD_TESTS OR VERTEXPIPE_BUILD_BENCH OR VERTEXPIPE_BUILD_TOOLS)
-  foreach(support meshdata metrics io)
-    if(EXISTS ${PROJECT_SOURCE_DIR}/src/${support}/CMakeLists.txt)
-      add_subdirectory(src/${support})
-    endif()
-  endforeach()
+  add_subdirectory(tools/support)
 endif()
 if(VERTEXPIPE_BUILD_TOOLS)
   add_subdirectory(tools)

@@ -428,7 +428,7 @@ int benchMain(int argc, char** argv) {
   app.add_flag("--no-pin", o.no_pin, "do not pin threads");
 #if defined(VERTEXPIPE_BENCH_HAVE_IO)
   app.add_option("--scene", o.scenes,
-                 "also run a scene file (JSON, see docs/scene-format or src/io/scene.h) in the "
+                 "also run a scene file (JSON, see docs/scene-format or tools/support/io/scene.h) in the "
                  "main table; repeatable")
       ->check(CLI::ExistingFile);
 #endif
@@ -517,7 +517,7 @@ int benchMain(int argc, char** argv) {
       std::make_unique<BenchMesh>(meshdata::skinnedScene(o.vertices, o.bones, o.influences)));
 #if defined(VERTEXPIPE_BENCH_HAVE_IO)
   for (const std::string& path : o.scenes) {
-    io::Scene scene;
+    io::LoadedScene scene;
     if (const io::Result r = io::loadScene(path, &scene); !r) {
       std::fprintf(stderr, "vertexpipe-bench: %s\n", r.error.c_str());
       return 2;

@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: MIT
-# Install rules (VERTEXPIPE_INSTALL): the public headers, the library, the CMake package
-# (vertexpipe::vertexpipe through find_package(vertexpipe)) and a pkg-config file, in the
+# Install rules (VERTEXPIPE_INSTALL): the public headers, the library, the scalar reference
+# pipeline (vertexpipe::reference, reference.h: the oracle an engine can check its own use of the
+# library against), the CMake package (find_package(vertexpipe)) and a pkg-config file, in the
 # component "vertexpipe", so `cmake --install <build> --component vertexpipe` installs the
 # library alone; and the `vertexpipe` command-line tool, when it is built
 # (VERTEXPIPE_BUILD_TOOLS), in the component "tools". `cmake --install <build>` installs both.
@@ -11,11 +12,10 @@ include(CMakePackageConfigHelpers)
 
 set(_vp_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/vertexpipe)
 
-# reference.h stays behind: the reference pipeline is a test oracle, not part of the library.
 install(DIRECTORY include/vertexpipe DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT vertexpipe
-        FILES_MATCHING PATTERN "*.h" PATTERN "reference.h" EXCLUDE)
+        FILES_MATCHING PATTERN "*.h")
 
-install(TARGETS vertexpipe EXPORT vertexpipeTargets
+install(TARGETS vertexpipe vertexpipe_reference EXPORT vertexpipeTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT vertexpipe
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT vertexpipe
                 NAMELINK_COMPONENT vertexpipe
@@ -28,7 +28,8 @@ install(EXPORT vertexpipeTargets NAMESPACE vertexpipe:: DESTINATION ${_vp_cmake_
 # link of the static library that the consumer's link line still needs.
 file(WRITE ${PROJECT_BINARY_DIR}/vertexpipeConfig.cmake
 "# SPDX-License-Identifier: MIT
-# vertexpipe package: provides the imported target vertexpipe::vertexpipe.
+# vertexpipe package: provides the imported targets vertexpipe::vertexpipe and
+# vertexpipe::reference (the scalar reference pipeline of reference.h).
 include(CMakeFindDependencyMacro)
 find_dependency(glm CONFIG)
 find_dependency(Threads)

@@ -15,7 +15,7 @@
 namespace vertexpipe::detail {
 
 using kernels::NormalSource;
-using kernels::PrecisionStage;
+using kernels::PrecisionMode;
 using kernels::TexGenStage;
 
 StageKey stageKey(const SceneDesc& scene) {
@@ -58,10 +58,10 @@ StageKey stageKey(const SceneDesc& scene) {
   }
   key.shading = key.normalize || key.clip || key.texgen != TexGenStage::kNone;
   const bool root = kernels::shadingTakesRoot(key.texgen, key.normalize);
-  const auto requested = static_cast<PrecisionStage>(scene.precision);
+  const auto requested = static_cast<PrecisionMode>(scene.precision);
   key.precision =
-      root || requested == PrecisionStage::kDeterministic ? requested : PrecisionStage::kExact;
-  key.fma = key.precision != PrecisionStage::kDeterministic;
+      root || requested == PrecisionMode::kDeterministic ? requested : PrecisionMode::kExact;
+  key.fma = key.precision != PrecisionMode::kDeterministic;
   return key;
 }
 

@@ -23,7 +23,7 @@ struct StageKey {
   bool bounds = false;   // the box of P_c (SceneDesc::bounds)
   // The scene's precision, or kExact where no stage takes a root or a divide and the mode
   // would change nothing but the name (kDeterministic stays: it turns fusing off).
-  kernels::PrecisionStage precision = kernels::PrecisionStage::kExact;
+  kernels::PrecisionMode precision = kernels::PrecisionMode::kExact;
   bool fma = true;  // multiply-adds may be fused: every precision but kDeterministic
 };
 StageKey stageKey(const SceneDesc& scene);

@@ -18,9 +18,9 @@ namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 // A lane type without FMA builds one variant where others build a fused and an unfused one, and
 // its exact mode is its deterministic mode.
 constexpr bool fused(int fma) { return fma != 0 && Lane::kHasFma; }
-constexpr PrecisionStage distinctPrecision(int p) {
-  const auto precision = static_cast<PrecisionStage>(p);
-  return !Lane::kHasFma && precision == PrecisionStage::kExact ? PrecisionStage::kDeterministic
+constexpr PrecisionMode distinctPrecision(int p) {
+  const auto precision = static_cast<PrecisionMode>(p);
+  return !Lane::kHasFma && precision == PrecisionMode::kExact ? PrecisionMode::kDeterministic
                                                                : precision;
 }
 
@@ -45,13 +45,13 @@ const TransformSlice& transformSlice<VERTEXPIPE_KERNEL_PART>() {
 #else  // the shading stage
 // The precision a shading variant is built with: without a root or a divide the mode changes
 // nothing but fusing, so those variants are built exact (or deterministic) only.
-constexpr PrecisionStage shadingPrecision(int texgen, int normalize, int p) {
+constexpr PrecisionMode shadingPrecision(int texgen, int normalize, int p) {
   const auto precision = distinctPrecision(p);
   if (shadingTakesRoot(static_cast<TexGenStage>(texgen), normalize != 0) ||
-      precision == PrecisionStage::kDeterministic) {
+      precision == PrecisionMode::kDeterministic) {
     return precision;
   }
-  return distinctPrecision(static_cast<int>(PrecisionStage::kExact));
+  return distinctPrecision(static_cast<int>(PrecisionMode::kExact));
 }
 template <int kTexGen, int kNormalize, int... kP>
 constexpr void fillShading(ShadingSlice& slice, std::integer_sequence<int, kP...>) {

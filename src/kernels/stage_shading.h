@@ -21,7 +21,7 @@
 
 namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 
-template <class L, TexGenStage kTexGen, bool kNormalize, PrecisionStage P>
+template <class L, TexGenStage kTexGen, bool kNormalize, PrecisionMode P>
 struct ShadingStage {
   struct Matrices {
     float texture[16];     // rows, row-major

@@ -31,7 +31,7 @@ enum class NormalSource : uint8_t {
 inline constexpr int kNormalSources = 3;
 
 // Same order and values as vertexpipe::Precision.
-enum class PrecisionStage : uint8_t { kFast, kRefined, kExact, kDeterministic };
+enum class PrecisionMode : uint8_t { kFast, kRefined, kExact, kDeterministic };
 inline constexpr int kPrecisions = 4;
 
 // The shading stage's texgen modes.

@@ -33,20 +33,20 @@ struct VectorMath {
 };
 
 // Precision-dependent math; P is the stage's precision mode.
-template <class L, PrecisionStage P>
-struct PreciseMath : VectorMath<L, P != PrecisionStage::kDeterministic> {
-  using Base = VectorMath<L, P != PrecisionStage::kDeterministic>;
+template <class L, PrecisionMode P>
+struct PreciseMath : VectorMath<L, P != PrecisionMode::kDeterministic> {
+  using Base = VectorMath<L, P != PrecisionMode::kDeterministic>;
   using F = typename L::F;
   using Base::dot3;
   using Base::madd;
   using Base::nmadd;
-  static constexpr bool kEstimate = P == PrecisionStage::kFast || P == PrecisionStage::kRefined;
+  static constexpr bool kEstimate = P == PrecisionMode::kFast || P == PrecisionMode::kRefined;
 
   // 1 / sqrt(length2) from the estimate, with one Newton-Raphson step in refined mode:
   // r' = r * (1.5 - 0.5 * a * r * r).
   [[gnu::always_inline]] static inline F inverseRoot(F length2) {
     F inverse = L::rsqrtEstimate(length2);
-    if constexpr (P == PrecisionStage::kRefined) {
+    if constexpr (P == PrecisionMode::kRefined) {
       const F half_a = L::mul(L::set1(0.5f), length2);
       inverse = L::mul(inverse, nmadd(L::mul(half_a, inverse), inverse, L::set1(1.5f)));
     }

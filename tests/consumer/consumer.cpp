@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // What an engine does with vertexpipe, and nothing else: a two-bone skinned strip through the
-// public API, checked against values worked out by hand. Built by both consumer projects
+// public API, checked against values worked out by hand and against the installed reference
+// pipeline (vertexpipe::reference). Built by both consumer projects
 // (find_package and add_subdirectory) with no vertexpipe-specific compile flags.
 #include <cmath>
 #include <cstdio>
@@ -8,6 +9,7 @@
 #include <vector>
 
 #include <vertexpipe/mesh_buffers.h>
+#include <vertexpipe/reference.h>
 #include <vertexpipe/vertexpipe.h>
 #include <glm/ext/matrix_transform.hpp>
 
@@ -119,6 +121,20 @@ int main() {
     for (int c = 0; c < 3; ++c) {
       if (placed.position[c].data[v] != out[c][v] || placed.normal[c].data[v] != out[3 + c][v]) {
         std::fprintf(stderr, "MeshBuffers: vertex %zu component %d differs\n", v, c);
+        ++failures;
+      }
+    }
+  }
+  // The installed reference pipeline (vertexpipe::reference) agrees, in double.
+  const auto reference_frame = vertexpipe::reference::prepareFrame<double>(scene, frame);
+  vertexpipe::reference::OutputBuffers<double> expected_out;
+  expected_out.allocate(scene, kVertices);
+  vertexpipe::reference::run(scene, reference_frame, in, 0, kVertices, expected_out.arrays());
+  for (size_t v = 0; v < kVertices; ++v) {
+    for (int c = 0; c < 3; ++c) {
+      if (!near(out[c][v], static_cast<float>(expected_out.position[c][v])) ||
+          !near(out[3 + c][v], static_cast<float>(expected_out.normal[c][v]))) {
+        std::fprintf(stderr, "reference: vertex %zu component %d differs\n", v, c);
         ++failures;
       }
     }

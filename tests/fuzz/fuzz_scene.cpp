@@ -17,7 +17,7 @@ namespace {
 
 constexpr const char* kName = "fuzz/scene.json";
 
-void runScene(const io::Scene& built) {
+void runScene(const io::LoadedScene& built) {
   const meshdata::Workload& w = built.workload;
   PlanOptions options = built.options;
   options.honour_environment = false;
@@ -44,7 +44,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     return 0;
   }
   if (spec.mesh_path.rfind("builtin:", 0) != 0) return 0;
-  io::Scene built;
+  io::LoadedScene built;
   const io::Result result = io::buildScene(spec, fuzz::kName, &built);
   if (!result) return 0;
   fuzz::runScene(built);

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The Collada check (src/io/collada_check.cpp): the inputs that crashed or hung Assimp 5.2's
+// The Collada check (tools/support/io/collada_check.cpp): the inputs that crashed or hung Assimp 5.2's
 // Collada importer under the fuzzer are refused with their reason, each cross-reference Assimp
 // follows is refused when it points outside what it names, and valid files written in other
 // ways the XML allows still load.

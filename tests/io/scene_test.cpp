@@ -229,7 +229,7 @@ TEST(SceneParse, ComputedMatricesBeyondTheFloatRangeAreErrors) {
 
 TEST(SceneBuild, InfluencesBeyondTheMeshAreAnError) {
   SceneSpec spec = parseOk(R"({"mesh": "builtin:torus", "skinning": {"influences": 2}})");
-  Scene scene;
+  LoadedScene scene;
   const Result r = buildScene(spec, "scene.json", &scene);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error,
@@ -242,12 +242,12 @@ TEST(SceneBuild, InfluencesBeyondTheMeshAreAnError) {
 TEST(SceneBuild, PassThroughNeedsTheMeshTexcoords) {
   const std::string dir = workDir();
   const std::string cube = std::string(VERTEXPIPE_IO_DATA_DIR) + "/cube.obj";
-  const auto build = [&](const std::string& mesh, Scene* scene) {
+  const auto build = [&](const std::string& mesh, LoadedScene* scene) {
     writeText(dir + "/scene.json", R"({"mesh": ")" + mesh + R"(",
         "texgen": {"mode": "pass_through"}, "outputs": ["texcoord"]})");
     return loadScene(dir + "/scene.json", scene);
   };
-  Scene scene;
+  LoadedScene scene;
   Result r = build(cube, &scene);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error, dir +
@@ -287,7 +287,7 @@ TEST(SceneBuild, NormalsAreTheFileUnlessTheSceneAsksToRecompute) {
   const std::string dir = workDir();
   writeText(dir + "/zero.obj",
             "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 0\nvn 0 0 2\nvn 0 0 1\nf 1//1 2//2 3//3\n");
-  const auto run = [&](const std::string& mesh, const std::string& normals, Scene* scene,
+  const auto run = [&](const std::string& mesh, const std::string& normals, LoadedScene* scene,
                        meshdata::OutputData* out) {
     writeText(dir + "/scene.json", R"({"mesh": ")" + mesh + R"(", )" + normals +
                                        R"("normalize": false, "outputs": ["normal"]})");
@@ -297,7 +297,7 @@ TEST(SceneBuild, NormalsAreTheFileUnlessTheSceneAsksToRecompute) {
     const Result ran = runScene(*scene, &plan, out);
     ASSERT_TRUE(ran.ok()) << ran.error;
   };
-  Scene scene;
+  LoadedScene scene;
   meshdata::OutputData out;
   for (const std::string normals : {"", R"("normals": "file", )"}) {
     run("zero.obj", normals, &scene, &out);
@@ -330,7 +330,7 @@ TEST(SceneBuild, NormalsAreTheFileUnlessTheSceneAsksToRecompute) {
 TEST(SceneBuild, MissingMeshFileNamesTheFile) {
   const std::string dir = workDir();
   writeText(dir + "/scene.json", R"({"mesh": "absent.obj"})");
-  Scene scene;
+  LoadedScene scene;
   const Result r = loadScene(dir + "/scene.json", &scene);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error, dir + "/absent.obj: cannot open the file");
@@ -342,7 +342,7 @@ TEST(SceneBuild, MeshesDirectoryScenesRun) {
   for (const auto& entry : std::filesystem::directory_iterator(VERTEXPIPE_MESHES_DIR)) {
     if (entry.path().extension() != ".json") continue;
     ++scenes;
-    Scene scene;
+    LoadedScene scene;
     const Result loaded = loadScene(entry.path().string(), &scene);
     ASSERT_TRUE(loaded.ok()) << loaded.error;
     Plan plan;
@@ -366,7 +366,7 @@ TEST_P(SkinnedSceneAgainstReference, OutputsAgree) {
                      "far": 100},
       "texgen": {"mode": "sphere_map"}, "texture": {"sphere_map": {"trim": 0.98}},
       "outputs": ["position", "clip", "normal", "texcoord"], "precision": "exact"})");
-  Scene scene;
+  LoadedScene scene;
   const Result loaded = loadScene(dir + "/scene.json", &scene);
   ASSERT_TRUE(loaded.ok()) << loaded.error;
   ASSERT_EQ(scene.workload.scene.influences, 2u);

@@ -42,8 +42,8 @@ void addOverrides(CLI::App* command, Overrides* o) {
                       "Override the scene's precision: fast, refined, exact, deterministic");
 }
 
-io::Scene loadSceneWithOverrides(const std::string& path, const Overrides& o) {
-  io::Scene scene;
+io::LoadedScene loadSceneWithOverrides(const std::string& path, const Overrides& o) {
+  io::LoadedScene scene;
   check(io::loadScene(path, &scene));
   if (!o.isa.empty() && !parseIsa(o.isa.c_str(), &scene.options.isa))
     fail("--isa: unknown ISA '" + o.isa + "' (auto, scalar, sse4.1, avx2, avx512)");
@@ -66,7 +66,7 @@ void registerRun(CLI::App& app) {
   run->add_option("--format", args->format, "csv or ply (default: from the extension)");
   addOverrides(run, &args->overrides);
   run->callback([args]() {
-    const io::Scene scene = loadSceneWithOverrides(args->scene, args->overrides);
+    const io::LoadedScene scene = loadSceneWithOverrides(args->scene, args->overrides);
     io::OutputFormat format = io::OutputFormat::kCsv;
     const std::string name = args->format.empty() ? io::extensionOf(args->out) : args->format;
     if (!io::parseOutputFormat(name, &format))
@@ -89,7 +89,7 @@ void registerDescribe(CLI::App& app) {
   describe->add_option("scene", args->scene, "Scene file (JSON)")->required();
   addOverrides(describe, &args->overrides);
   describe->callback([args]() {
-    const io::Scene scene = loadSceneWithOverrides(args->scene, args->overrides);
+    const io::LoadedScene scene = loadSceneWithOverrides(args->scene, args->overrides);
     Plan plan;
     if (Status s = Plan::create(scene.workload.scene, scene.options, &plan); !s)
       fail(args->scene + ": plan: " + io::describeStatus(s));

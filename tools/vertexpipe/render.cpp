@@ -152,7 +152,7 @@ void registerRenderCommand(CLI::App& app) {
                   "Override the scene's precision (fast, refined, exact, deterministic; "
                   "--compare defaults to exact)");
   cmd->callback([args] {
-    vertexpipe::io::Scene scene;
+    vertexpipe::io::LoadedScene scene;
     if (vertexpipe::io::Result r = vertexpipe::io::loadScene(args->scene_path, &scene); !r)
       fail(r.error);
     vertexpipe::PlanOptions options = scene.options;

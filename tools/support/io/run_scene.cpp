@@ -11,7 +11,7 @@ std::string describeStatus(const Status& status) {
   return text;
 }
 
-Result runScene(const Scene& scene, Plan* plan, meshdata::OutputData* outputs) {
+Result runScene(const LoadedScene& scene, Plan* plan, meshdata::OutputData* outputs) {
   const meshdata::Workload& w = scene.workload;
   if (Status s = Plan::create(w.scene, scene.options, plan); !s)
     return Result::failure(scene.source + ": plan: " + describeStatus(s));

@@ -88,7 +88,7 @@ struct SceneSpec {
 
 // The scene ready to run: the mesh loaded, SceneDesc completed from the mesh, the palette at
 // the scene's time with the world matrix folded in. workload.frame() gives the FrameConstants.
-struct Scene {
+struct LoadedScene {
   std::string source;  // the scene file (or the name given to the parser)
   SceneSpec spec;
   meshdata::Workload workload;
@@ -101,8 +101,8 @@ struct Scene {
 Result parseScene(const std::string& text, const std::string& name, SceneSpec* out);
 // Loads the spec's mesh and completes the scene. Fails if the scene asks for more influences
 // than the mesh has, or for texgen pass_through on a mesh without texture coordinates.
-Result buildScene(const SceneSpec& spec, const std::string& name, Scene* out);
+Result buildScene(const SceneSpec& spec, const std::string& name, LoadedScene* out);
 // Reads the file, then parseScene() and buildScene().
-Result loadScene(const std::string& path, Scene* out);
+Result loadScene(const std::string& path, LoadedScene* out);
 
 }  // namespace vertexpipe::io

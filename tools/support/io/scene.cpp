@@ -630,7 +630,7 @@ Result parseScene(const std::string& document, const std::string& name, SceneSpe
   return Result::success();
 }
 
-Result buildScene(const SceneSpec& spec, const std::string& name, Scene* out) {
+Result buildScene(const SceneSpec& spec, const std::string& name, LoadedScene* out) {
   LoadedMesh loaded;
   if (Result r = loadSceneMesh(spec, name, &loaded); !r) return r;
   const meshdata::MeshData& mesh = loaded.mesh;
@@ -664,7 +664,7 @@ Result buildScene(const SceneSpec& spec, const std::string& name, Scene* out) {
       scene.influences != 0)
     scene.weight_mode = WeightMode::kExplicit;  // one implicit weight is 1: the same thing
 
-  Scene result;
+  LoadedScene result;
   result.source = name;
   result.spec = spec;
   result.loader = loaded.loader;
@@ -687,7 +687,7 @@ Result buildScene(const SceneSpec& spec, const std::string& name, Scene* out) {
   return Result::success();
 }
 
-Result loadScene(const std::string& path, Scene* out) {
+Result loadScene(const std::string& path, LoadedScene* out) {
   std::ifstream file(path, std::ios::binary);
   if (!file) return Result::failure(path + ": cannot open the scene file");
   const std::string document((std::istreambuf_iterator<char>(file)),

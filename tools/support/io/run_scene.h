@@ -17,6 +17,6 @@ std::string describeStatus(const Status& status);
 
 // Creates the plan for the scene (scene.workload.scene, scene.options), sets the frame and runs
 // every vertex into `outputs` (allocated here). `plan` receives the plan, e.g. for describe().
-Result runScene(const Scene& scene, Plan* plan, meshdata::OutputData* outputs);
+Result runScene(const LoadedScene& scene, Plan* plan, meshdata::OutputData* outputs);
 
 }  // namespace vertexpipe::io
