@@ -53,7 +53,9 @@ endif()
 set(VERTEXPIPE_PC_LIBS_PRIVATE "${CMAKE_THREAD_LIBS_INIT}")
 configure_file(${CMAKE_CURRENT_LIST_DIR}/vertexpipe.pc.in ${PROJECT_BINARY_DIR}/vertexpipe.pc
                @ONLY)
-install(FILES ${PROJECT_BINARY_DIR}/vertexpipe.pc
+configure_file(${CMAKE_CURRENT_LIST_DIR}/vertexpipe-reference.pc.in
+               ${PROJECT_BINARY_DIR}/vertexpipe-reference.pc @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/vertexpipe.pc ${PROJECT_BINARY_DIR}/vertexpipe-reference.pc
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig COMPONENT vertexpipe)
 
 # The tool links the mesh I/O statically and uses the system's OpenMesh, Assimp (and, with the

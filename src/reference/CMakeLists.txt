@@ -14,4 +14,4 @@ target_link_libraries(vertexpipe_reference PUBLIC glm::glm
                       PRIVATE $<BUILD_INTERFACE:vertexpipe_warnings>)
 target_compile_options(vertexpipe_reference PRIVATE
                        $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
-set_target_properties(vertexpipe_reference PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(vertexpipe_reference PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME reference)
