@@ -24,7 +24,7 @@ static_assert(kStreamPageBytes % kStreamAlignmentBytes == 0 &&
               "the stagger keeps every stream aligned");
 
 // Every stream of InputStreams and OutputStreams, at most.
-constexpr size_t kMaxStreams = 3 + 3 + 2 + 4 + 4 + 4 + 3 + 4 + 3 + 4;
+constexpr size_t kMaxStreams = 3 + 3 + 2 + 3 * kMaxInfluences + 3 + 4 + 3 + 4;
 
 // Calls f(stream) for every stream `need` marks, inputs then outputs, each group in the order
 // of its struct: the order that numbers the streams for the stagger.
@@ -38,9 +38,9 @@ void forEachNeeded(const StreamSet& need, WritableInputStreams& in, OutputStream
   group(in.position, need.in.position, 3);
   group(in.normal, need.in.normal, 3);
   group(in.texcoord, need.in.texcoord, 2);
-  group(in.bone_index_u8, need.in.bone_index_u8, 4);
-  group(in.bone_index_u16, need.in.bone_index_u16, 4);
-  group(in.weight, need.in.weight, 4);
+  group(in.bone_index_u8, need.in.bone_index_u8, kMaxInfluences);
+  group(in.bone_index_u16, need.in.bone_index_u16, kMaxInfluences);
+  group(in.weight, need.in.weight, kMaxInfluences);
   group(out.position, need.out.position, 3);
   group(out.clip, need.out.clip, 4);
   group(out.normal, need.out.normal, 3);
@@ -189,9 +189,9 @@ Status MeshBuffers::copyInputs(const InputStreams& source) {
   copy(in_.position, source.position, 3);
   copy(in_.normal, source.normal, 3);
   copy(in_.texcoord, source.texcoord, 2);
-  copy(in_.bone_index_u8, source.bone_index_u8, 4);
-  copy(in_.bone_index_u16, source.bone_index_u16, 4);
-  copy(in_.weight, source.weight, 4);
+  copy(in_.bone_index_u8, source.bone_index_u8, kMaxInfluences);
+  copy(in_.bone_index_u16, source.bone_index_u16, kMaxInfluences);
+  copy(in_.weight, source.weight, kMaxInfluences);
   return Status{};
 }
 
@@ -203,9 +203,9 @@ InputStreams readOnly(const WritableInputStreams& streams) {
   view(streams.position, r.position, 3);
   view(streams.normal, r.normal, 3);
   view(streams.texcoord, r.texcoord, 2);
-  view(streams.bone_index_u8, r.bone_index_u8, 4);
-  view(streams.bone_index_u16, r.bone_index_u16, 4);
-  view(streams.weight, r.weight, 4);
+  view(streams.bone_index_u8, r.bone_index_u8, kMaxInfluences);
+  view(streams.bone_index_u16, r.bone_index_u16, kMaxInfluences);
+  view(streams.weight, r.weight, kMaxInfluences);
   return r;
 }
 

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <utility>
 
 #if defined(__SSE2__) || defined(_M_X64)
 #include <emmintrin.h>
@@ -75,7 +76,8 @@ Pipeline makePipeline(const kernels::StageTable& table, const StageKey& key,
   // A scene that reads neither P_c nor N_c (a pass-through texture coordinate alone) needs no
   // transform.
   if (key.position_needed || key.normal_source != NormalSource::kNone) {
-    p.transform = table.transform[key.influences][static_cast<int>(key.normal_source)][fma];
+    p.transform = table.transform[kernels::transformSlot(key.influences)]
+                                 [static_cast<int>(key.normal_source)][fma];
   }
   if (key.shading) {
     p.shading = table.shading[static_cast<int>(key.texgen)][key.normalize ? 1 : 0][precision];
@@ -127,8 +129,9 @@ struct FloatGroup {
   float* packed[kernels::kMaxGroupComponents] = {};  // their block arrays
 };
 
-// Strided bone indices: the 1..4 indices of a vertex that sit side by side (glTF's JOINTS_0 as
-// four bytes) are read as one word per vertex and split; others one by one.
+// Strided bone indices: the 1..8 indices of a vertex that sit side by side (glTF's JOINTS_0 as
+// four bytes, JOINTS_0 and JOINTS_1 when they are adjacent) are read as one word per vertex and
+// split; others one by one.
 struct IndexGroup {
   const char* base = nullptr;
   size_t stride = 0;
@@ -137,7 +140,7 @@ struct IndexGroup {
 };
 
 // At most one group per float stream: the input and output float streams of Input/OutputStreams.
-constexpr int kMaxGroups = 3 + 3 + 2 + 4 + 3 + 4 + 3 + 4;
+constexpr int kMaxGroups = 3 + 3 + 2 + kernels::kMaxInfluences + 3 + 4 + 3 + 4;
 
 struct StridedLayout {
   FloatGroup inputs[kMaxGroups];
@@ -249,7 +252,7 @@ void stridedLayout(const Binding& b, StridedScratch& s, BlockScratch& blocks,
   collectStrided(b.in.position, 3, s.position, layout->in.position, list, &count);
   collectStrided(b.in.normal, 3, s.normal, layout->in.normal, list, &count);
   collectStrided(b.in.texcoord, 2, s.texcoord, layout->in.texcoord, list, &count);
-  collectStrided(b.in.weight, 4, s.weight, layout->in.weight, list, &count);
+  collectStrided(b.in.weight, kernels::kMaxInfluences, s.weight, layout->in.weight, list, &count);
   formGroups(list, count, layout->inputs, &layout->input_groups, true);
   groupIndices(b.in.bone_index_u8, s.index_u8, layout->in.bone_index_u8, layout);
   groupIndices(b.in.bone_index_u16, s.index_u16, layout->in.bone_index_u16, layout);
@@ -351,6 +354,7 @@ kernels::BlockArgs blockArgs(const Pipeline& p, const InputStreams& in, const Ou
     }
   }
   b.count = count;
+  b.influences = p.key.influences;
   b.texcoord_count = p.texcoord_count;
   b.flags = p.flags;
   return b;
@@ -447,28 +451,27 @@ void copyIndices(const IndexGroup& group, size_t first, size_t count) {
   const char* from = group.base + first * group.stride;
   const size_t stride = group.stride;
   T* to[kCount];
-#pragma GCC unroll 4
+#pragma GCC unroll 8
   for (int j = 0; j < kCount; ++j) to[j] = static_cast<T*>(group.packed[j]);
   for (size_t i = 0; i < count; ++i) {
     T vertex[kCount];
     std::memcpy(vertex, from + i * stride, sizeof vertex);
-#pragma GCC unroll 4
+#pragma GCC unroll 8
     for (int j = 0; j < kCount; ++j) to[j][i] = vertex[j];
   }
 }
 
+template <class T, int... kCounts>
+void copyIndexGroup(const IndexGroup& group, size_t first, size_t count,
+                    std::integer_sequence<int, kCounts...>) {
+  using Copy = void (*)(const IndexGroup&, size_t, size_t);
+  static constexpr Copy kCopy[] = {&copyIndices<T, kCounts + 1>...};
+  kCopy[group.count - 1](group, first, count);
+}
 template <class T>
 void copyIndexGroup(const IndexGroup& group, size_t first, size_t count) {
-  switch (group.count) {
-    case 1:
-      return copyIndices<T, 1>(group, first, count);
-    case 2:
-      return copyIndices<T, 2>(group, first, count);
-    case 3:
-      return copyIndices<T, 3>(group, first, count);
-    default:
-      return copyIndices<T, 4>(group, first, count);
-  }
+  copyIndexGroup<T>(group, first, count,
+                    std::make_integer_sequence<int, kernels::kMaxInfluences>{});
 }
 
 void unpackBlock(const Pipeline& p, const StridedLayout& layout, size_t first, size_t count) {

@@ -13,7 +13,7 @@ namespace vertexpipe {
 namespace {
 
 template <class Index>
-size_t countOutOfRange(const Stream<const Index> (&indices)[4], uint32_t influences,
+size_t countOutOfRange(const Stream<const Index> (&indices)[kMaxInfluences], uint32_t influences,
                        uint32_t bone_count, size_t v) {
   size_t bad = 0;
   for (uint32_t j = 0; j < influences; ++j) bad += indices[j][v] >= bone_count ? 1 : 0;

@@ -14,8 +14,8 @@ constexpr uint32_t kKnownOutputs = kOutputPosition | kOutputClip | kOutputNormal
 }  // namespace
 
 Status validateScene(const SceneDesc& s) {
-  if (s.influences > 4) {
-    return fail(ErrorCode::kInvalidScene, "scene.influences", "must be 0..4", s.influences);
+  if (s.influences > kMaxInfluences) {
+    return fail(ErrorCode::kInvalidScene, "scene.influences", "must be 0..8", s.influences);
   }
   if (static_cast<unsigned>(s.weight_mode) > static_cast<unsigned>(WeightMode::kImplicitLast)) {
     return fail(ErrorCode::kInvalidScene, "scene.weight_mode", "unknown WeightMode",

@@ -31,15 +31,18 @@ constexpr StreamName kInNormal[3] = {VERTEXPIPE_STREAM_NAME("in.normal[0]"),
                                      VERTEXPIPE_STREAM_NAME("in.normal[2]")};
 constexpr StreamName kInTexcoord[2] = {VERTEXPIPE_STREAM_NAME("in.texcoord[0]"),
                                        VERTEXPIPE_STREAM_NAME("in.texcoord[1]")};
-constexpr StreamName kInIndexU8[4] = {
-    VERTEXPIPE_STREAM_NAME("in.bone_index_u8[0]"), VERTEXPIPE_STREAM_NAME("in.bone_index_u8[1]"),
-    VERTEXPIPE_STREAM_NAME("in.bone_index_u8[2]"), VERTEXPIPE_STREAM_NAME("in.bone_index_u8[3]")};
-constexpr StreamName kInIndexU16[4] = {
-    VERTEXPIPE_STREAM_NAME("in.bone_index_u16[0]"), VERTEXPIPE_STREAM_NAME("in.bone_index_u16[1]"),
-    VERTEXPIPE_STREAM_NAME("in.bone_index_u16[2]"), VERTEXPIPE_STREAM_NAME("in.bone_index_u16[3]")};
-constexpr StreamName kInWeight[4] = {
-    VERTEXPIPE_STREAM_NAME("in.weight[0]"), VERTEXPIPE_STREAM_NAME("in.weight[1]"),
-    VERTEXPIPE_STREAM_NAME("in.weight[2]"), VERTEXPIPE_STREAM_NAME("in.weight[3]")};
+// The names of the kMaxInfluences streams of one per-influence array.
+#define VERTEXPIPE_INFLUENCE_NAMES(s)                                     \
+  {                                                                       \
+    VERTEXPIPE_STREAM_NAME(s "[0]"), VERTEXPIPE_STREAM_NAME(s "[1]"),     \
+        VERTEXPIPE_STREAM_NAME(s "[2]"), VERTEXPIPE_STREAM_NAME(s "[3]"), \
+        VERTEXPIPE_STREAM_NAME(s "[4]"), VERTEXPIPE_STREAM_NAME(s "[5]"), \
+        VERTEXPIPE_STREAM_NAME(s "[6]"), VERTEXPIPE_STREAM_NAME(s "[7]")  \
+  }
+static_assert(kMaxInfluences == 8, "VERTEXPIPE_INFLUENCE_NAMES names every influence");
+constexpr StreamName kInIndexU8[kMaxInfluences] = VERTEXPIPE_INFLUENCE_NAMES("in.bone_index_u8");
+constexpr StreamName kInIndexU16[kMaxInfluences] = VERTEXPIPE_INFLUENCE_NAMES("in.bone_index_u16");
+constexpr StreamName kInWeight[kMaxInfluences] = VERTEXPIPE_INFLUENCE_NAMES("in.weight");
 constexpr StreamName kOutPosition[3] = {VERTEXPIPE_STREAM_NAME("out.position[0]"),
                                         VERTEXPIPE_STREAM_NAME("out.position[1]"),
                                         VERTEXPIPE_STREAM_NAME("out.position[2]")};
@@ -70,7 +73,7 @@ struct StreamRef {
   }
 };
 
-constexpr size_t kMaxStreams = 3 + 3 + 2 + 4 + 4 + 4 + 3 + 4 + 3 + 4;
+constexpr size_t kMaxStreams = 3 + 3 + 2 + 3 * kMaxInfluences + 3 + 4 + 3 + 4;
 
 class StreamList {
  public:
@@ -92,11 +95,14 @@ void addInputs(const SceneDesc& scene, const InputStreams& in, StreamList* list)
   for (int c = 0; c < 3; ++c) list->add(in.position[c], kInPosition[c], need.position[c]);
   for (int c = 0; c < 3; ++c) list->add(in.normal[c], kInNormal[c], need.normal[c]);
   for (int c = 0; c < 2; ++c) list->add(in.texcoord[c], kInTexcoord[c], need.texcoord[c]);
-  for (int j = 0; j < 4; ++j) list->add(in.bone_index_u8[j], kInIndexU8[j], need.bone_index_u8[j]);
-  for (int j = 0; j < 4; ++j) {
+  for (uint32_t j = 0; j < kMaxInfluences; ++j) {
+    list->add(in.bone_index_u8[j], kInIndexU8[j], need.bone_index_u8[j]);
+  }
+  for (uint32_t j = 0; j < kMaxInfluences; ++j) {
     list->add(in.bone_index_u16[j], kInIndexU16[j], need.bone_index_u16[j]);
   }
-  for (int j = 0; j < 4; ++j) list->add(in.weight[j], kInWeight[j], need.weight[j]);
+  for (uint32_t j = 0; j < kMaxInfluences; ++j)
+    list->add(in.weight[j], kInWeight[j], need.weight[j]);
 }
 
 void addOutputs(const SceneDesc& scene, const OutputStreams& out, StreamList* list) {

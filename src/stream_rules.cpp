@@ -17,7 +17,7 @@ StreamSet requiredStreams(const SceneDesc& scene) {
   for (int c = 0; c < 3; ++c) in.position[c] = true;
   for (int c = 0; c < 3; ++c) in.normal[c] = normals;
   for (int c = 0; c < 2; ++c) in.texcoord[c] = scene.texgen == TexGen::kPassThrough;
-  for (uint32_t j = 0; j < 4; ++j) {
+  for (uint32_t j = 0; j < kMaxInfluences; ++j) {
     in.bone_index_u8[j] = !u16 && j < scene.influences;
     in.bone_index_u16[j] = u16 && j < scene.influences;
     in.weight[j] = j < weights;
@@ -46,12 +46,17 @@ size_t streamNames(const StreamSet& streams, const char** names, size_t capacity
   static const char* const kInPosition[] = {"in.position[0]", "in.position[1]", "in.position[2]"};
   static const char* const kInNormal[] = {"in.normal[0]", "in.normal[1]", "in.normal[2]"};
   static const char* const kInTexcoord[] = {"in.texcoord[0]", "in.texcoord[1]"};
-  static const char* const kInIndexU8[] = {"in.bone_index_u8[0]", "in.bone_index_u8[1]",
-                                           "in.bone_index_u8[2]", "in.bone_index_u8[3]"};
+  static_assert(kMaxInfluences == 8, "a name for every influence's streams");
+  static const char* const kInIndexU8[] = {
+      "in.bone_index_u8[0]", "in.bone_index_u8[1]", "in.bone_index_u8[2]", "in.bone_index_u8[3]",
+      "in.bone_index_u8[4]", "in.bone_index_u8[5]", "in.bone_index_u8[6]", "in.bone_index_u8[7]"};
   static const char* const kInIndexU16[] = {"in.bone_index_u16[0]", "in.bone_index_u16[1]",
-                                            "in.bone_index_u16[2]", "in.bone_index_u16[3]"};
+                                            "in.bone_index_u16[2]", "in.bone_index_u16[3]",
+                                            "in.bone_index_u16[4]", "in.bone_index_u16[5]",
+                                            "in.bone_index_u16[6]", "in.bone_index_u16[7]"};
   static const char* const kInWeight[] = {"in.weight[0]", "in.weight[1]", "in.weight[2]",
-                                          "in.weight[3]"};
+                                          "in.weight[3]", "in.weight[4]", "in.weight[5]",
+                                          "in.weight[6]", "in.weight[7]"};
   static const char* const kOutPosition[] = {"out.position[0]", "out.position[1]",
                                              "out.position[2]"};
   static const char* const kOutClip[] = {"out.clip[0]", "out.clip[1]", "out.clip[2]",
@@ -62,9 +67,9 @@ size_t streamNames(const StreamSet& streams, const char** names, size_t capacity
   visit(streams.in.position, kInPosition, 3);
   visit(streams.in.normal, kInNormal, 3);
   visit(streams.in.texcoord, kInTexcoord, 2);
-  visit(streams.in.bone_index_u8, kInIndexU8, 4);
-  visit(streams.in.bone_index_u16, kInIndexU16, 4);
-  visit(streams.in.weight, kInWeight, 4);
+  visit(streams.in.bone_index_u8, kInIndexU8, kMaxInfluences);
+  visit(streams.in.bone_index_u16, kInIndexU16, kMaxInfluences);
+  visit(streams.in.weight, kInWeight, kMaxInfluences);
   visit(streams.out.position, kOutPosition, 3);
   visit(streams.out.clip, kOutClip, 4);
   visit(streams.out.normal, kOutNormal, 3);

@@ -46,9 +46,9 @@ struct WritableInputStreams {
   Stream<float> position[3];
   Stream<float> normal[3];
   Stream<float> texcoord[2];
-  Stream<uint8_t> bone_index_u8[4];
-  Stream<uint16_t> bone_index_u16[4];
-  Stream<float> weight[4];
+  Stream<uint8_t> bone_index_u8[kMaxInfluences];
+  Stream<uint16_t> bone_index_u16[kMaxInfluences];
+  Stream<float> weight[kMaxInfluences];
 };
 
 // The same streams, read-only, as Plan::bind() takes them.

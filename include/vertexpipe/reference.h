@@ -115,9 +115,9 @@ glm::dmat3 normalMatrix(const glm::dmat3& model_view, NormalMatrixMode mode);
 // The influences of one vertex, read and resolved: indices clamped, implicit weight filled in.
 template <class T>
 struct Influences {
-  uint32_t count = 0;  // 0..4; 0 means the single model-view matrix frame.skin[0], no weight
-  uint32_t bone[4] = {};
-  T weight[4] = {};
+  uint32_t count = 0;  // 0..8; 0 means the single model-view matrix frame.skin[0], no weight
+  uint32_t bone[kMaxInfluences] = {};
+  T weight[kMaxInfluences] = {};
 };
 
 // An index at or past the palette clamps to the last bone (bone_count >= 1).

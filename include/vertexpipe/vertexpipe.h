@@ -3,7 +3,7 @@
 // vertexpipe: fused SIMD vertex processing on structure-of-arrays buffers.
 //
 // One pass over a mesh does, for each vertex and only as far as the scene asks:
-//   1. linear-blend skinning with 0..4 bone influences (Direct3D vertex blending semantics),
+//   1. linear-blend skinning with 0..8 bone influences (Direct3D vertex blending semantics),
 //   2. the normal transform (inverse transpose) and optional normalization,
 //   3. a generated texture coordinate (camera-space normal, camera-space position, reflection
 //      vector with a local or an orthogonal viewer, exact sphere map, or pass-through),
@@ -95,6 +95,10 @@ struct Status {
 
 VERTEXPIPE_API const char* errorCodeName(ErrorCode code);
 
+// The most bone influences a vertex can have (SceneDesc::influences): glTF's JOINTS_0/WEIGHTS_0
+// and JOINTS_1/WEIGHTS_1.
+inline constexpr uint32_t kMaxInfluences = 8;
+
 // ---------------------------------------------------------------------------------------------
 // Streams: one array per component, packed (structure of arrays, the fast path) or strided.
 //
@@ -133,10 +137,10 @@ struct InputStreams {
   Stream<const float> texcoord[2];  // u, v; required for TexGen::kPassThrough only
   // Bone indices of influence j, for j < SceneDesc::influences; one of the two widths, as
   // SceneDesc::index_type says. An index >= the palette size is clamped to the last bone.
-  Stream<const uint8_t> bone_index_u8[4];
-  Stream<const uint16_t> bone_index_u16[4];
+  Stream<const uint8_t> bone_index_u8[kMaxInfluences];
+  Stream<const uint16_t> bone_index_u16[kMaxInfluences];
   // Weights of influence j: j < influences (explicit) or j < influences - 1 (implicit last).
-  Stream<const float> weight[4];
+  Stream<const float> weight[kMaxInfluences];
 };
 
 // Outputs. Every output the scene asks for must be present, and nothing else. Outputs must
@@ -172,9 +176,9 @@ struct StreamSet {
     bool position[3] = {};
     bool normal[3] = {};
     bool texcoord[2] = {};
-    bool bone_index_u8[4] = {};
-    bool bone_index_u16[4] = {};
-    bool weight[4] = {};
+    bool bone_index_u8[kMaxInfluences] = {};
+    bool bone_index_u16[kMaxInfluences] = {};
+    bool weight[kMaxInfluences] = {};
   } in;
   struct Outputs {
     bool position[3] = {};
@@ -255,7 +259,8 @@ enum class BoundsSpace : uint8_t {
 };
 
 struct SceneDesc {
-  // Bone influences per vertex, 0..4. 0 means one world matrix for the whole mesh.
+  // Bone influences per vertex, 0..8 (kMaxInfluences). 0 means one world matrix for the whole
+  // mesh.
   uint32_t influences = 0;
   WeightMode weight_mode = WeightMode::kExplicit;
   IndexType index_type = IndexType::kU8;

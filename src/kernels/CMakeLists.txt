@@ -7,12 +7,13 @@
 include(CheckCXXCompilerFlag)
 
 # vertexpipe_isa_<isa> is the table (baseline flags: it only copies pointers); the parts hold
-# the stages with the ISA's flags: vertexpipe_isa_<isa>_k<n> the transform of n influences,
+# the stages with the ISA's flags: vertexpipe_isa_<isa>_k<n> transform variant n (0..4
+# influences, 5 the run-time count of 5..8),
 # vertexpipe_isa_<isa>_shading the stages after it (part numbers as in kernel_slices.h).
 function(vertexpipe_kernel_library isa)
   cmake_parse_arguments(ARG "" "" "FLAGS" ${ARGN})
   set(parts table)
-  foreach(influences RANGE 4)
+  foreach(influences RANGE 5)
     list(APPEND parts k${influences})
   endforeach()
   list(APPEND parts shading)
@@ -30,7 +31,7 @@ function(vertexpipe_kernel_library isa)
       target_compile_options(${target} PRIVATE -fno-sanitize=all)
     endif()
     if(part STREQUAL "shading")
-      set(number 5)
+      set(number 6)
     elseif(NOT part STREQUAL "table")
       string(SUBSTRING ${part} 1 -1 number)
     endif()

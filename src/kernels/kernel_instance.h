@@ -24,8 +24,8 @@ constexpr PrecisionStage distinctPrecision(int p) {
                                                                : precision;
 }
 
-static_assert(kShadingPart == 5, "the part numbers below and in CMakeLists.txt");
-#if VERTEXPIPE_KERNEL_PART < 5  // the transform of VERTEXPIPE_KERNEL_PART influences
+static_assert(kShadingPart == 6, "the part numbers below and in CMakeLists.txt");
+#if VERTEXPIPE_KERNEL_PART < 6  // transform slot VERTEXPIPE_KERNEL_PART (transformSlot())
 template <int kInfluences, int kSource, int kFma>
 constexpr StageFn transformVariant() {
   constexpr auto source = static_cast<NormalSource>(kSource);
@@ -95,10 +95,10 @@ namespace {
 StageTable assembleTable() {
   StageTable table{};
   table.isa = static_cast<Isa>(VERTEXPIPE_KERNEL_ISA);
-  const TransformSlice* transforms[kMaxInfluences + 1] = {
-      &transformSlice<0>(), &transformSlice<1>(), &transformSlice<2>(), &transformSlice<3>(),
-      &transformSlice<4>()};
-  for (int k = 0; k <= kMaxInfluences; ++k) {
+  const TransformSlice* transforms[kTransformVariants] = {
+      &transformSlice<0>(), &transformSlice<1>(), &transformSlice<2>(),
+      &transformSlice<3>(), &transformSlice<4>(), &transformSlice<5>()};
+  for (int k = 0; k < kTransformVariants; ++k) {
     for (int s = 0; s < kNormalSources; ++s) {
       for (int fma = 0; fma < 2; ++fma) table.transform[k][s][fma] = transforms[k]->fn[s][fma];
     }

@@ -20,7 +20,16 @@ enum class Isa : uint8_t;
 
 namespace vertexpipe::kernels {
 
-inline constexpr int kMaxInfluences = 4;
+inline constexpr int kMaxInfluences = 8;  // vertexpipe::kMaxInfluences
+// The transform stage is specialised on 0..kFixedInfluences influences; the counts above share
+// one variant (kRunTimeInfluences) that blends the first kFixedInfluences as the
+// kFixedInfluences variant does and the rest in a loop over BlockArgs::influences.
+inline constexpr int kFixedInfluences = 4;
+inline constexpr int kRunTimeInfluences = kFixedInfluences + 1;
+inline constexpr int kTransformVariants = kRunTimeInfluences + 1;  // 0..4 and the run-time one
+constexpr int transformSlot(uint32_t influences) {
+  return influences <= kFixedInfluences ? static_cast<int>(influences) : kRunTimeInfluences;
+}
 
 // Which rows transform the normal in the transform stage.
 enum class NormalSource : uint8_t {
@@ -122,6 +131,7 @@ struct BlockArgs {
   // stage). It folds the block in; the pipeline starts it empty and writes it out.
   float* bounds = nullptr;
   size_t count = 0;
+  uint32_t influences = 0;      // 0..kMaxInfluences: the run-time count of kRunTimeInfluences
   uint32_t texcoord_count = 2;  // 2..4
   uint32_t flags = 0;           // CallFlags
 };
@@ -142,13 +152,14 @@ using PackFn = void (*)(const float* const* components, size_t count, char* base
 inline constexpr int kMaxGroupComponents = 4;
 
 // The stages one ISA provides. A variant that does not exist (influences 0 with bone records)
-// holds the one that does the same work; a lane type without FMA points both FMA slots at its
-// only variant, and a precision that changes nothing in a stage without a root at the exact one.
-// `fma` is 1 where multiply-adds may be fused (every precision but kDeterministic).
+// holds the one that does the same work; the transform is indexed by transformSlot(); a lane type
+// without FMA points both FMA slots at its only variant, and a precision that changes nothing in a
+// stage without a root at the exact one. `fma` is 1 where multiply-adds may be fused (every
+// precision but kDeterministic).
 struct StageTable {
   Isa isa;    // the ISA this table's code was compiled for: a link-time self-check
   int width;  // vertices per lane group: blocks are multiples of it
-  StageFn transform[kMaxInfluences + 1][kNormalSources][2];
+  StageFn transform[kTransformVariants][kNormalSources][2];
   StageFn shading[kTexGenStages][2][kPrecisions];  // [texgen][normalize][precision]
   UnpackFn unpack[kMaxGroupComponents];
   PackFn pack[kMaxGroupComponents];

@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: MIT
 // The transform stage: linear-blend skinning (or the one model-view matrix of an unskinned
 // mesh), writing the camera-space position P_c and normal N_c of a block. Specialised on the
-// influence count, where the normal's rows come from (NormalSource) and the multiply-add
-// policy; index width and weight mode are run-time flags of the call.
+// influence count (0..4, or kRunTimeInfluences for 5..8: the first four unrolled as in the
+// 4-influence variant, the others in a loop over BlockArgs::influences), where the normal's
+// rows come from (NormalSource) and the multiply-add policy; index width and weight mode are
+// run-time flags of the call.
 //
 // Skinning without gathers. For a lane group (kWidth vertices), each influence's bone indices
 // are read as one vector, clamped, and kept packed in general-purpose registers (four 16-bit
@@ -36,6 +38,9 @@ struct TransformStage {
   using M = VectorMath<L, kFmaWanted>;
   static constexpr bool kFma = M::kFma;
   static constexpr int kWidth = L::kWidth;
+  // Influences kFixed.. of a kRunTime variant are blended in a loop over the call's count.
+  static constexpr bool kRunTime = kInfluences == kRunTimeInfluences;
+  static constexpr int kFixed = kRunTime ? kFixedInfluences : kInfluences;
   static constexpr bool kHasNormal = kSource != NormalSource::kNone;
   // Without skinning the model-view record always carries its normal rows.
   static constexpr NormalSource kRecordSource =
@@ -58,36 +63,56 @@ struct TransformStage {
   // The influences of one lane group, read with vector loads: each influence's clamped bone
   // indices packed four 16-bit fields a word, and its weights.
   static constexpr int kIndexWords = (kWidth + 3) / 4;
-  static constexpr int kStoredInfluences = kInfluences > 0 ? kInfluences : 1;
+  static constexpr int kStoredInfluences = kRunTime          ? kMaxInfluences
+                                           : kInfluences > 0 ? kInfluences
+                                                             : 1;
   struct Influences {
     uint64_t index_words[kStoredInfluences][kIndexWords];
     F weight[kStoredInfluences];
+    uint32_t count;  // kFixed, or the call's count in a kRunTime variant
   };
 
   [[gnu::always_inline]] static inline Influences readInfluences(const FrameData& frame,
                                                                  const BlockArgs& b, size_t first) {
     Influences group;
+    group.count = kRunTime ? b.influences : kFixed;
     const uint32_t last_bone = frame.bone_count - 1;
     const bool u16 = (b.flags & kFlagIndexU16) != 0;
-    staticFor<kInfluences>([&](auto j) __attribute__((always_inline)) {
+    auto packIndices = [&](auto j) __attribute__((always_inline)) {
       if (u16) {
         L::packIndices(b.index_u16[j] + first, last_bone, group.index_words[j]);
       } else {
         L::packIndices(b.index_u8[j] + first, last_bone, group.index_words[j]);
       }
-    });
+    };
+    staticFor<kFixed>(packIndices);
+    if constexpr (kRunTime) {
+      for (uint32_t j = kFixed; j < group.count; ++j) packIndices(j);
+    }
     if (b.flags & kFlagImplicitLast) {
-      // The last weight is 1 - (w0 + w1 + ...), summed in stream order.
+      // The last weight is 1 - (w0 + w1 + ...), summed in stream order. A kRunTime variant
+      // stores all of its first kFixed weights.
+      constexpr int kFixedStored = kRunTime ? kFixed : kFixed - 1;
       F sum = L::zero();
-      staticFor<kInfluences - 1>([&](auto j) __attribute__((always_inline)) {
+      staticFor<kFixedStored>([&](auto j) __attribute__((always_inline)) {
         group.weight[j] = L::load(b.weight[j] + first);
         sum = j == 0 ? group.weight[j] : L::add(sum, group.weight[j]);
       });
-      group.weight[kInfluences - 1] = L::sub(L::set1(1.0f), sum);
+      if constexpr (kRunTime) {
+        for (uint32_t j = kFixed; j + 1 < group.count; ++j) {
+          group.weight[j] = L::load(b.weight[j] + first);
+          sum = L::add(sum, group.weight[j]);
+        }
+      }
+      group.weight[group.count - 1] = L::sub(L::set1(1.0f), sum);
     } else {
-      staticFor<kInfluences>([&](auto j) __attribute__((always_inline)) {
+      auto loadWeight = [&](auto j) __attribute__((always_inline)) {
         group.weight[j] = L::load(b.weight[j] + first);
-      });
+      };
+      staticFor<kFixed>(loadWeight);
+      if constexpr (kRunTime) {
+        for (uint32_t j = kFixed; j < group.count; ++j) loadWeight(j);
+      }
     }
     return group;
   }
@@ -102,9 +127,9 @@ struct TransformStage {
 
   // sum = w * x for the first influence, sum += w * x for the others: the same order on every
   // lane type, so deterministic mode stays bit-identical.
-  template <int kInfluence>
+  template <bool kFirstInfluence>
   [[gnu::always_inline]] static inline void accumulate(F& sum, F w, F x) {
-    if constexpr (kInfluence == 0) {
+    if constexpr (kFirstInfluence) {
       sum = L::mul(w, x);
     } else {
       sum = M::madd(w, x, sum);
@@ -118,16 +143,22 @@ struct TransformStage {
                                                       F* m) {
     constexpr int kCount = kEnd - kFirst;
     F rows[kCount][kWidth];
-    staticFor<kInfluences>([&](auto j) __attribute__((always_inline)) {
+    // Influence j's weighted chunks into rows (the first influence initialises them).
+    auto add = [&](auto first_influence, uint32_t j) __attribute__((always_inline)) {
       const auto splats = L::weightSplats(group.weight[j]);
       staticFor<kWidth>([&](auto lane) __attribute__((always_inline)) {
         const float* r = record<lane>(palette, group.index_words[j]);
         const F w = L::template splat<lane>(splats);
         staticFor<kCount>([&](auto c) __attribute__((always_inline)) {
-          accumulate<j>(rows[c][lane], w, L::load(r + chunkStart(kFirst + c)));
+          accumulate<first_influence>(rows[c][lane], w, L::load(r + chunkStart(kFirst + c)));
         });
       });
-    });
+    };
+    staticFor<kFixed>([&](auto j)
+                          __attribute__((always_inline)) { add(std::bool_constant<j == 0>{}, j); });
+    if constexpr (kRunTime) {
+      for (uint32_t j = kFixed; j < group.count; ++j) add(std::false_type{}, j);
+    }
     staticFor<kCount>([&](auto c) __attribute__((always_inline)) {
       L::transposeSquare(rows[c]);
       constexpr int kStart = chunkStart(kFirst + c);
@@ -142,19 +173,24 @@ struct TransformStage {
   [[gnu::always_inline]] static inline void blendOneAndHalf(const float* palette,
                                                             const Influences& group, F* full,
                                                             F* halves) {
-    staticFor<kInfluences>([&](auto j) __attribute__((always_inline)) {
+    auto add = [&](auto first_influence, uint32_t j) __attribute__((always_inline)) {
       const auto splats = L::weightSplats(group.weight[j]);
       staticFor<kWidth>([&](auto lane) __attribute__((always_inline)) {
         const float* r = record<lane>(palette, group.index_words[j]);
-        accumulate<j>(full[lane], L::template splat<lane>(splats), L::load(r));
+        accumulate<first_influence>(full[lane], L::template splat<lane>(splats), L::load(r));
       });
       staticFor<kWidth / 2>([&](auto pair) __attribute__((always_inline)) {
         const float* low = record<pair>(palette, group.index_words[j]);
         const float* high = record<pair + kWidth / 2>(palette, group.index_words[j]);
         const F w = L::template splatPair<pair>(group.weight[j], splats);
-        accumulate<j>(halves[pair], w, L::loadHalves(low + kWidth, high + kWidth));
+        accumulate<first_influence>(halves[pair], w, L::loadHalves(low + kWidth, high + kWidth));
       });
-    });
+    };
+    staticFor<kFixed>([&](auto j)
+                          __attribute__((always_inline)) { add(std::bool_constant<j == 0>{}, j); });
+    if constexpr (kRunTime) {
+      for (uint32_t j = kFixed; j < group.count; ++j) add(std::false_type{}, j);
+    }
   }
 
   // One lane group at `first`; kWantPosition: P_c is written. `model_view` is the caller's

@@ -106,7 +106,7 @@ MeshData makeSphere(float radius, uint32_t stacks, uint32_t slices) {
 MeshData makeSkinned(size_t vertices, uint32_t bones, uint32_t influences, uint64_t seed) {
   MeshData m;
   m.name = "skinned";
-  m.influences = std::min(influences, 4u);
+  m.influences = std::min(influences, kMaxInfluences);
   m.bone_count = std::max(bones, 1u);
   Rng rng(seed);
   reserveVertex(m, vertices);
@@ -122,8 +122,8 @@ MeshData makeSkinned(size_t vertices, uint32_t bones, uint32_t influences, uint6
     } while (glm::dot(n, n) < 1e-4f || glm::dot(n, n) > 1.0f);
     pushVertex(m, p, glm::normalize(n), rng.uniform(), rng.uniform());
     // Distinct bones per vertex while the palette has enough of them.
-    uint32_t chosen[4] = {};
-    float w[4] = {}, sum = 0.0f;
+    uint32_t chosen[kMaxInfluences] = {};
+    float w[kMaxInfluences] = {}, sum = 0.0f;
     for (uint32_t j = 0; j < m.influences; ++j) {
       uint32_t b;
       bool repeat;

@@ -21,12 +21,12 @@ struct MeshData {
   std::vector<float> position[3];
   std::vector<float> normal[3];
   std::vector<float> texcoord[2];
-  uint32_t influences = 0;  // 0..4
+  uint32_t influences = 0;  // 0..8
   uint32_t bone_count = 0;  // palette size when influences > 0
   // Bone indices of each influence, in both widths (u8 only filled when bone_count <= 256).
-  std::vector<uint8_t> index_u8[4];
-  std::vector<uint16_t> index_u16[4];
-  std::vector<float> weight[4];  // all `influences` weights stored (explicit)
+  std::vector<uint8_t> index_u8[kMaxInfluences];
+  std::vector<uint16_t> index_u16[kMaxInfluences];
+  std::vector<float> weight[kMaxInfluences];  // all `influences` weights stored (explicit)
   // 3 indices per triangle; may be empty (point clouds). The procedural meshes wind them
   // counter-clockwise seen from outside, (b - a) x (c - a) pointing out, as OpenGL, OBJ, PLY
   // and glTF take front faces (Direct3D's left-handed camera space then sees them clockwise,
@@ -41,7 +41,7 @@ struct MeshData {
 };
 
 // The input streams `scene` needs (requiredStreams()) from per-component arrays (members
-// position[3], normal[3], texcoord[2], index_u8[4], index_u16[4], weight[4] of any contiguous
+// position[3], normal[3], texcoord[2], index_u8[8], index_u16[8], weight[8] of any contiguous
 // containers), each `count` elements; the streams the scene does not use stay empty.
 template <class Arrays>
 InputStreams inputStreamsOf(const Arrays& arrays, const SceneDesc& scene, size_t count) {
@@ -55,9 +55,9 @@ InputStreams inputStreamsOf(const Arrays& arrays, const SceneDesc& scene, size_t
   pick(in.position, arrays.position, need.position, 3);
   pick(in.normal, arrays.normal, need.normal, 3);
   pick(in.texcoord, arrays.texcoord, need.texcoord, 2);
-  pick(in.bone_index_u8, arrays.index_u8, need.bone_index_u8, 4);
-  pick(in.bone_index_u16, arrays.index_u16, need.bone_index_u16, 4);
-  pick(in.weight, arrays.weight, need.weight, 4);
+  pick(in.bone_index_u8, arrays.index_u8, need.bone_index_u8, kMaxInfluences);
+  pick(in.bone_index_u16, arrays.index_u16, need.bone_index_u16, kMaxInfluences);
+  pick(in.weight, arrays.weight, need.weight, kMaxInfluences);
   return in;
 }
 
