@@ -132,6 +132,9 @@ glm::mat4 smallRigidScaled(meshdata::Rng& rng, float max_angle, float max_transl
 
 TestMesh makeMesh(size_t count, uint32_t bone_count, bool right_handed, uint64_t seed) {
   meshdata::Rng rng(seed);
+  // Influences 4..7 come from a sequence of their own, so the first four (and every test of up
+  // to four influences) see the data they always did.
+  meshdata::Rng more_rng(seed ^ 0x6d6f7265u);
   TestMesh mesh;
   mesh.count = count;
   const float facing = right_handed ? 1.0f : -1.0f;  // the sign of Nz of a camera-facing normal
@@ -147,6 +150,16 @@ TestMesh makeMesh(size_t count, uint32_t bone_count, bool right_handed, uint64_t
     for (int j = 0; j < 4; ++j) {
       mesh.weight[j].push_back(w[j] / sum);
       const uint32_t bone = rng.below(bone_count);
+      mesh.index_u16[j].push_back(static_cast<uint16_t>(bone));
+      mesh.index_u8[j].push_back(static_cast<uint8_t>(std::min(bone, 255u)));
+    }
+    // The four after them add up to 1/4: eight weights sum to 1.25 (never renormalised), and
+    // an implied eighth weight is negative.
+    float more[4], more_sum = 0.0f;
+    for (float& x : more) more_sum += (x = more_rng.uniform(0.05f, 1.0f));
+    for (int j = 4; j < 8; ++j) {
+      mesh.weight[j].push_back(0.25f * more[j - 4] / more_sum);
+      const uint32_t bone = more_rng.below(bone_count);
       mesh.index_u16[j].push_back(static_cast<uint16_t>(bone));
       mesh.index_u8[j].push_back(static_cast<uint8_t>(std::min(bone, 255u)));
     }

@@ -62,9 +62,9 @@ SceneDesc makeScene(uint32_t influences, NormalKind n, TexGenKind t, Precision p
 // Inputs for `count` vertices: SoA arrays with every stream filled, and a frame. The geometry
 // keeps every output well conditioned (see tolerances.h).
 struct TestMesh {
-  std::vector<float> position[3], normal[3], texcoord[2], weight[4];
-  std::vector<uint8_t> index_u8[4];
-  std::vector<uint16_t> index_u16[4];
+  std::vector<float> position[3], normal[3], texcoord[2], weight[kMaxInfluences];
+  std::vector<uint8_t> index_u8[kMaxInfluences];
+  std::vector<uint16_t> index_u16[kMaxInfluences];
   std::vector<glm::mat4> bones;
   glm::mat4 world{1.0f}, view{1.0f}, projection{1.0f}, texture{1.0f};
   size_t count = 0;

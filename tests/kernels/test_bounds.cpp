@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -23,8 +24,10 @@ constexpr uint32_t kBones = 64;
 constexpr uint64_t kSeed = 0xb0b0;
 constexpr float kFence = -777.0f;
 
-// The scenes the memory tests run: the speed workload with every output, a u16/implicit/divide
-// scene with the orthogonal sphere map, and an unskinned pass-through scene.
+// The scenes the memory tests run: the speed workload with every output, the same with eight
+// influences, a u16/implicit/divide scene with the orthogonal sphere map, seven u16 influences
+// with the implied last weight (the run-time count's streams), and an unskinned pass-through
+// scene.
 std::vector<SceneDesc> memoryScenes(Precision p) {
   std::vector<SceneDesc> scenes;
   RuntimeSwitches s;
@@ -34,6 +37,10 @@ std::vector<SceneDesc> memoryScenes(Precision p) {
       makeScene(4, NormalKind::kTransformNormalize, TexGenKind::kReflectLocal, p, s, kBones);
   full.outputs |= kOutputNormal;
   scenes.push_back(full);
+  SceneDesc eight =
+      makeScene(8, NormalKind::kTransformNormalize, TexGenKind::kReflectLocal, p, s, kBones);
+  eight.outputs |= kOutputNormal;
+  scenes.push_back(eight);
   s.index_u16 = true;
   s.implicit_last = true;
   s.right_handed = true;
@@ -42,6 +49,7 @@ std::vector<SceneDesc> memoryScenes(Precision p) {
   s.out_clip = false;
   scenes.push_back(
       makeScene(2, NormalKind::kTransform, TexGenKind::kSphereOrthogonal, p, s, kBones));
+  scenes.push_back(makeScene(7, NormalKind::kTransform, TexGenKind::kNone, p, s, kBones));
   s = RuntimeSwitches{};
   s.texcoord_count = 3;
   scenes.push_back(makeScene(0, NormalKind::kNone, TexGenKind::kPassThrough, p, s, kBones));
@@ -169,19 +177,20 @@ TEST_P(Bounds, GuardPagesAfterEveryStream) {
 }
 
 TEST_P(Bounds, OutOfRangeBoneIndicesClampToTheLastBone) {
-  for (bool u16 : {false, true}) {
+  for (const auto& [influences, u16] :
+       {std::pair{4u, false}, std::pair{4u, true}, std::pair{8u, false}, std::pair{6u, true}}) {
     RuntimeSwitches s;
     s.index_u16 = u16;
     s.out_position = true;
     const uint32_t bones = u16 ? 300 : kBones;
-    SceneDesc scene = makeScene(4, NormalKind::kTransformNormalize, TexGenKind::kCameraNormal,
-                                Precision::kDeterministic, s, bones);
+    SceneDesc scene = makeScene(influences, NormalKind::kTransformNormalize,
+                                TexGenKind::kCameraNormal, Precision::kDeterministic, s, bones);
     scene.outputs |= kOutputNormal;
     TestMesh bad = makeMesh(37, bones, false, kSeed + 7);
     TestMesh clamped = bad;
     const uint16_t out_of_range[] = {static_cast<uint16_t>(bones), 301, 65535, 1000};
     for (size_t i = 0; i < bad.count; i += 3) {
-      const int j = static_cast<int>(i % 4);
+      const int j = static_cast<int>(i % influences);
       const uint16_t index = u16 ? out_of_range[i % 4] : static_cast<uint16_t>(i % 2 ? 255 : 64);
       bad.index_u16[j][i] = index;
       bad.index_u8[j][i] = static_cast<uint8_t>(std::min<uint16_t>(index, 255));
@@ -198,7 +207,9 @@ TEST_P(Bounds, OutOfRangeBoneIndicesClampToTheLastBone) {
       EXPECT_EQ(
           0, std::memcmp(got.normal[c].data(), want.normal[c].data(), bad.count * sizeof(float)));
     }
-    expectWithinTolerance(scene, bad, got, u16 ? "u16 out of range" : "u8 out of range");
+    expectWithinTolerance(
+        scene, bad, got,
+        std::to_string(influences) + (u16 ? " u16 out of range" : " u8 out of range"));
   }
 }
 

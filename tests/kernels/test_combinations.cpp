@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// Every compile-time stage combination the plan can build (influences 0..4 x normal stage and
-// its matrix mode x texgen stage x precision), on every ISA this CPU runs, against the double
-// reference; the
+// Every compile-time stage combination the plan can build (influences 0..4 and the run-time
+// count of 5..8, each count run, x normal stage and its matrix mode x texgen stage x
+// precision), on every ISA this CPU runs, against the double reference; the
 // run-time switches (index width, weight mode, handedness, texcoord count, per-vertex divide,
 // outputs) are sampled with a fixed seed. Deterministic mode must match the scalar lane bit for
 // bit on every ISA.
@@ -32,7 +32,7 @@ struct Case {
 std::vector<Case> allCases() {
   std::vector<Case> cases;
   uint64_t rng_state = kSeed;
-  for (uint32_t k = 0; k <= 4; ++k) {
+  for (uint32_t k = 0; k <= kMaxInfluences; ++k) {
     for (int n = 0; n < 3; ++n) {
       for (int t = 0; t < 8; ++t) {
         const auto normal = static_cast<NormalKind>(n);

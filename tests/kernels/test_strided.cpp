@@ -22,8 +22,10 @@ constexpr uint64_t kSeed = 0x57d1de;
 constexpr unsigned char kUntouched = 0xA5;
 
 // The scenes: the full pipeline with every output, u16 implicit weights with the orthogonal
-// sphere map and 4 texture outputs, an unskinned pass-through (texture coordinates read), and
-// the bone-matrix positions + normals transform alone (no shading stage).
+// sphere map and 4 texture outputs, an unskinned pass-through (texture coordinates read), the
+// bone-matrix positions + normals transform alone (no shading stage), and the run-time
+// influence count: eight u8 influences (glTF's JOINTS_0 and JOINTS_1 side by side: one index
+// group of eight, two weight groups of four) and six u16 ones with an implied last weight.
 std::vector<SceneDesc> stridedScenes() {
   std::vector<SceneDesc> scenes;
   RuntimeSwitches s;
@@ -48,6 +50,15 @@ std::vector<SceneDesc> stridedScenes() {
       makeScene(4, NormalKind::kTransform, TexGenKind::kNone, Precision::kFast, s, kBones);
   skin.outputs = kOutputPosition | kOutputNormal;
   scenes.push_back(skin);
+  s = RuntimeSwitches{};
+  SceneDesc eight = makeScene(8, NormalKind::kTransformNormalize, TexGenKind::kNone,
+                              Precision::kRefined, s, kBones);
+  eight.outputs = kOutputPosition | kOutputNormal;
+  scenes.push_back(eight);
+  s.index_u16 = true;
+  s.implicit_last = true;
+  scenes.push_back(
+      makeScene(6, NormalKind::kNone, TexGenKind::kNone, Precision::kExact, s, kBones));
   return scenes;
 }
 
@@ -56,7 +67,7 @@ std::vector<SceneDesc> stridedScenes() {
 constexpr size_t kAbsent = ~size_t{0};
 struct InputLayout {
   size_t stride = 0;
-  size_t position[3], normal[3], texcoord[2], index[4], weight[4];
+  size_t position[3], normal[3], texcoord[2], index[kMaxInfluences], weight[kMaxInfluences];
 };
 struct OutputLayout {
   size_t stride = 0;  // 0: packed outputs
@@ -112,8 +123,8 @@ InputLayout inputLayout(const SceneDesc& scene, InputKind kind) {
     a.attribute(offsets, needed, n, 4, scattered);
   };
   if (kind == InputKind::kReversed) {
-    a.attribute(l.index, index_need, 4, index_bytes, false);
-    floats(l.weight, need.in.weight, 4);
+    a.attribute(l.index, index_need, kMaxInfluences, index_bytes, false);
+    floats(l.weight, need.in.weight, kMaxInfluences);
     floats(l.texcoord, need.in.texcoord, 2);
     floats(l.normal, need.in.normal, 3);
     floats(l.position, need.in.position, 3);
@@ -121,8 +132,8 @@ InputLayout inputLayout(const SceneDesc& scene, InputKind kind) {
     floats(l.position, need.in.position, 3);
     floats(l.normal, need.in.normal, 3);
     floats(l.texcoord, need.in.texcoord, 2);
-    floats(l.weight, need.in.weight, 4);
-    a.attribute(l.index, index_need, 4, index_bytes, false);
+    floats(l.weight, need.in.weight, kMaxInfluences);
+    a.attribute(l.index, index_need, kMaxInfluences, index_bytes, false);
   }
   l.stride = roundUp(a.end(), 4);
   return l;
@@ -183,11 +194,11 @@ InputStreams interleave(const TestMesh& mesh, const SceneDesc& scene, const Inpu
   place(packed.position, in.position, l.position, 3);
   place(packed.normal, in.normal, l.normal, 3);
   place(packed.texcoord, in.texcoord, l.texcoord, 2);
-  place(packed.weight, in.weight, l.weight, 4);
+  place(packed.weight, in.weight, l.weight, kMaxInfluences);
   if (scene.index_type == IndexType::kU16) {
-    place(packed.bone_index_u16, in.bone_index_u16, l.index, 4);
+    place(packed.bone_index_u16, in.bone_index_u16, l.index, kMaxInfluences);
   } else {
-    place(packed.bone_index_u8, in.bone_index_u8, l.index, 4);
+    place(packed.bone_index_u8, in.bone_index_u8, l.index, kMaxInfluences);
   }
   return in;
 }

@@ -81,7 +81,7 @@ MeshBuffers::MeshBuffers(const SceneDesc& s, size_t vertex_count, uint32_t seed)
   const uint32_t stored = sceneStoredWeights(s);
   for (uint32_t j = 0; j < stored; ++j) weight[j].resize(storage);
   for (size_t v = 0; v < n && s.influences > 0; ++v) {
-    float raw[4], sum = 0.0f;
+    float raw[kMaxInfluences], sum = 0.0f;
     for (uint32_t j = 0; j < s.influences; ++j) sum += raw[j] = rng.next(0.1f, 1.0f);
     for (uint32_t j = 0; j < stored; ++j) weight[j][v] = raw[j] / sum;
   }
@@ -106,7 +106,7 @@ InputStreams MeshBuffers::in() const {
   for (int c = 0; c < 3; ++c) r.position[c] = view(position[c], n);
   for (int c = 0; c < 3; ++c) r.normal[c] = view(normal[c], n);
   for (int c = 0; c < 2; ++c) r.texcoord[c] = view(texcoord[c], n);
-  for (int j = 0; j < 4; ++j) {
+  for (uint32_t j = 0; j < kMaxInfluences; ++j) {
     r.bone_index_u8[j] = view(index_u8[j], n);
     r.bone_index_u16[j] = view(index_u16[j], n);
     r.weight[j] = view(weight[j], n);

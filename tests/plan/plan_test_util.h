@@ -33,9 +33,9 @@ struct MeshBuffers {
 
   SceneDesc scene;
   size_t n;
-  std::vector<float> position[3], normal[3], texcoord[2], weight[4];
-  std::vector<uint8_t> index_u8[4];
-  std::vector<uint16_t> index_u16[4];
+  std::vector<float> position[3], normal[3], texcoord[2], weight[kMaxInfluences];
+  std::vector<uint8_t> index_u8[kMaxInfluences];
+  std::vector<uint16_t> index_u16[kMaxInfluences];
   std::vector<float> out_position[3], out_clip[4], out_normal[3], out_texcoord[4];
 
   InputStreams in() const;

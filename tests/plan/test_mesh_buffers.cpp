@@ -39,9 +39,9 @@ std::vector<Span> spansOf(const InputStreams& in, const OutputStreams& out) {
   add("in.position", in.position, 3);
   add("in.normal", in.normal, 3);
   add("in.texcoord", in.texcoord, 2);
-  add("in.bone_index_u8", in.bone_index_u8, 4);
-  add("in.bone_index_u16", in.bone_index_u16, 4);
-  add("in.weight", in.weight, 4);
+  add("in.bone_index_u8", in.bone_index_u8, kMaxInfluences);
+  add("in.bone_index_u16", in.bone_index_u16, kMaxInfluences);
+  add("in.weight", in.weight, kMaxInfluences);
   add("out.position", out.position, 3);
   add("out.clip", out.clip, 4);
   add("out.normal", out.normal, 3);
@@ -78,7 +78,7 @@ std::vector<SceneDesc> sceneSweep() {
                             TexGen::kCameraSpacePosition,
                             TexGen::kReflection,
                             TexGen::kSphereMap};
-  for (uint32_t k = 0; k <= 4; ++k) {
+  for (uint32_t k = 0; k <= kMaxInfluences; ++k) {
     for (IndexType index : {IndexType::kU8, IndexType::kU16}) {
       for (WeightMode weights : {WeightMode::kExplicit, WeightMode::kImplicitLast}) {
         for (TexGen texgen : texgens) {
@@ -226,7 +226,7 @@ TEST(MeshBuffers, SizesThatDoNotFitAreErrors) {
 
 TEST(MeshBuffers, BadArgumentsAreErrors) {
   SceneDesc bad;
-  bad.influences = 5;
+  bad.influences = kMaxInfluences + 1;
   MeshBuffers buffers;
   const Status s = MeshBuffers::create(bad, 10, &buffers);
   EXPECT_EQ(s.code, ErrorCode::kInvalidScene);

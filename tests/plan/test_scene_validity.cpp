@@ -52,13 +52,18 @@ SceneDesc withTexgen(TexGen texgen) {
 TEST(SceneValidity, DefaultSceneIsValid) { expectAccepted(SceneDesc{}); }
 
 TEST(SceneValidity, Influences) {
-  { expectRejected(skinned(5, IndexType::kU8, 4), ErrorCode::kInvalidScene, "scene.influences"); }
+  { expectRejected(skinned(9, IndexType::kU8, 4), ErrorCode::kInvalidScene, "scene.influences"); }
   {
     SceneDesc s = skinned(1, IndexType::kU8, 4);
     s.influences = 0xFFFFFFFFu;
     expectRejected(s, ErrorCode::kInvalidScene, "scene.influences");
   }
-  for (uint32_t k = 1; k <= 4; ++k) expectAccepted(skinned(k, IndexType::kU8, 4));
+  for (uint32_t k = 1; k <= kMaxInfluences; ++k) {
+    expectAccepted(skinned(k, IndexType::kU8, 4));
+    SceneDesc implicit_last = skinned(k, IndexType::kU16, 300);
+    implicit_last.weight_mode = WeightMode::kImplicitLast;
+    expectAccepted(implicit_last);
+  }
 }
 
 TEST(SceneValidity, WeightMode) {

@@ -35,7 +35,7 @@ void forEachStream(InputStreams& in, OutputStreams& out, F&& f) {
   each("out.texcoord", out.texcoord);
 }
 
-constexpr int kStreamCount = 3 + 3 + 2 + 4 + 4 + 4 + 3 + 4 + 3 + 4;
+constexpr int kStreamCount = 3 + 3 + 2 + 3 * kMaxInfluences + 3 + 4 + 3 + 4;
 
 // Storage for streams a scene does not use, big enough for any vertex count used here.
 template <class T>
@@ -53,7 +53,7 @@ std::vector<Case> scenes() {
   std::vector<Case> cases;
   {
     SceneDesc s;  // every input of one index width, every output
-    s.influences = 4;
+    s.influences = kMaxInfluences;
     s.bone_count = 8;
     s.texgen = TexGen::kPassThrough;
     s.texcoord_count = 4;
@@ -73,6 +73,15 @@ std::vector<Case> scenes() {
     s.texgen = TexGen::kCameraSpacePosition;
     s.outputs = kOutputNormal | kOutputTexcoord;
     cases.push_back({"u16-implicit", s});
+  }
+  {
+    SceneDesc s;  // the run-time influence count: six u16 influences, five weights stored
+    s.influences = 6;
+    s.index_type = IndexType::kU16;
+    s.weight_mode = WeightMode::kImplicitLast;
+    s.bone_count = 300;
+    s.outputs = kOutputPosition | kOutputNormal;
+    cases.push_back({"u16-implicit-6", s});
   }
   return cases;
 }
@@ -110,7 +119,8 @@ TEST_P(StreamValidity, RequiredStreamsAreTheOnesBindNeeds) {
                          need.in.bone_index_u8, need.in.bone_index_u16, need.in.weight,
                          need.out.position,     need.out.clip,          need.out.normal,
                          need.out.texcoord};
-  const int counts[] = {3, 3, 2, 4, 4, 4, 3, 4, 3, 4};
+  constexpr int k = kMaxInfluences;
+  const int counts[] = {3, 3, 2, k, k, k, 3, 4, 3, 4};
   std::vector<bool> required;
   for (int g = 0; g < 10; ++g) {
     for (int c = 0; c < counts[g]; ++c) required.push_back(flags[g][c]);
