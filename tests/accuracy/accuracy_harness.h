@@ -177,12 +177,12 @@ inline reference::OutputBuffers<double> runReference(const SceneDesc& scene,
   return ref;
 }
 
-// A hand-built vertex: position, normal and up to four (bone, weight) influences.
+// A hand-built vertex: position, normal and up to eight (bone, weight) influences.
 struct Vertex {
   glm::vec3 position{0.0f};
   glm::vec3 normal{0.0f, 0.0f, -1.0f};
-  uint16_t bones[4] = {0, 0, 0, 0};
-  float weights[4] = {1.0f, 0.0f, 0.0f, 0.0f};
+  uint16_t bones[kMaxInfluences] = {};
+  float weights[kMaxInfluences] = {1.0f};
 };
 
 inline meshdata::MeshData meshOf(const std::vector<Vertex>& vertices, uint32_t influences = 0,

@@ -413,6 +413,53 @@ TEST_P(Transforms, WeightsAreNeverRenormalised) {
   expectMatchesReference(implicit, frame, mesh_implicit, out_implicit, p);
 }
 
+// Eight influences, the run-time count's path: weights summing to one over eight bones, to
+// 1.25 (never renormalised), all on the eighth influence, and the eighth implied.
+TEST_P(Transforms, EightInfluencesSumAndImplyTheLastWeight) {
+  const Precision p = precision();
+  std::vector<glm::mat4> bones;
+  for (int b = 0; b < 8; ++b) {
+    bones.push_back(glm::translate(glm::mat4(1.0f), glm::vec3(static_cast<float>(b), 0, 0)) *
+                    glm::rotate(glm::mat4(1.0f), 0.2f * static_cast<float>(b), glm::vec3(0, 1, 0)));
+  }
+  auto vertex = [](const float(&w)[8]) {
+    Vertex x{glm::vec3(0.3f, -0.7f, 1.1f), glm::normalize(glm::vec3(0.2f, 0.5f, -0.8f))};
+    for (int j = 0; j < 8; ++j) {
+      x.bones[j] = static_cast<uint16_t>(7 - j);
+      x.weights[j] = w[j];
+    }
+    return x;
+  };
+  const std::vector<Vertex> v = {
+      vertex({0.125f, 0.125f, 0.125f, 0.125f, 0.125f, 0.125f, 0.125f, 0.125f}),  // sum 1
+      vertex({0.25f, 0.125f, 0.125f, 0.125f, 0.25f, 0.125f, 0.125f, 0.125f}),    // sum 1.25
+      vertex({0, 0, 0, 0, 0, 0, 0, 1.0f}),                                       // bone 0 alone
+      vertex({0.5f, 0, 0, 0, 0.25f, 0.25f, 0.25f, 0}),  // implied eighth: -0.25
+  };
+  const meshdata::MeshData mesh = meshOf(v, 8, bones);
+  SceneDesc scene = normalScene(p);
+  scene.influences = 8;
+  scene.bone_count = 8;
+  FrameConstants frame;
+  frame.bones = mesh.palette.data();
+  frame.bone_count = mesh.palette.size();
+  for (WeightMode mode : {WeightMode::kExplicit, WeightMode::kImplicitLast}) {
+    for (IndexType type : {IndexType::kU8, IndexType::kU16}) {
+      scene.weight_mode = mode;
+      scene.index_type = type;
+      GuardedOutputs out;
+      ASSERT_TRUE(runPlan(scene, frame, mesh, isa(), &out));
+      expectMatchesReference(scene, frame, mesh, out, p);
+      // The mean of the translations 0..7 in x is 3.5 (rotations keep y).
+      EXPECT_NEAR(out.positionAt(0).y, -0.7f, 1e-6f);
+      if (mode == WeightMode::kExplicit) {
+        // All weight on the eighth influence, bone 0: the point unmoved.
+        EXPECT_LE(glm::length(out.positionAt(2) - glm::vec3(0.3f, -0.7f, 1.1f)), 1e-6f);
+      }
+    }
+  }
+}
+
 TEST_P(Transforms, HugeAndTinyCoordinates) {
   const Precision p = precision();
   const std::vector<Vertex> v = {

@@ -79,6 +79,33 @@ TEST(ScanSkinning, WeightProblemsExplicit) {
   EXPECT_EQ(scan(mesh, 1e-4f).bad_weight_sums, 3u);  // vertex 21 too
 }
 
+// Eight influences: indices and weights of the second four (glTF's JOINTS_1/WEIGHTS_1) count
+// like the first, and the implied eighth weight is 1 minus the seven stored.
+TEST(ScanSkinning, EightInfluences) {
+  for (WeightMode mode : {WeightMode::kExplicit, WeightMode::kImplicitLast}) {
+    MeshBuffers mesh(skinScene(8, IndexType::kU16, mode, 300), 30);
+    const uint32_t stored = mode == WeightMode::kImplicitLast ? 7 : 8;
+    for (size_t v = 0; v < mesh.n; ++v) {
+      for (uint32_t j = 0; j < stored; ++j) mesh.weight[j][v] = 0.125f;
+    }
+    EXPECT_TRUE(scan(mesh).clean());
+    mesh.index_u16[7][4] = 300;    // the eighth index, out of range
+    mesh.index_u16[5][4] = 65535;  // and the sixth
+    mesh.weight[6][7] = -0.125f;   // a negative seventh weight
+    mesh.weight[5][9] = 0.375f;    // sum 1.25 explicit; implied eighth -0.125
+    const SkinningReport r = scan(mesh);
+    EXPECT_EQ(r.out_of_range_indices, 2u);
+    EXPECT_EQ(r.first_bad_vertex, 4u);
+    if (mode == WeightMode::kExplicit) {
+      EXPECT_EQ(r.negative_weights, 1u);
+      EXPECT_EQ(r.bad_weight_sums, 2u);  // vertex 7 sums to 0.75, vertex 9 to 1.25
+    } else {
+      EXPECT_EQ(r.negative_weights, 2u);  // the stored seventh, and the implied eighth of 9
+      EXPECT_EQ(r.bad_weight_sums, 0u);   // vertex 7's implied eighth is 0.375: fine
+    }
+  }
+}
+
 TEST(ScanSkinning, WeightProblemsImplicitLast) {
   MeshBuffers mesh(skinScene(3, IndexType::kU8, WeightMode::kImplicitLast, 8), 40);
   for (size_t v = 0; v < mesh.n; ++v) {

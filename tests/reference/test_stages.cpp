@@ -341,12 +341,12 @@ TYPED_TEST(Stages, ClipPosition) {
 
 // Streams over small vectors owned by the test.
 struct SkinStreams {
-  std::vector<uint8_t> u8[4];
-  std::vector<uint16_t> u16[4];
-  std::vector<float> weight[4];
+  std::vector<uint8_t> u8[kMaxInfluences];
+  std::vector<uint16_t> u16[kMaxInfluences];
+  std::vector<float> weight[kMaxInfluences];
   InputStreams in() const {
     InputStreams s;
-    for (int j = 0; j < 4; ++j) {
+    for (uint32_t j = 0; j < kMaxInfluences; ++j) {
       s.bone_index_u8[j] = {u8[j].data(), u8[j].size()};
       s.bone_index_u16[j] = {u16[j].data(), u16[j].size()};
       s.weight[j] = {weight[j].data(), weight[j].size()};
@@ -414,6 +414,35 @@ TYPED_TEST(Stages, ImplicitLastWeight) {
   EXPECT_EQ(implicitLastWeight(stored, 0), T(1));
 }
 
+// Eight influences (glTF's JOINTS_0/WEIGHTS_0 and JOINTS_1/WEIGHTS_1): indices clamp in both
+// halves, and an implied eighth weight is 1 minus the seven stored, summed left to right.
+TYPED_TEST(Stages, EightInfluencesClampAndImplyTheLastWeight) {
+  using T = TypeParam;
+  SkinStreams s;
+  const float stored[8] = {0.25f, 0.125f, 0.0625f, 0.0625f, 0.125f, 0.125f, 0.0625f, 99.0f};
+  for (uint32_t j = 0; j < kMaxInfluences; ++j) {
+    s.u8[j] = {static_cast<uint8_t>(j == 6 ? 250 : j)};
+    s.u16[j] = {static_cast<uint16_t>(j == 6 ? 60000 : j)};
+    s.weight[j] = {stored[j]};
+  }
+  SceneDesc scene;
+  scene.influences = 8;
+  for (const IndexType type : {IndexType::kU8, IndexType::kU16}) {
+    scene.index_type = type;
+    scene.weight_mode = WeightMode::kExplicit;
+    const Influences<T> explicit_weights = readInfluences<T>(scene, s.in(), 0, 8);
+    EXPECT_EQ(explicit_weights.count, 8u);
+    for (uint32_t j = 0; j < 8; ++j) {
+      EXPECT_EQ(explicit_weights.bone[j], j == 6 ? 7u : j);  // 250 or 60000 clamps to bone 7
+      EXPECT_EQ(explicit_weights.weight[j], T(stored[j]));
+    }
+    scene.weight_mode = WeightMode::kImplicitLast;
+    const Influences<T> implied = readInfluences<T>(scene, s.in(), 0, 8);
+    EXPECT_EQ(implied.weight[6], T(0.0625));
+    EXPECT_EQ(implied.weight[7], T(0.1875));  // 1 - 0.8125; the stored 99 is never read
+  }
+}
+
 template <class T>
 Frame<T> paletteFrame(const std::vector<glm::mat4>& bones, const glm::mat4& view = glm::mat4(1),
                       NormalMatrixMode mode = NormalMatrixMode::kInverseTranspose) {
@@ -448,6 +477,28 @@ TYPED_TEST(Stages, SkinPositionBlendsWeightedBones) {
   inf.weight[0] = T(0.5);
   inf.weight[1] = T(0.75);
   EXPECT_EQ(skinPosition(same, inf, Vec3<T>(2, 4, -8)), Vec3<T>(T(2.5), 5, -10));
+}
+
+TYPED_TEST(Stages, SkinPositionBlendsEightBones) {
+  using T = TypeParam;
+  // Bone j translates by (j, 0, 0): eight weights of 1/8 move the point by the mean, 3.5.
+  std::vector<glm::mat4> bones;
+  for (int j = 0; j < 8; ++j) {
+    bones.push_back(glm::translate(glm::mat4(1), glm::vec3(static_cast<float>(j), 0, 0)));
+  }
+  const Frame<T> frame = paletteFrame<T>(bones);
+  Influences<T> inf;
+  inf.count = 8;
+  for (uint32_t j = 0; j < 8; ++j) {
+    inf.bone[j] = 7 - j;
+    inf.weight[j] = T(0.125);
+  }
+  EXPECT_EQ(skinPosition(frame, inf, Vec3<T>(1, 2, 3)), Vec3<T>(T(4.5), 2, 3));
+  // Only the eighth influence weighted: the last bone alone.
+  for (uint32_t j = 0; j < 7; ++j) inf.weight[j] = T(0);
+  inf.weight[7] = T(1);
+  inf.bone[7] = 5;
+  EXPECT_EQ(skinPosition(frame, inf, Vec3<T>(1, 2, 3)), Vec3<T>(6, 2, 3));
 }
 
 TYPED_TEST(Stages, ViewIsAppliedAfterTheBone) {
