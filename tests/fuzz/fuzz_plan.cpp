@@ -162,7 +162,7 @@ uint8_t takeChoice(FuzzInput& input, uint8_t n) {
 
 SceneDesc takeScene(FuzzInput& input) {
   SceneDesc scene;
-  scene.influences = takeChoice(input, 5);
+  scene.influences = takeChoice(input, kMaxInfluences + 1);
   scene.weight_mode = static_cast<WeightMode>(takeChoice(input, 2));
   scene.index_type = static_cast<IndexType>(takeChoice(input, 2));
   const uint8_t bones = input.byte();
@@ -320,9 +320,9 @@ void placeStreams(FuzzInput& input, Arena& arena, const SceneDesc& scene, size_t
   place(in->position, need.in.position, 3);
   place(in->normal, need.in.normal, 3);
   place(in->texcoord, need.in.texcoord, 2);
-  place(in->bone_index_u8, need.in.bone_index_u8, 4);
-  place(in->bone_index_u16, need.in.bone_index_u16, 4);
-  place(in->weight, need.in.weight, 4);
+  place(in->bone_index_u8, need.in.bone_index_u8, kMaxInfluences);
+  place(in->bone_index_u16, need.in.bone_index_u16, kMaxInfluences);
+  place(in->weight, need.in.weight, kMaxInfluences);
   place(out->position, need.out.position, 3);
   place(out->clip, need.out.clip, 4);
   place(out->normal, need.out.normal, 3);

@@ -17,7 +17,9 @@ PRECISION = {"fast": 0, "refined": 1, "exact": 2, "deterministic": 3}
 ISA = {"auto": 0, "scalar": 1, "sse41": 2, "avx2": 3, "avx512": 4}
 RUN = {"whole": 0, "range": 1, "bad_range": 2, "convenience": 3, "split": 4, "other_plan": 5,
        "scalar_agreement": 6}
-STREAMS = 31  # in: 3 position, 3 normal, 2 texcoord, 4 u8, 4 u16, 4 weight; out: 3+4+3+4
+# One placement byte per stream slot, in InputStreams then OutputStreams order (placeStreams).
+STREAMS = (3 + 3 + 2 + 8 + 8 + 8) + (3 + 4 + 3 + 4)  # in: position, normal, texcoord, u8, u16,
+# weight (8 influences each); out: position, clip, normal, texcoord
 
 
 def nice_matrix(scale, tx, ty, tz):
@@ -89,6 +91,14 @@ SEEDS = {
     "skin4_u8_reflect_all_deterministic": seed(
         influences=4, bones=64, texgen="reflection", precision="deterministic",
         outputs=("position", "clip", "normal", "texcoord"), vertices=77, run="scalar_agreement"),
+    # The run-time influence count (5..8): every output against the scalar lane, and u16 with
+    # the implied eighth weight split across ranges.
+    "skin8_u8_reflect_all_deterministic": seed(
+        influences=8, bones=40, texgen="reflection", precision="deterministic",
+        outputs=("position", "clip", "normal", "texcoord"), vertices=77, run="scalar_agreement"),
+    "skin6_u16_implicit_split": seed(
+        influences=6, weights="implicit", index="u16", bones=300, outputs=("position", "normal"),
+        vertices=53, run="split", run_high=3),
     "skin2_u16_implicit_projected_split": seed(
         influences=2, weights="implicit", index="u16", bones=300, texgen="position", count=4,
         projected=True, divide=True, precision="exact", isa="avx2",
@@ -109,11 +119,11 @@ SEEDS = {
     # Near-valid: one field or stream away from a valid case.
     # Stream modes 5 and 6 read their parameters right after the mode byte.
     "alias_output_onto_input": seed(
-        vertices=40, streams=[0] * 20 + [6] + list(struct.pack("<HH", 0, 200)) + [0] * 10),
+        vertices=40, streams=[0] * 32 + [6] + list(struct.pack("<HH", 0, 200)) + [0] * 13),
     "null_normal_with_size": seed(texgen="normal", outputs=("normal", "texcoord"), vertices=16,
-                                  streams=[0, 0, 0, 7] + [0] * 27),
+                                  streams=[0, 0, 0, 7] + [0] * 42),
     "short_weight_stream": seed(influences=2, bones=4, vertices=16,
-                                streams=[0] * 16 + [5, 0] + [0] * 13 + [0]),
+                                streams=[0] * 24 + [5, 0] + [0] * 21),
     "palette_size_mismatch": seed(influences=2, bones=4, frame_mode=15, vertices=8),
     "second_setframe_short": seed(influences=4, bones=6, frame_mode=240, vertices=24),
     "no_setframe": seed(influences=1, bones=2, frame_mode=224, vertices=24),
