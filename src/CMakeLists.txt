@@ -22,7 +22,7 @@ target_sources(vertexpipe PRIVATE
   plan_description.cpp # Plan::describe()
   pipeline.cpp         # the stage chain over blocks of vertices
   cpu.cpp              # CPU detection and the ISA choice
-  status.cpp threads.cpp scan.cpp spheremap.cpp mesh_buffers.cpp)
+  status.cpp threads.cpp scan.cpp influence_ranges.cpp spheremap.cpp mesh_buffers.cpp)
 target_include_directories(vertexpipe
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -526,4 +526,32 @@ VERTEXPIPE_API Status scanSkinning(const SceneDesc& scene, const InputStreams& i
                                    size_t vertex_count, SkinningReport* report,
                                    float sum_tolerance = 1e-3f);
 
+// ---------------------------------------------------------------------------------------------
+// Meshes whose vertices have different influence counts (glTF stores JOINTS_1/WEIGHTS_1 for the
+// whole mesh when a few vertices need more than four). A plan runs one count, so such a mesh is
+// sorted once at load time into ranges of one count each, and each range runs with the plan of
+// its count: a vertex pays for the influences it uses, and the plans share one Pose (same
+// palette layout). docs/semantics.md, section 2, says why this and not a kernel that skips zero
+// weights.
+
+// Vertices [first[k], first[k] + count[k]) of the sorted mesh use k influences (k = 1..8; none
+// uses 0: a skinned vertex whose weights are all zero keeps one, and skins to zero).
+struct InfluenceRanges {
+  size_t first[kMaxInfluences + 1] = {};
+  size_t count[kMaxInfluences + 1] = {};
+};
+
+// For a mesh of `scene.influences` explicit weights per vertex (WeightMode::kExplicit; an
+// implicit last weight is never zero-trailing), the number a vertex uses is one past its last
+// nonzero weight (at least 1). Writes `order` (vertex_count entries): order[i] is the vertex of
+// `in` that goes to position i of the sorted mesh, vertices of fewer influences first, in their
+// original order within a count; and the ranges. The caller reorders its vertex streams by
+// `order` (and renumbers its triangles by its inverse), then runs range k with a plan of k
+// influences whose streams are the first k of each. Each vertex gets the bits the
+// `scene.influences` plan gives it whenever its dropped bones' records are finite (w = 0 adds
+// 0 * x, nothing, to every sum). The streams are checked as bind() checks them.
+VERTEXPIPE_API Status sortByInfluenceCount(const SceneDesc& scene, const InputStreams& in,
+                                           size_t vertex_count, uint32_t* order,
+                                           InfluenceRanges* ranges);
+
 }  // namespace vertexpipe

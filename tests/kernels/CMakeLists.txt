@@ -4,6 +4,7 @@
 vertexpipe_add_test(vertexpipe_kernel_tests
                     SOURCES kernel_test_util.cpp test_combinations.cpp test_bounds.cpp test_palettes.cpp
                             test_strided.cpp test_culling_bounds.cpp
+                            test_influence_ranges.cpp
                     LIBS vertexpipe::vertexpipe vertexpipe::reference vertexpipe_meshdata
                     LABELS kernels)
 
@@ -14,7 +15,7 @@ vertexpipe_add_test(vertexpipe_kernel_tests
 # in every AVX-512 kernel object.
 if(TARGET vertexpipe_isa_avx512_shading)
   set(_vp_avx512_objects "$<TARGET_OBJECTS:vertexpipe_isa_avx512_shading>")
-  foreach(influences RANGE 4)
+  foreach(influences RANGE 5)  # the transform parts: 0..4 influences and the run-time count
     list(APPEND _vp_avx512_objects "$<TARGET_OBJECTS:vertexpipe_isa_avx512_k${influences}>")
   endforeach()
   list(JOIN _vp_avx512_objects "|" _vp_avx512_objects)
