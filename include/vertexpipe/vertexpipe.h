@@ -3,7 +3,7 @@
 // vertexpipe: fused SIMD vertex processing on structure-of-arrays buffers.
 //
 // One pass over a mesh does, for each vertex and only as far as the scene asks:
-//   1. linear-blend skinning with 0..4 bone influences (Direct3D vertex blending semantics),
+//   1. linear-blend skinning with 0..8 bone influences (Direct3D vertex blending semantics),
 //   2. the normal transform (inverse transpose) and optional normalization,
 //   3. a generated texture coordinate (camera-space normal, camera-space position, reflection
 //      vector with a local or an orthogonal viewer, exact sphere map, or pass-through),
@@ -95,6 +95,10 @@ struct Status {
 
 VERTEXPIPE_API const char* errorCodeName(ErrorCode code);
 
+// The most bone influences a vertex can have (SceneDesc::influences): glTF's JOINTS_0/WEIGHTS_0
+// and JOINTS_1/WEIGHTS_1.
+inline constexpr uint32_t kMaxInfluences = 8;
+
 // ---------------------------------------------------------------------------------------------
 // Streams: one array per component, packed (structure of arrays, the fast path) or strided.
 //
@@ -133,10 +137,10 @@ struct InputStreams {
   Stream<const float> texcoord[2];  // u, v; required for TexGen::kPassThrough only
   // Bone indices of influence j, for j < SceneDesc::influences; one of the two widths, as
   // SceneDesc::index_type says. An index >= the palette size is clamped to the last bone.
-  Stream<const uint8_t> bone_index_u8[4];
-  Stream<const uint16_t> bone_index_u16[4];
+  Stream<const uint8_t> bone_index_u8[kMaxInfluences];
+  Stream<const uint16_t> bone_index_u16[kMaxInfluences];
   // Weights of influence j: j < influences (explicit) or j < influences - 1 (implicit last).
-  Stream<const float> weight[4];
+  Stream<const float> weight[kMaxInfluences];
 };
 
 // Outputs. Every output the scene asks for must be present, and nothing else. Outputs must
@@ -172,9 +176,9 @@ struct StreamSet {
     bool position[3] = {};
     bool normal[3] = {};
     bool texcoord[2] = {};
-    bool bone_index_u8[4] = {};
-    bool bone_index_u16[4] = {};
-    bool weight[4] = {};
+    bool bone_index_u8[kMaxInfluences] = {};
+    bool bone_index_u16[kMaxInfluences] = {};
+    bool weight[kMaxInfluences] = {};
   } in;
   struct Outputs {
     bool position[3] = {};
@@ -255,7 +259,8 @@ enum class BoundsSpace : uint8_t {
 };
 
 struct SceneDesc {
-  // Bone influences per vertex, 0..4. 0 means one world matrix for the whole mesh.
+  // Bone influences per vertex, 0..8 (kMaxInfluences). 0 means one world matrix for the whole
+  // mesh.
   uint32_t influences = 0;
   WeightMode weight_mode = WeightMode::kExplicit;
   IndexType index_type = IndexType::kU8;
@@ -520,5 +525,33 @@ struct SkinningReport {
 VERTEXPIPE_API Status scanSkinning(const SceneDesc& scene, const InputStreams& in,
                                    size_t vertex_count, SkinningReport* report,
                                    float sum_tolerance = 1e-3f);
+
+// ---------------------------------------------------------------------------------------------
+// Meshes whose vertices have different influence counts (glTF stores JOINTS_1/WEIGHTS_1 for the
+// whole mesh when a few vertices need more than four). A plan runs one count, so such a mesh is
+// sorted once at load time into ranges of one count each, and each range runs with the plan of
+// its count: a vertex pays for the influences it uses, and the plans share one Pose (same
+// palette layout). docs/semantics.md, section 2, says why this and not a kernel that skips zero
+// weights.
+
+// Vertices [first[k], first[k] + count[k]) of the sorted mesh use k influences (k = 1..8; none
+// uses 0: a skinned vertex whose weights are all zero keeps one, and skins to zero).
+struct InfluenceRanges {
+  size_t first[kMaxInfluences + 1] = {};
+  size_t count[kMaxInfluences + 1] = {};
+};
+
+// For a mesh of `scene.influences` explicit weights per vertex (WeightMode::kExplicit; an
+// implicit last weight is never zero-trailing), the number a vertex uses is one past its last
+// nonzero weight (at least 1). Writes `order` (vertex_count entries): order[i] is the vertex of
+// `in` that goes to position i of the sorted mesh, vertices of fewer influences first, in their
+// original order within a count; and the ranges. The caller reorders its vertex streams by
+// `order` (and renumbers its triangles by its inverse), then runs range k with a plan of k
+// influences whose streams are the first k of each. Each vertex gets the bits the
+// `scene.influences` plan gives it whenever its dropped bones' records are finite (w = 0 adds
+// 0 * x, nothing, to every sum). The streams are checked as bind() checks them.
+VERTEXPIPE_API Status sortByInfluenceCount(const SceneDesc& scene, const InputStreams& in,
+                                           size_t vertex_count, uint32_t* order,
+                                           InfluenceRanges* ranges);
 
 }  // namespace vertexpipe
