@@ -62,6 +62,10 @@ StageKey stageKey(const SceneDesc& scene) {
   key.precision =
       root || requested == PrecisionStage::kDeterministic ? requested : PrecisionStage::kExact;
   key.fma = key.precision != PrecisionStage::kDeterministic;
+  if (scene.morph.targets > 0) {
+    key.morph_positions = scene.morph.positions;
+    key.morph_normals = scene.morph.normals;
+  }
   return key;
 }
 
@@ -81,6 +85,11 @@ Pipeline makePipeline(const kernels::StageTable& table, const StageKey& key,
     p.shading = table.shading[static_cast<int>(key.texgen)][key.normalize ? 1 : 0][precision];
   }
   if (key.bounds) p.bounds = table.bounds;
+  if (key.morph_positions || key.morph_normals) {
+    p.morph = table.morph[fma];
+    p.morph_sparse = scene.morph.form == MorphForm::kSparse;
+    p.morph_renormalize = scene.morph.renormalize;
+  }
   p.texcoord_count = scene.texcoord_count;
   if (scene.influences > 0) {
     if (scene.index_type == IndexType::kU16) p.flags |= kernels::kFlagIndexU16;
@@ -103,6 +112,103 @@ struct BlockScratch {
   alignas(64) float camera_position[3][kBlockVertices];
   alignas(64) float camera_normal[3][kBlockVertices];
 };
+
+// ---------------------------------------------------------------------------------------------
+// Morph targets: the pose's targets of non-zero weight, resolved against the binding once per
+// run; per block, the morphed arrays stand in for the inputs the transform reads.
+
+static_assert(kernels::kMaxMorphTargets == static_cast<int>(kMaxMorphTargets), "one bound");
+
+struct MorphRun {
+  alignas(64) float morphed[kernels::kMorphComponents][kBlockVertices];
+  kernels::MorphTargetArgs targets[kernels::kMaxMorphTargets];
+  size_t entries[kernels::kMaxMorphTargets];  // sparse: each target's index count
+  kernels::MorphArgs args;
+  bool positions = false, normals = false;
+};
+
+// Whether the run morphs: a morph stage and a target of non-zero weight, or the renormalization
+// (which applies whatever the weights, so that N' does not change as a weight reaches 0).
+bool morphs(const Pipeline& p, const kernels::FrameData& frame) {
+  return p.morph != nullptr && (frame.morph_count > 0 || p.morph_renormalize);
+}
+
+// The targets of a run starting at vertex `first`: each sparse target's entries begin at the
+// first index >= first.
+void beginMorph(const Pipeline& p, const kernels::FrameData& frame, const InputStreams& in,
+                size_t first, MorphRun* run) {
+  run->positions = p.key.morph_positions;
+  run->normals = p.key.morph_normals;
+  for (uint32_t j = 0; j < frame.morph_count; ++j) {
+    const MorphTarget& target = in.morph_targets[frame.morph_target[j]];
+    kernels::MorphTargetArgs& t = run->targets[j];
+    t = kernels::MorphTargetArgs{};
+    for (int c = 0; c < 3; ++c) {
+      if (run->positions) t.delta[c] = target.position[c].data;
+      if (run->normals) t.delta[3 + c] = target.normal[c].data;
+    }
+    t.weight = frame.morph_weight[j];
+    if (p.morph_sparse) {
+      const uint32_t* index = target.index.data;
+      run->entries[j] = target.index.size;
+      t.index = index;
+      t.begin = t.end =
+          static_cast<size_t>(std::lower_bound(index, index + target.index.size, first) - index);
+    }
+  }
+  run->args.targets = run->targets;
+  run->args.target_count = frame.morph_count;
+  run->args.sparse = p.morph_sparse;
+  run->args.renormalize = p.morph_renormalize;
+}
+
+// The block [first, first + count), the one after the previous block: the morphed arrays stand
+// in for the inputs, and each sparse target's entries advance to those of the block (at most
+// `count` of them: the indices are strictly increasing).
+void morphBlock(MorphRun* run, size_t first, size_t count, kernels::BlockArgs* args) {
+  kernels::MorphArgs& m = run->args;
+  auto redirect = [&](const float** inputs, int set) {
+    for (int c = 0; c < 3; ++c) {
+      m.base[3 * set + c] = inputs[c];
+      m.morphed[3 * set + c] = run->morphed[3 * set + c];
+      inputs[c] = run->morphed[3 * set + c];
+    }
+  };
+  if (run->positions) redirect(args->position, 0);
+  if (run->normals) redirect(args->normal, 1);
+  m.first_vertex = first;
+  if (m.sparse) {
+    for (uint32_t j = 0; j < m.target_count; ++j) {
+      kernels::MorphTargetArgs& t = run->targets[j];
+      t.begin = t.end;
+      const uint32_t* limit = t.index + std::min(run->entries[j], t.begin + count);
+      t.end =
+          static_cast<size_t>(std::lower_bound(t.index + t.begin, limit, first + count) - t.index);
+    }
+  }
+  args->morph = &m;
+}
+
+// The padded tail [first, first + valid): every target goes through the sparse path, a dense
+// one with entries for the valid lanes only, so that nothing past the range is read.
+void morphTail(MorphRun* run, size_t first, size_t valid, uint32_t* lanes,
+               kernels::BlockArgs* args) {
+  kernels::MorphArgs& m = run->args;
+  if (!m.sparse) {
+    for (size_t i = 0; i < valid; ++i) lanes[i] = static_cast<uint32_t>(first + i);
+    for (uint32_t j = 0; j < m.target_count; ++j) {
+      kernels::MorphTargetArgs& t = run->targets[j];
+      for (const float*& d : t.delta) {
+        if (d != nullptr) d += first;
+      }
+      t.index = lanes;
+      t.begin = t.end = 0;
+      run->entries[j] = valid;
+    }
+    m.sparse = true;
+  }
+  morphBlock(run, first, valid, args);
+}
 
 // ---------------------------------------------------------------------------------------------
 // Strided streams: grouped once per run, unpacked into and packed from packed block arrays.
@@ -361,6 +467,7 @@ kernels::BlockArgs blockArgs(const Pipeline& p, const InputStreams& in, const Ou
 // vertex once or more and no padding (a duplicate changes no minimum or maximum).
 void runStages(const Pipeline& p, const kernels::FrameData& frame, const kernels::BlockArgs& b,
                size_t valid) {
+  if (b.morph != nullptr) p.morph(frame, b);
   if (p.transform != nullptr) p.transform(frame, b);
   if (p.shading != nullptr) p.shading(frame, b);
   if (p.bounds != nullptr) {
@@ -387,7 +494,7 @@ const char* elementAt(const Stream<T>& s, size_t i) {
 // read index 0 and weight 0 (finite values) and their results are dropped.
 void runTail(const Pipeline& p, const kernels::FrameData& frame, const InputStreams& in,
              const OutputStreams& out, size_t first, size_t valid, BlockScratch& scratch,
-             float* box) {
+             float* box, MorphRun* morph) {
   struct TailScratch {
     float position[3][kMaxWidth], normal[3][kMaxWidth], texcoord[2][kMaxWidth];
     float weight[kernels::kMaxInfluences][kMaxWidth];
@@ -423,9 +530,11 @@ void runTail(const Pipeline& p, const kernels::FrameData& frame, const InputStre
   redirect(out.clip, padded_out.clip, tail.out_clip, 4);
   redirect(out.normal, padded_out.normal, tail.out_normal, 3);
   redirect(out.texcoord, padded_out.texcoord, tail.out_texcoord, 4);
-  runStages(p, frame,
-            blockArgs(p, padded_in, padded_out, scratch, 0, static_cast<size_t>(p.width), box),
-            valid);
+  kernels::BlockArgs args =
+      blockArgs(p, padded_in, padded_out, scratch, 0, static_cast<size_t>(p.width), box);
+  uint32_t lanes[kMaxWidth];
+  if (morph != nullptr) morphTail(morph, first, valid, lanes, &args);
+  runStages(p, frame, args, valid);
   auto copyOut = [&](const Stream<float>* to, const float(*buffer)[kMaxWidth], int n) {
     for (int c = 0; c < n; ++c) {
       if (to[c].data == nullptr) continue;
@@ -521,7 +630,7 @@ void offsetPacked(const Binding& b, size_t at, kernels::BlockArgs* args) {
 }
 
 void runStrided(const Pipeline& p, const kernels::FrameData& frame, const Binding& binding,
-                size_t first, size_t count, BlockScratch& scratch, float* box) {
+                size_t first, size_t count, BlockScratch& scratch, float* box, MorphRun* morph) {
   StridedScratch strided;
   StridedLayout layout;
   stridedLayout(binding, strided, scratch, &layout);
@@ -544,6 +653,7 @@ void runStrided(const Pipeline& p, const kernels::FrameData& frame, const Bindin
     kernels::BlockArgs args = at_zero;
     args.count = n;
     offsetPacked(binding, at, &args);
+    if (morph != nullptr) morphBlock(morph, at, n, &args);
     runStages(p, frame, args);
     if (lines != nullptr) {
       packBlock(p, layout, at, n, vertex_base, lines->stage());
@@ -557,7 +667,7 @@ void runStrided(const Pipeline& p, const kernels::FrameData& frame, const Bindin
     lines->finish();
   }
   if (full < count) {
-    runTail(p, frame, binding.in, binding.out, first + full, count - full, scratch, box);
+    runTail(p, frame, binding.in, binding.out, first + full, count - full, scratch, box, morph);
   }
 }
 
@@ -602,22 +712,32 @@ namespace {
 void runBlocks(const Pipeline& p, const kernels::FrameData& frame, const Binding& binding,
                size_t first, size_t count, float* box) {
   BlockScratch scratch;
+  MorphRun morph_run;
+  MorphRun* morph = nullptr;
+  if (morphs(p, frame)) {
+    morph = &morph_run;
+    beginMorph(p, frame, binding.in, first, morph);
+  }
   if (anyStrided(binding)) {
-    runStrided(p, frame, binding, first, count, scratch, box);
+    runStrided(p, frame, binding, first, count, scratch, box, morph);
     return;
   }
   const size_t width = static_cast<size_t>(p.width);
   const size_t full = count - count % width;
   // A transform alone writes only output streams: it needs no blocks, and their setup would be
   // a fifth of the fastest paths' time. The bounds stage needs them: it reads P_c back from L1
-  // (and from the block scratch when P_c is not an output).
-  const size_t block = p.shading != nullptr || p.bounds != nullptr ? kBlockVertices : full;
+  // (and from the block scratch when P_c is not an output); so does the morph stage, whose
+  // results the transform reads back.
+  const bool blocks = p.shading != nullptr || p.bounds != nullptr || morph != nullptr;
+  const size_t block = blocks ? kBlockVertices : full;
   for (size_t done = 0; done < full; done += block) {
     const size_t n = std::min(block, full - done);
-    runStages(p, frame, blockArgs(p, binding.in, binding.out, scratch, first + done, n, box));
+    kernels::BlockArgs args = blockArgs(p, binding.in, binding.out, scratch, first + done, n, box);
+    if (morph != nullptr) morphBlock(morph, first + done, n, &args);
+    runStages(p, frame, args);
   }
   if (full < count) {
-    runTail(p, frame, binding.in, binding.out, first + full, count - full, scratch, box);
+    runTail(p, frame, binding.in, binding.out, first + full, count - full, scratch, box, morph);
   }
 }
 

@@ -21,6 +21,9 @@ struct StageKey {
   kernels::TexGenStage texgen = kernels::TexGenStage::kNone;
   bool shading = false;  // anything after the transform: normalize, clip or a texgen
   bool bounds = false;   // the box of P_c (SceneDesc::bounds)
+  // The morph stage and the sets it morphs (SceneDesc::morph; none without targets).
+  bool morph_positions = false;
+  bool morph_normals = false;
   // The scene's precision, or kExact where no stage takes a root or a divide and the mode
   // would change nothing but the name (kDeterministic stays: it turns fusing off).
   kernels::PrecisionStage precision = kernels::PrecisionStage::kExact;
@@ -35,6 +38,9 @@ struct Pipeline {
   kernels::StageFn transform = nullptr;
   kernels::StageFn shading = nullptr;
   kernels::StageFn bounds = nullptr;
+  kernels::StageFn morph = nullptr;  // before the transform (SceneDesc::morph.targets > 0)
+  bool morph_sparse = false;
+  bool morph_renormalize = false;
   // The format stages of strided streams, by component count - 1 (always present).
   kernels::UnpackFn unpack[kernels::kMaxGroupComponents] = {};
   kernels::PackFn pack[kernels::kMaxGroupComponents] = {};
@@ -45,8 +51,9 @@ struct Pipeline {
 Pipeline makePipeline(const kernels::StageTable& table, const StageKey& key,
                       const SceneDesc& scene);
 
-// Vertices per block when a shading stage follows the transform: the intermediate arrays (P_c
-// and N_c, 12 KiB) stay in L1 between the two.
+// Vertices per block when a shading stage follows the transform, or a morph stage precedes it:
+// the intermediate arrays (P_c and N_c, 12 KiB; the morphed P and N, 12 KiB) stay in L1
+// between the two.
 inline constexpr size_t kBlockVertices = 512;
 
 // Vertices per block when any stream is strided: the unpacked inputs and the outputs waiting

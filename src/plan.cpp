@@ -4,6 +4,7 @@
 // (pose.cpp); bind() checks the streams once (stream_checks.cpp); run() only checks the range,
 // sets MXCSR and runs the pipeline.
 #include <atomic>
+#include <cmath>
 #include <cstdint>
 #include <new>
 
@@ -101,6 +102,29 @@ Status Plan::prepare(const FrameConstants& frame, Pose* pose) const {
                   "palette given for a scene without skinning (influences == 0)", frame.bone_count);
     }
   }
+  const uint32_t targets = scene.morph.targets;
+  if (targets > 0) {
+    if (frame.morph_weights == nullptr) {
+      return fail(ErrorCode::kInvalidFrame, "frame.morph_weights",
+                  "null weights for a scene with morph targets");
+    }
+    if (frame.morph_weight_count != targets) {
+      return fail(ErrorCode::kInvalidFrame, "frame.morph_weight_count",
+                  "must equal scene.morph.targets", frame.morph_weight_count);
+    }
+    for (uint32_t k = 0; k < targets; ++k) {
+      // A NaN or Inf weight would poison every vertex the target touches, and a dense
+      // target's zero deltas too; it is a caller bug to report, not data to pass on.
+      if (!std::isfinite(frame.morph_weights[k])) {
+        return fail(ErrorCode::kInvalidFrame, "frame.morph_weights",
+                    "a morph weight is NaN or infinite (value: the target)", k);
+      }
+    }
+  } else if (frame.morph_weights != nullptr || frame.morph_weight_count != 0) {
+    return fail(ErrorCode::kInvalidFrame,
+                frame.morph_weights != nullptr ? "frame.morph_weights" : "frame.morph_weight_count",
+                "morph weights given for a scene without morph targets", frame.morph_weight_count);
+  }
   const detail::PaletteLayout& layout = impl_->layout;
   if (Status s = detail::reservePose(layout, &pose->impl_); !s) return s;
 
@@ -166,7 +190,8 @@ Status Plan::run(const Pose& pose, const Binding& binding, size_t first, size_t 
   }
   if (!(pose.impl_->layout == impl_->layout)) {
     return fail(ErrorCode::kInvalidFrame, "pose",
-                "pose was prepared for another palette layout (bone count or normal mode)",
+                "pose was prepared for another palette layout (bone count, normal mode or morph "
+                "target count)",
                 pose.impl_->layout.bone_count);
   }
   if (count == 0) {

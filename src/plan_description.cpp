@@ -52,6 +52,12 @@ void describePlan(const SceneDesc& s, Isa isa, const StageKey& k, char* buffer, 
     line.append(" (%s requested; no stage needs a root)", precisionName(s.precision));
   }
   line.append(":");
+  if (k.morph_positions || k.morph_normals) {
+    line.append(" morph(%u %s,%s%s%s)", s.morph.targets,
+                s.morph.form == MorphForm::kSparse ? "sparse" : "dense",
+                k.morph_positions ? "P" : "", k.morph_normals ? "N" : "",
+                s.morph.renormalize ? "+renormalize" : "");
+  }
   if (s.influences == 0) {
     line.append(" no-skin(world)");
   } else {

@@ -122,6 +122,7 @@ PaletteLayout paletteLayout(const SceneDesc& scene, const StageKey& key) {
   layout.bone_count = scene.influences > 0 ? scene.bone_count : 0;
   layout.source = key.normal_source;
   if (key.normal_source != NormalSource::kNone) layout.mode = scene.normal_matrix;
+  layout.morph_targets = scene.morph.targets;
   return layout;
 }
 
@@ -162,6 +163,14 @@ void fillPose(const FrameConstants& frame, const PaletteLayout& layout, Pose::Im
   writeRecord(multiply(view, affineOf(frame.world)), layout.mode, true, data.model_view);
   writeRows(frame.projection, data.projection);
   writeRows(frame.texture, data.texture);
+  // Zero weights are dropped here, once per frame, so that they cost nothing per vertex.
+  data.morph_count = 0;
+  for (uint32_t k = 0; k < layout.morph_targets; ++k) {
+    if (frame.morph_weights[k] == 0.0f) continue;
+    data.morph_target[data.morph_count] = static_cast<uint8_t>(k);
+    data.morph_weight[data.morph_count] = frame.morph_weights[k];
+    ++data.morph_count;
+  }
   data.palette = layout.bone_count > 0 ? p.palette : nullptr;
   data.bone_count = layout.bone_count;
   p.layout = layout;

@@ -18,8 +18,10 @@ struct PaletteLayout {
   uint32_t bone_count = 0;
   kernels::NormalSource source = kernels::NormalSource::kNone;
   NormalMatrixMode mode = NormalMatrixMode::kInverseTranspose;  // kInverseTranspose unless normals
+  uint32_t morph_targets = 0;  // the weights a pose holds (SceneDesc::morph.targets)
   bool operator==(const PaletteLayout& o) const {
-    return bone_count == o.bone_count && source == o.source && mode == o.mode;
+    return bone_count == o.bone_count && source == o.source && mode == o.mode &&
+           morph_targets == o.morph_targets;
   }
   int recordStride() const { return kernels::recordStride(source); }
   size_t paletteFloats() const { return size_t{bone_count} * recordStride(); }
@@ -47,8 +49,9 @@ namespace detail {
 Status reservePose(const PaletteLayout& layout, Pose::Impl** pose);
 
 // Fills the storage reservePose() gave: the palette records V * B (with the normal rows the
-// layout asks for), the model-view record V * W and the projection and texture rows. The
-// frame's bone count must be the layout's (Plan::prepare() checks it).
+// layout asks for), the model-view record V * W, the projection and texture rows, and the morph
+// targets of non-zero weight. The frame's bone and weight counts must be the layout's, and its
+// weights finite (Plan::prepare() checks them).
 void fillPose(const FrameConstants& frame, const PaletteLayout& layout, Pose::Impl* pose);
 
 }  // namespace detail

@@ -4,12 +4,57 @@
 
 #include <cmath>
 
+#include "pipeline.h"
 #include "status_helpers.h"
 
 namespace vertexpipe::detail {
 namespace {
 
 constexpr uint32_t kKnownOutputs = kOutputPosition | kOutputClip | kOutputNormal | kOutputTexcoord;
+
+// The morph fields, once the rest of the scene is known to be valid (stageKey() needs it).
+Status validateMorph(const SceneDesc& s) {
+  const MorphDesc& m = s.morph;
+  if (m.targets > kMaxMorphTargets) {
+    return fail(ErrorCode::kInvalidScene, "scene.morph.targets", "must be 0..kMaxMorphTargets (64)",
+                m.targets);
+  }
+  if (static_cast<unsigned>(m.form) > static_cast<unsigned>(MorphForm::kSparse)) {
+    return fail(ErrorCode::kInvalidScene, "scene.morph.form", "unknown MorphForm",
+                static_cast<uint64_t>(m.form));
+  }
+  if (m.targets == 0) {
+    // Deltas or a renormalization without targets is a half-finished setup, not a request.
+    if (m.normals || m.renormalize || m.form != MorphForm::kDense) {
+      return fail(ErrorCode::kInvalidScene,
+                  m.normals ? "scene.morph.normals"
+                            : (m.renormalize ? "scene.morph.renormalize" : "scene.morph.form"),
+                  "set without morph targets (morph.targets is 0)");
+    }
+    return kOkStatus;
+  }
+  const StageKey key = stageKey(s);
+  const bool scene_normals = key.normal_source != kernels::NormalSource::kNone;
+  if (m.positions && !key.position_needed) {
+    return fail(ErrorCode::kInvalidScene, "scene.morph.positions",
+                "position deltas for a scene that uses no position (no position or clip output, "
+                "no texgen reading it, no bounds)");
+  }
+  if (m.normals && !scene_normals) {
+    return fail(ErrorCode::kInvalidScene, "scene.morph.normals",
+                "normal deltas for a scene that computes no normal (no normal output or texgen "
+                "reading it)");
+  }
+  if (m.renormalize && !m.normals) {
+    return fail(ErrorCode::kInvalidScene, "scene.morph.renormalize",
+                "renormalization of normals the targets do not morph (morph.normals is false)");
+  }
+  if (!m.positions && !m.normals) {
+    return fail(ErrorCode::kInvalidScene, "scene.morph.positions",
+                "morph targets with neither position nor normal deltas");
+  }
+  return kOkStatus;
+}
 
 }  // namespace
 
@@ -94,7 +139,7 @@ Status validateScene(const SceneDesc& s) {
     return fail(ErrorCode::kInvalidScene, "scene.bounds", "unknown BoundsSpace",
                 static_cast<uint64_t>(s.bounds));
   }
-  return kOkStatus;
+  return validateMorph(s);
 }
 
 uint32_t storedWeights(const SceneDesc& scene) {

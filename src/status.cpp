@@ -35,6 +35,8 @@ const char* errorCodeName(ErrorCode code) {
       return "out-of-memory";
     case ErrorCode::kInvalidStride:
       return "invalid-stride";
+    case ErrorCode::kInvalidIndex:
+      return "invalid-index";
   }
   return "unknown";
 }

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdint>
 
+#include "pipeline.h"
 #include "scene_validation.h"
 #include "status_helpers.h"
 
@@ -176,12 +177,147 @@ Status checkAliasing(const StreamList& inputs, const StreamList& outputs, size_t
   return kOkStatus;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Morph targets: up to kMaxMorphTargets of them, each with its own element count (the vertex
+// count, or its sparse index count), so they are checked apart from the catalogue above. Their
+// fields are named without the target number ("in.morph_targets[k].position[0]") and the
+// Status value is the target k.
+
+constexpr const char* kMorphIndexName = "in.morph_targets[k].index";
+constexpr const char* kMorphPositionName[3] = {"in.morph_targets[k].position[0]",
+                                               "in.morph_targets[k].position[1]",
+                                               "in.morph_targets[k].position[2]"};
+constexpr const char* kMorphNormalName[3] = {"in.morph_targets[k].normal[0]",
+                                             "in.morph_targets[k].normal[1]",
+                                             "in.morph_targets[k].normal[2]"};
+
+// One morph stream of `elements` packed elements: present exactly when needed, long enough,
+// packed, and within the address space. `may_be_empty`: a sparse target's stream, which may be
+// empty (null, 0) when the target has no entries.
+template <class T>
+Status checkMorphStream(const Stream<const T>& s, bool needed, size_t elements, bool may_be_empty,
+                        const char* field, size_t target) {
+  if (!needed) {
+    if (s.data != nullptr || s.size != 0) {
+      return fail(ErrorCode::kUnexpectedStream, field,
+                  "morph stream given that the scene does not use (leave it empty)", target);
+    }
+    return kOkStatus;
+  }
+  if (s.data == nullptr) {
+    // A sparse target that moves no vertex may leave its streams empty.
+    if (s.size == 0 && elements == 0 && may_be_empty) return kOkStatus;
+    return fail(ErrorCode::kNullStream, field, "morph stream the scene needs is null", target);
+  }
+  if (s.size < elements) {
+    return fail(ErrorCode::kShortStream, field,
+                "morph stream holds fewer elements than the vertex count (dense) or the target's "
+                "index count (sparse)",
+                target);
+  }
+  if (!packed(s)) {
+    return fail(ErrorCode::kInvalidStride, field, "morph streams must be packed (stride 0 or 4)",
+                target);
+  }
+  if (s.size > (UINTPTR_MAX - reinterpret_cast<uintptr_t>(s.data)) / sizeof(T)) {
+    return fail(ErrorCode::kSizeOverflow, field,
+                "the stream's elements do not fit in the address space", target);
+  }
+  return kOkStatus;
+}
+
+// Whether the bytes [begin, end) of a morph stream meet the span of a needed output.
+bool meets(uintptr_t begin, uintptr_t end, const StreamRef& out, size_t vertex_count) {
+  const uintptr_t o = reinterpret_cast<uintptr_t>(out.data);
+  return begin < out.end(vertex_count) && o < end;
+}
+
+Status checkMorph(const SceneDesc& scene, const InputStreams& in, size_t vertex_count,
+                  const StreamList* outputs) {
+  const uint32_t targets = scene.morph.targets;
+  if (targets == 0) {
+    if (in.morph_targets != nullptr || in.morph_target_count != 0) {
+      return fail(ErrorCode::kUnexpectedStream, "in.morph_targets",
+                  "morph targets given but scene.morph.targets is 0", in.morph_target_count);
+    }
+    return kOkStatus;
+  }
+  if (in.morph_targets == nullptr) {
+    return fail(ErrorCode::kNullStream, "in.morph_targets",
+                "the scene has morph targets (scene.morph.targets) but the array is null");
+  }
+  if (in.morph_target_count != targets) {
+    return fail(
+        in.morph_target_count < targets ? ErrorCode::kShortStream : ErrorCode::kUnexpectedStream,
+        "in.morph_target_count", "must equal scene.morph.targets", in.morph_target_count);
+  }
+  const StreamSet::Inputs need = requiredStreams(scene).in;
+  for (size_t k = 0; k < targets; ++k) {
+    const MorphTarget& t = in.morph_targets[k];
+    const bool sparse = need.morph_index;
+    if (Status s = checkMorphStream(t.index, sparse, 0, true, kMorphIndexName, k); !s) return s;
+    const size_t elements = sparse ? t.index.size : vertex_count;
+    for (int c = 0; c < 3; ++c) {
+      if (Status s = checkMorphStream(t.position[c], need.morph_position[c], elements, sparse,
+                                      kMorphPositionName[c], k);
+          !s) {
+        return s;
+      }
+      if (Status s = checkMorphStream(t.normal[c], need.morph_normal[c], elements, sparse,
+                                      kMorphNormalName[c], k);
+          !s) {
+        return s;
+      }
+    }
+    if (sparse) {
+      // Strictly increasing and in range: the kernels find each block's entries by search and
+      // scatter into the block without checking, so these are what keeps them inside it.
+      const uint32_t* index = t.index.data;
+      for (size_t e = 0; e < t.index.size; ++e) {
+        if (index[e] >= vertex_count) {
+          return fail(ErrorCode::kInvalidIndex, kMorphIndexName,
+                      "sparse morph index at or past the vertex count", k);
+        }
+        if (e > 0 && index[e] <= index[e - 1]) {
+          return fail(ErrorCode::kInvalidIndex, kMorphIndexName,
+                      "sparse morph indices must be strictly increasing (no duplicates)", k);
+        }
+      }
+    }
+    if (outputs == nullptr || vertex_count == 0) continue;
+    auto overlapsOutput = [&](const auto& stream, const char* field) {
+      if (stream.data == nullptr || elements == 0) return kOkStatus;
+      const uintptr_t begin = reinterpret_cast<uintptr_t>(stream.data);
+      const uintptr_t end = begin + elements * sizeof(*stream.data);
+      for (const StreamRef& o : *outputs) {
+        if (o.needed && meets(begin, end, o, vertex_count)) {
+          return fail(ErrorCode::kAliasing, o.name->field, field, k);
+        }
+      }
+      return kOkStatus;
+    };
+    if (Status s = overlapsOutput(t.index, "overlaps in.morph_targets[k].index"); !s) return s;
+    static constexpr const char* kOverlapPosition[3] = {"overlaps in.morph_targets[k].position[0]",
+                                                        "overlaps in.morph_targets[k].position[1]",
+                                                        "overlaps in.morph_targets[k].position[2]"};
+    static constexpr const char* kOverlapNormal[3] = {"overlaps in.morph_targets[k].normal[0]",
+                                                      "overlaps in.morph_targets[k].normal[1]",
+                                                      "overlaps in.morph_targets[k].normal[2]"};
+    for (int c = 0; c < 3; ++c) {
+      if (Status s = overlapsOutput(t.position[c], kOverlapPosition[c]); !s) return s;
+      if (Status s = overlapsOutput(t.normal[c], kOverlapNormal[c]); !s) return s;
+    }
+  }
+  return kOkStatus;
+}
+
 }  // namespace
 
 Status checkInputs(const SceneDesc& scene, const InputStreams& in, size_t vertex_count) {
   StreamList inputs;
   addInputs(scene, in, &inputs);
-  return checkList(inputs, vertex_count);
+  if (Status s = checkList(inputs, vertex_count); !s) return s;
+  return checkMorph(scene, in, vertex_count, nullptr);
 }
 
 Status checkStreams(const SceneDesc& scene, const InputStreams& in, const OutputStreams& out,
@@ -191,7 +327,8 @@ Status checkStreams(const SceneDesc& scene, const InputStreams& in, const Output
   addOutputs(scene, out, &outputs);
   if (Status s = checkList(inputs, vertex_count); !s) return s;
   if (Status s = checkList(outputs, vertex_count); !s) return s;
-  return checkAliasing(inputs, outputs, vertex_count);
+  if (Status s = checkAliasing(inputs, outputs, vertex_count); !s) return s;
+  return checkMorph(scene, in, vertex_count, &outputs);
 }
 
 }  // namespace vertexpipe::detail

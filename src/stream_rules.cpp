@@ -22,6 +22,12 @@ StreamSet requiredStreams(const SceneDesc& scene) {
     in.bone_index_u16[j] = u16 && j < scene.influences;
     in.weight[j] = j < weights;
   }
+  const MorphDesc& morph = scene.morph;
+  in.morph_index = morph.targets > 0 && morph.form == MorphForm::kSparse;
+  for (int c = 0; c < 3; ++c) {
+    in.morph_position[c] = morph.targets > 0 && morph.positions;
+    in.morph_normal[c] = morph.targets > 0 && morph.normals;
+  }
 
   StreamSet::Outputs& out = need.out;
   const uint32_t o = scene.outputs;
@@ -52,6 +58,13 @@ size_t streamNames(const StreamSet& streams, const char** names, size_t capacity
                                             "in.bone_index_u16[2]", "in.bone_index_u16[3]"};
   static const char* const kInWeight[] = {"in.weight[0]", "in.weight[1]", "in.weight[2]",
                                           "in.weight[3]"};
+  static const char* const kMorphIndex[] = {"in.morph_targets[k].index"};
+  static const char* const kMorphPosition[] = {"in.morph_targets[k].position[0]",
+                                               "in.morph_targets[k].position[1]",
+                                               "in.morph_targets[k].position[2]"};
+  static const char* const kMorphNormal[] = {"in.morph_targets[k].normal[0]",
+                                             "in.morph_targets[k].normal[1]",
+                                             "in.morph_targets[k].normal[2]"};
   static const char* const kOutPosition[] = {"out.position[0]", "out.position[1]",
                                              "out.position[2]"};
   static const char* const kOutClip[] = {"out.clip[0]", "out.clip[1]", "out.clip[2]",
@@ -65,6 +78,9 @@ size_t streamNames(const StreamSet& streams, const char** names, size_t capacity
   visit(streams.in.bone_index_u8, kInIndexU8, 4);
   visit(streams.in.bone_index_u16, kInIndexU16, 4);
   visit(streams.in.weight, kInWeight, 4);
+  visit(&streams.in.morph_index, kMorphIndex, 1);
+  visit(streams.in.morph_position, kMorphPosition, 3);
+  visit(streams.in.morph_normal, kMorphNormal, 3);
   visit(streams.out.position, kOutPosition, 3);
   visit(streams.out.clip, kOutClip, 4);
   visit(streams.out.normal, kOutNormal, 3);

@@ -55,6 +55,7 @@ struct Frame {
   std::vector<glm::mat<3, 3, T>> normal;  // normal matrix of each entry of `skin`
   glm::mat<4, 4, T> projection{1};
   glm::mat<4, 4, T> texture{1};
+  std::vector<T> morph_weight;  // one per morph target (FrameConstants::morph_weights)
 };
 
 // skin[i] = modelViewMatrix<T>(view, bone[i]) (or of the world matrix when influences == 0);
@@ -109,6 +110,25 @@ glm::dmat3 cofactorMatrix(const glm::dmat3& m);
 // matrix when det(m) == 0 or an entry of m^-T exceeds FLT_MAX in magnitude (it would not fit
 // the float palette). kBoneMatrix: m itself.
 glm::dmat3 normalMatrix(const glm::dmat3& model_view, NormalMatrixMode mode);
+
+// --- Morph targets ----------------------------------------------------------------------------
+
+// The attribute sets a morph target moves.
+enum class MorphAttribute { kPosition, kNormal };
+
+// The delta target `k` adds to `attribute` of `vertex`: its element for the vertex (dense), the
+// element of the vertex's entry in its index list (sparse), or zero for a vertex a sparse
+// target does not list.
+template <class T>
+Vec3<T> morphDelta(const SceneDesc& scene, const InputStreams& in, size_t k,
+                   MorphAttribute attribute, size_t vertex);
+
+// base + sum_k w_k delta_k for the targets of non-zero weight, k ascending, summed from base in
+// T: ((base + w_0 d_0) + w_1 d_1) + ... A target of weight 0 is skipped (adding 0 * d would
+// differ only in the sign of a zero result). Not renormalized.
+template <class T>
+Vec3<T> morphAttribute(const SceneDesc& scene, const Frame<T>& frame, const InputStreams& in,
+                       MorphAttribute attribute, size_t vertex, const Vec3<T>& base);
 
 // --- Skinning ---------------------------------------------------------------------------------
 

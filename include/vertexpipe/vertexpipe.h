@@ -3,6 +3,7 @@
 // vertexpipe: fused SIMD vertex processing on structure-of-arrays buffers.
 //
 // One pass over a mesh does, for each vertex and only as far as the scene asks:
+//   0. morph targets (glTF blend shapes): position and normal deltas weighted per frame,
 //   1. linear-blend skinning with 0..4 bone influences (Direct3D vertex blending semantics),
 //   2. the normal transform (inverse transpose) and optional normalization,
 //   3. a generated texture coordinate (camera-space normal, camera-space position, reflection
@@ -77,6 +78,7 @@ enum class ErrorCode : uint8_t {
   kPlanNotReady,      // run() before create() succeeded, or with a pose not prepared for it
   kOutOfMemory,       // create() or prepare() could not allocate the palette storage
   kInvalidStride,     // a stream's stride is not a multiple of its element size
+  kInvalidIndex,      // a sparse morph target's index is past the vertex count or out of order
 };
 
 // Returned by value; converts to true on success. `field` names the offending field in C++
@@ -125,6 +127,25 @@ struct Stream {
   }
 };
 
+// The most morph targets a scene may have (SceneDesc::morph.targets). A bound, so that run()
+// keeps its per-target state on the stack; only the targets of non-zero weight cost anything.
+inline constexpr uint32_t kMaxMorphTargets = 64;
+
+// One morph target (a glTF mesh.primitives[].targets[] entry): the deltas it adds, weighted by
+// FrameConstants::morph_weights, to the object-space position and normal before skinning.
+// Dense (MorphForm::kDense): delta streams of vertex_count elements, element i moving vertex i;
+// `index` empty. Sparse (MorphForm::kSparse): `index` lists the vertices the target moves,
+// strictly increasing and below vertex_count (bind() checks every index: kInvalidIndex), and
+// element e of each delta stream moves vertex index[e] (the streams hold index.size elements
+// or more). Delta streams must be packed (stride 0 or 4 bytes; glTF's sparse values are).
+// Which deltas are present follows SceneDesc::morph: position when `positions`, normal when
+// `normals`; the others stay empty.
+struct MorphTarget {
+  Stream<const uint32_t> index;     // sparse only: the vertices this target moves
+  Stream<const float> position[3];  // dP x, y, z
+  Stream<const float> normal[3];    // dN x, y, z
+};
+
 // Inputs. Which ones must be present depends on the scene (see SceneDesc); a stream the
 // scene does not use must be left empty (null, 0), so a missing setup step shows as an error.
 struct InputStreams {
@@ -137,6 +158,11 @@ struct InputStreams {
   Stream<const uint16_t> bone_index_u16[4];
   // Weights of influence j: j < influences (explicit) or j < influences - 1 (implicit last).
   Stream<const float> weight[4];
+  // SceneDesc::morph.targets targets, in the order of FrameConstants::morph_weights (null and 0
+  // without morph targets). Read by every run(): the array, like the streams it points to, must
+  // stay valid as long as the Binding is used.
+  const MorphTarget* morph_targets = nullptr;
+  size_t morph_target_count = 0;
 };
 
 // Outputs. Every output the scene asks for must be present, and nothing else. Outputs must
@@ -175,6 +201,11 @@ struct StreamSet {
     bool bone_index_u8[4] = {};
     bool bone_index_u16[4] = {};
     bool weight[4] = {};
+    // The streams every one of the scene's morph targets needs (InputStreams::morph_targets;
+    // names "in.morph_targets[k].index", ".position[c]", ".normal[c]", k the target).
+    bool morph_index = false;
+    bool morph_position[3] = {};
+    bool morph_normal[3] = {};
   } in;
   struct Outputs {
     bool position[3] = {};
@@ -254,6 +285,29 @@ enum class BoundsSpace : uint8_t {
             // an output. A model-space box is not provided (docs/semantics.md says why).
 };
 
+// How a scene's morph targets store their deltas (MorphTarget).
+enum class MorphForm : uint8_t {
+  kDense,   // one delta per vertex per target
+  kSparse,  // per target, the moved vertices' indices and their deltas (faces, correctives)
+};
+
+// Morph targets (glTF blend shapes), applied before skinning as glTF orders them:
+// P' = P + sum_k w_k dP_k and N' = N + sum_k w_k dN_k, k ascending, then P' and N' go through
+// the skinning (or the world matrix). docs/semantics.md section 2a.
+struct MorphDesc {
+  uint32_t targets = 0;                // 0..kMaxMorphTargets; 0: no morph stage (costs nothing)
+  MorphForm form = MorphForm::kDense;  // every target of the scene the same
+  bool positions = true;               // the targets carry position deltas
+  // The targets carry normal deltas. Only for a scene that computes N_c (a normal output, a
+  // reflection or a camera-normal texgen); without, the normal is not morphed.
+  bool normals = false;
+  // Normalize N' after the morph, before the transform (exact normalization in every precision
+  // mode; zero stays zero). Needs a scene that computes N_c. It changes the output only where
+  // the normal is not normalized afterwards (SceneDesc::normalize off), or where the input
+  // normals are not unit: the transform is linear, so a positive scale of N' never turns N_c.
+  bool renormalize = false;
+};
+
 struct SceneDesc {
   // Bone influences per vertex, 0..4. 0 means one world matrix for the whole mesh.
   uint32_t influences = 0;
@@ -282,6 +336,7 @@ struct SceneDesc {
   Precision precision = Precision::kRefined;
   // kCamera: every run() of the plan takes a Bounds* and fills it (see Bounds).
   BoundsSpace bounds = BoundsSpace::kNone;
+  MorphDesc morph;  // morph targets before skinning (none by default)
 };
 
 // The axis-aligned box of the positions a run computed (SceneDesc::bounds), component by
@@ -326,6 +381,11 @@ struct FrameConstants {
   glm::mat4 view{1.0f};        // world to camera
   glm::mat4 projection{1.0f};  // camera to clip (Output::kClip)
   glm::mat4 texture{1.0f};     // applied to the generated coordinate t (texgen != kNone)
+  // morph.targets > 0: one weight per target, in InputStreams::morph_targets order, read during
+  // prepare() only. Must be finite (kInvalidFrame otherwise); any value, negative or above 1,
+  // is used as given. A target of weight 0 is skipped: it costs nothing in run().
+  const float* morph_weights = nullptr;
+  size_t morph_weight_count = 0;  // must equal SceneDesc::morph.targets
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -364,7 +424,8 @@ struct PlanOptions {
 // the world, projection and texture matrices, prepared by Plan::prepare() and read by run().
 // Owns its 64-byte aligned storage, allocated by the first prepare() that needs it and reused
 // after. A pose prepared by one plan serves every plan with the same palette layout (the same
-// bone_count, normal_matrix and need for normals), e.g. the meshes of one character.
+// bone_count, normal_matrix, need for normals and morph target count), e.g. the meshes of one
+// character.
 class VERTEXPIPE_API Pose {
  public:
   Pose();
@@ -411,16 +472,18 @@ class VERTEXPIPE_API Plan {
   static Status create(const SceneDesc& scene, const PlanOptions& options, Plan* out);
 
   // Folds the view into the palette, computes normal matrices in double precision and the
-  // texture-matrix rows, into `pose`. O(bone_count); allocates only when `pose` has no storage
-  // for this plan's palette layout yet (kOutOfMemory if that fails). Writes nothing but *pose:
-  // any number of poses may be prepared concurrently. On error *pose is unchanged.
+  // texture-matrix rows, and keeps the non-zero morph weights, into `pose`. O(bone_count);
+  // allocates only when `pose` has no storage for this plan's palette layout yet (kOutOfMemory if
+  // that fails). Writes nothing but *pose: any number of poses may be prepared concurrently. On
+  // error *pose is unchanged.
   Status prepare(const FrameConstants& frame, Pose* pose) const;
 
   // prepare() into the plan's own pose, for the single-instance path run(binding, ...) below.
   Status setFrame(const FrameConstants& frame);
 
   // Checks every stream the scene needs (present, long enough, nothing extra, no overlap)
-  // for `vertex_count` vertices and fills `out`. O(number of streams).
+  // for `vertex_count` vertices and fills `out`. O(number of streams), plus one pass over the
+  // indices of sparse morph targets (their range and order).
   Status bind(const InputStreams& in, const OutputStreams& out, size_t vertex_count,
               Binding* binding) const;
 

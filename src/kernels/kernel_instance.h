@@ -10,6 +10,7 @@
 #include VERTEXPIPE_KERNEL_LANE
 #include "kernels/stage_bounds.h"
 #include "kernels/stage_format.h"
+#include "kernels/stage_morph.h"
 #include "kernels/stage_shading.h"
 #include "kernels/stage_transform.h"
 
@@ -77,6 +78,8 @@ constexpr ShadingSlice makeShadingSlice() {
   fillTexGens(slice, std::make_integer_sequence<int, kTexGenStages>{});
   fillFormats(slice, std::make_integer_sequence<int, kMaxGroupComponents>{});
   slice.bounds = &BoundsStage<Lane>::run;
+  slice.morph[0] = &MorphStage<Lane, fused(0)>::run;
+  slice.morph[1] = &MorphStage<Lane, fused(1)>::run;
   return slice;
 }
 
@@ -115,6 +118,8 @@ StageTable assembleTable() {
     table.pack[c] = shading.pack[c];
   }
   table.bounds = shading.bounds;
+  table.morph[0] = shading.morph[0];
+  table.morph[1] = shading.morph[1];
   return table;
 }
 }  // namespace

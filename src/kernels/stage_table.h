@@ -80,6 +80,12 @@ constexpr int recordStride(NormalSource source) {
   return source == NormalSource::kNormalMatrix ? 32 : 16;
 }
 
+// Morph targets (stage_morph.h). Component sets of three floats, in this order: position, normal
+// (a tangent set would be one more).
+inline constexpr int kMaxMorphTargets = 64;  // vertexpipe::kMaxMorphTargets
+inline constexpr int kMorphSets = 2;
+inline constexpr int kMorphComponents = 3 * kMorphSets;
+
 // Prepared by Plan::setFrame() (or Plan::prepare()); read-only while the stages run.
 struct FrameData {
   const float* palette = nullptr;  // bone_count records of recordStride() floats, 64-byte aligned
@@ -88,6 +94,32 @@ struct FrameData {
   alignas(64) float model_view[32];
   alignas(64) float projection[16];  // rows of the projection matrix, row-major
   alignas(64) float texture[16];     // rows of the texture matrix, row-major
+  // The morph targets of non-zero weight, in ascending target order: target number and weight.
+  uint32_t morph_count = 0;
+  uint8_t morph_target[kMaxMorphTargets] = {};
+  float morph_weight[kMaxMorphTargets] = {};
+};
+
+// One morph target of non-zero weight, as the morph stage reads it for a block.
+struct MorphTargetArgs {
+  // Component c's deltas (null where the target has none): dense, the delta of vertex 0 of the
+  // stream (the stage adds MorphArgs::first_vertex); sparse, the delta of entry 0.
+  const float* delta[kMorphComponents] = {};
+  const uint32_t* index = nullptr;  // sparse: the vertex of each entry, strictly increasing
+  size_t begin = 0, end = 0;        // sparse: the entries of this block's vertices
+  float weight = 0.0f;
+};
+
+// What the morph stage of a block reads and writes. `morphed` are block arrays, and the
+// transform reads them through BlockArgs::position and normal in place of the caller's inputs.
+struct MorphArgs {
+  const float* base[kMorphComponents] = {};  // the block's inputs (null for a set not morphed)
+  float* morphed[kMorphComponents] = {};     // their morphed copies, elements [0, count)
+  const MorphTargetArgs* targets = nullptr;  // target_count of them, target order ascending
+  uint32_t target_count = 0;
+  size_t first_vertex = 0;   // the stream index of the block's element 0
+  bool sparse = false;       // scatter each target's entries instead of a dense pass
+  bool renormalize = false;  // normalize the morphed normal (set 1)
 };
 
 // Run-time flags of a call (bit set): each is a branch taken the same way for a whole call.
@@ -121,6 +153,8 @@ struct BlockArgs {
   // The bounds stage's running box of P_c: min x, y, z then max x, y, z (null without the
   // stage). It folds the block in; the pipeline starts it empty and writes it out.
   float* bounds = nullptr;
+  // The morph stage's targets and arrays (null without the stage).
+  const MorphArgs* morph = nullptr;
   size_t count = 0;
   uint32_t texcoord_count = 2;  // 2..4
   uint32_t flags = 0;           // CallFlags
@@ -152,7 +186,8 @@ struct StageTable {
   StageFn shading[kTexGenStages][2][kPrecisions];  // [texgen][normalize][precision]
   UnpackFn unpack[kMaxGroupComponents];
   PackFn pack[kMaxGroupComponents];
-  StageFn bounds;  // the box of P_c (SceneDesc::bounds): one variant
+  StageFn bounds;    // the box of P_c (SceneDesc::bounds): one variant
+  StageFn morph[2];  // morph targets before the transform: [fma]
 };
 
 // One getter per ISA translation unit. Only the ones built are defined: CMake sets

@@ -47,6 +47,9 @@ Frame<T> prepareFrame(const SceneDesc& scene, const FrameConstants& frame) {
   }
   prepared.projection = Mat4<T>(frame.projection);
   prepared.texture = Mat4<T>(frame.texture);
+  for (size_t k = 0; k < scene.morph.targets; ++k) {
+    prepared.morph_weight.push_back(T(frame.morph_weights[k]));
+  }
   return prepared;
 }
 
@@ -56,14 +59,24 @@ void run(const SceneDesc& scene, const Frame<T>& frame, const InputStreams& in, 
   const bool needs_normal = sceneNeedsNormal(scene);
   const bool needs_texcoord = (scene.outputs & kOutputTexcoord) != 0;
   const bool bounds = scene.bounds == BoundsSpace::kCamera && out.bounds != nullptr;
+  const bool morphed_positions = scene.morph.targets > 0 && scene.morph.positions;
+  const bool morphed_normals = scene.morph.targets > 0 && scene.morph.normals;
   if (bounds) *out.bounds = Box<T>{};
   for (size_t v = first; v < first + count; ++v) {
     const Influences<T> influences = readInfluences<T>(scene, in, v, frame.skin.size());
-    const Vec3<T> p_c = skinPosition(frame, influences, readVec3<T>(in.position, v));
+    // Morph targets first, in object space: glTF's order.
+    Vec3<T> p = readVec3<T>(in.position, v);
+    if (morphed_positions) p = morphAttribute(scene, frame, in, MorphAttribute::kPosition, v, p);
+    const Vec3<T> p_c = skinPosition(frame, influences, p);
 
     Vec3<T> n_c(0);
     if (needs_normal) {
-      n_c = skinNormal(frame, influences, readVec3<T>(in.normal, v));
+      Vec3<T> n = readVec3<T>(in.normal, v);
+      if (morphed_normals) {
+        n = morphAttribute(scene, frame, in, MorphAttribute::kNormal, v, n);
+        if (scene.morph.renormalize) n = normalizeOrZero(n);
+      }
+      n_c = skinNormal(frame, influences, n);
       if (scene.normalize) n_c = normalizeOrZero(n_c);
     }
 

@@ -77,6 +77,37 @@ glm::dmat3 normalMatrix(const glm::dmat3& model_view, NormalMatrixMode mode) {
   return inverse_transpose;
 }
 
+template <class T>
+Vec3<T> morphDelta(const SceneDesc& scene, const InputStreams& in, size_t k,
+                   MorphAttribute attribute, size_t vertex) {
+  const MorphTarget& target = in.morph_targets[k];
+  const Stream<const float>* delta =
+      attribute == MorphAttribute::kPosition ? target.position : target.normal;
+  size_t element = vertex;
+  if (scene.morph.form == MorphForm::kSparse) {
+    const uint32_t* begin = target.index.data;
+    const uint32_t* end = begin + target.index.size;
+    const uint32_t* entry = std::lower_bound(begin, end, vertex);
+    if (entry == end || *entry != vertex) return Vec3<T>(0);
+    element = static_cast<size_t>(entry - begin);
+  }
+  return Vec3<T>(delta[0][element], delta[1][element], delta[2][element]);
+}
+
+template <class T>
+Vec3<T> morphAttribute(const SceneDesc& scene, const Frame<T>& frame, const InputStreams& in,
+                       MorphAttribute attribute, size_t vertex, const Vec3<T>& base) {
+  Vec3<T> sum = base;
+  for (size_t k = 0; k < frame.morph_weight.size(); ++k) {
+    const T w = frame.morph_weight[k];
+    if (w == T{0}) continue;
+    const Vec3<T> d = morphDelta<T>(scene, in, k, attribute, vertex);
+    // Component by component, one product and one sum each: no fused multiply-add.
+    sum = Vec3<T>(sum.x + w * d.x, sum.y + w * d.y, sum.z + w * d.z);
+  }
+  return sum;
+}
+
 uint32_t clampBoneIndex(uint32_t index, size_t bone_count) {
   const size_t last = bone_count - 1;
   return index > last ? static_cast<uint32_t>(last) : index;
@@ -253,7 +284,11 @@ bool sceneNeedsNormal(const SceneDesc& scene) {
                                        const Vec2<T>&);                                            \
   template Vec4<T> applyTextureMatrix<T>(const Mat4<T>&, const Vec4<T>&, uint32_t, bool, bool);    \
   template Vec4<T> clipPosition<T>(const Mat4<T>&, const Vec3<T>&);                                \
-  template void growBox<T>(Box<T>*, const Vec3<T>&);
+  template void growBox<T>(Box<T>*, const Vec3<T>&);                                               \
+  template Vec3<T> morphDelta<T>(const SceneDesc&, const InputStreams&, size_t, MorphAttribute,    \
+                                 size_t);                                                          \
+  template Vec3<T> morphAttribute<T>(const SceneDesc&, const Frame<T>&, const InputStreams&,       \
+                                     MorphAttribute, size_t, const Vec3<T>&);
 
 VERTEXPIPE_REFERENCE_INSTANTIATE_STAGES(float)
 VERTEXPIPE_REFERENCE_INSTANTIATE_STAGES(double)

@@ -167,6 +167,46 @@ TestMesh makeMesh(size_t count, uint32_t bone_count, bool right_handed, uint64_t
   return mesh;
 }
 
+MorphData makeMorph(size_t count, uint32_t targets, MorphForm form, uint64_t seed) {
+  meshdata::Rng rng(seed);
+  MorphData morph;
+  morph.targets.resize(targets);
+  constexpr float kWeights[] = {0.5f, 0.0f, -0.25f, 1.5f, 0.75f, 0.0f, 1.0f, 0.3f};
+  for (uint32_t k = 0; k < targets; ++k) {
+    MorphData::Target& t = morph.targets[k];
+    // Dense: at least one element stored, so that an empty mesh still has non-null streams.
+    const size_t stored = form == MorphForm::kDense && count == 0 ? 1 : count;
+    for (size_t i = 0; i < stored; ++i) {
+      if (form == MorphForm::kSparse && rng.below(3) != 0) continue;
+      if (form == MorphForm::kSparse) t.index.push_back(static_cast<uint32_t>(i));
+      for (int c = 0; c < 3; ++c) {
+        t.position[c].push_back(rng.uniform(-0.3f, 0.3f));
+        t.normal[c].push_back(rng.uniform(-0.2f, 0.2f));
+      }
+    }
+    morph.weights.push_back(kWeights[k % 8]);
+  }
+  return morph;
+}
+
+void MorphData::attach(const SceneDesc& scene, InputStreams* in, FrameConstants* frame) {
+  const StreamSet::Inputs need = requiredStreams(scene).in;
+  streams.assign(targets.size(), MorphTarget{});
+  for (size_t k = 0; k < targets.size(); ++k) {
+    const Target& t = targets[k];
+    MorphTarget& s = streams[k];
+    if (need.morph_index) s.index = {t.index.data(), t.index.size()};
+    for (int c = 0; c < 3; ++c) {
+      if (need.morph_position[c]) s.position[c] = {t.position[c].data(), t.position[c].size()};
+      if (need.morph_normal[c]) s.normal[c] = {t.normal[c].data(), t.normal[c].size()};
+    }
+  }
+  in->morph_targets = streams.data();
+  in->morph_target_count = streams.size();
+  frame->morph_weights = weights.data();
+  frame->morph_weight_count = weights.size();
+}
+
 InputStreams TestMesh::streams(const SceneDesc& scene) const {
   return meshdata::inputStreamsOf(*this, scene, count);
 }
@@ -230,15 +270,21 @@ void runPlan(const SceneDesc& scene, Isa isa, const TestMesh& mesh, Outputs* out
 }
 
 OutputTolerance measureErrors(const SceneDesc& scene, const TestMesh& mesh, const Outputs& out) {
-  const reference::Frame<double> frame = reference::prepareFrame<double>(scene, mesh.frame(scene));
+  return measureErrors(scene, mesh.streams(scene), mesh.frame(scene), mesh.count, out);
+}
+
+OutputTolerance measureErrors(const SceneDesc& scene, const InputStreams& in,
+                              const FrameConstants& frame_constants, size_t count,
+                              const Outputs& out) {
+  const reference::Frame<double> frame = reference::prepareFrame<double>(scene, frame_constants);
   reference::OutputBuffers<double> expected;
-  expected.allocate(scene, mesh.count);
-  reference::run<double>(scene, frame, mesh.streams(scene), 0, mesh.count, expected.arrays());
+  expected.allocate(scene, count);
+  reference::run<double>(scene, frame, in, 0, count, expected.arrays());
 
   auto worst = [&](const std::vector<double>* want, const std::vector<float>* got, int n) {
     double error = 0.0;
     if (got[0].empty()) return error;
-    for (size_t i = 0; i < mesh.count; ++i) {
+    for (size_t i = 0; i < count; ++i) {
       double length2 = 0.0;
       for (int c = 0; c < n; ++c) length2 += want[c][i] * want[c][i];
       const double scale = std::max(1.0, std::sqrt(length2));

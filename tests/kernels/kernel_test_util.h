@@ -74,6 +74,22 @@ struct TestMesh {
 };
 TestMesh makeMesh(size_t count, uint32_t bone_count, bool right_handed, uint64_t seed);
 
+// Morph targets for `count` vertices: position and normal deltas of every target (dense: one
+// per vertex; sparse: about a third of the vertices, random), and one weight per target (0,
+// negative and above 1 among them). attach() points a scene's inputs and frame at them.
+struct MorphData {
+  struct Target {
+    std::vector<uint32_t> index;
+    std::vector<float> position[3], normal[3];
+  };
+  std::vector<Target> targets;
+  std::vector<MorphTarget> streams;
+  std::vector<float> weights;
+
+  void attach(const SceneDesc& scene, InputStreams* in, FrameConstants* frame);
+};
+MorphData makeMorph(size_t count, uint32_t targets, MorphForm form, uint64_t seed);
+
 // Output storage in float, every stream the scene asks for, `count` elements each.
 struct Outputs {
   std::vector<float> position[3], clip[4], normal[3], texcoord[4];
@@ -91,6 +107,9 @@ void runPlanStreams(const SceneDesc& scene, Isa isa, const FrameConstants& frame
 
 // Largest error of each output against reference::run<double> (the measure of tolerances.h).
 OutputTolerance measureErrors(const SceneDesc& scene, const TestMesh& mesh, const Outputs& out);
+// The same for any inputs and frame (morph targets, caller-built streams) of `count` vertices.
+OutputTolerance measureErrors(const SceneDesc& scene, const InputStreams& in,
+                              const FrameConstants& frame, size_t count, const Outputs& out);
 // EXPECTs every error within kernelTolerance(scene.precision); `what` names the case.
 void expectWithinTolerance(const SceneDesc& scene, const TestMesh& mesh, const Outputs& out,
                            const std::string& what);

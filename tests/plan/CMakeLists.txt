@@ -3,7 +3,7 @@
 # frame preparation, runParallel, scanSkinning and MeshBuffers.
 set(_vp_plan_sources plan_test_util.cpp test_scene_validity.cpp test_stream_validity.cpp
                      test_run_validity.cpp test_dispatch.cpp test_fp_state.cpp test_frame.cpp
-                     test_threads.cpp test_scan.cpp test_mesh_buffers.cpp)
+                     test_threads.cpp test_scan.cpp test_mesh_buffers.cpp test_morph_validity.cpp)
 # The table self-check reads the library's internal header; a shared library hides those symbols.
 if(NOT VERTEXPIPE_SHARED)
   list(APPEND _vp_plan_sources test_tables.cpp)
