@@ -38,7 +38,9 @@ void expectScene(const SceneDesc& scene, ErrorCode code, const std::string& fiel
   Plan plan;
   const Status s = Plan::create(scene, scalarOptions(), &plan);
   EXPECT_EQ(s.code, code) << errorCodeName(s.code) << " " << s.field << ": " << s.message;
-  if (code != ErrorCode::kOk) EXPECT_EQ(std::string(s.field), field) << s.message;
+  if (code != ErrorCode::kOk) {
+    EXPECT_EQ(std::string(s.field), field) << s.message;
+  }
 }
 
 TEST(MorphValidity, SceneFields) {

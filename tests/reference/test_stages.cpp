@@ -582,3 +582,98 @@ TYPED_TEST(Stages, SingularBoneInTheBlend) {
 
 }  // namespace
 }  // namespace vertexpipe::reference
+
+namespace vertexpipe::reference {
+namespace {
+
+// Morph targets, worked by hand. Vertex 1 of a 3-vertex mesh, P = (1, 2, 3), N = (0, 0, 2):
+//   target 0 (w = 0.5): dP = (2, 0, 0),  dN = (0, 2, 0)
+//   target 1 (w = 0):   dP = (100, ...), skipped
+//   target 2 (w = -1):  dP = (0, 1, -1), dN = (0, 0, 2)
+//   P' = (1 + 1, 2 - 1, 3 + 1) = (2, 1, 4); N' = (0, 1, 2 - 2) = (0, 1, 0).
+// Sparse: target 0 lists vertices {1, 2}, target 2 lists {0, 2}, so vertex 1 gets target 0 only:
+//   P' = (2, 2, 3), N' = (0, 1, 2), renormalized (0, 1/sqrt5, 2/sqrt5).
+template <class T>
+void checkMorph() {
+  const float position[3][3] = {{0, 1, 0}, {0, 2, 0}, {0, 3, 0}};
+  const float normal[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 2, 0}};
+  SceneDesc scene;
+  scene.outputs = kOutputPosition | kOutputNormal;
+  scene.morph.targets = 3;
+  scene.morph.normals = true;
+  // Dense deltas: [target][component][vertex].
+  const float dense_p[3][3][3] = {{{9, 2, 9}, {9, 0, 9}, {9, 0, 9}},
+                                  {{100, 100, 100}, {100, 100, 100}, {100, 100, 100}},
+                                  {{9, 0, 9}, {9, 1, 9}, {9, -1, 9}}};
+  const float dense_n[3][3][3] = {{{9, 0, 9}, {9, 2, 9}, {9, 0, 9}},
+                                  {{100, 100, 100}, {100, 100, 100}, {100, 100, 100}},
+                                  {{9, 0, 9}, {9, 0, 9}, {9, 2, 9}}};
+  MorphTarget targets[3];
+  for (int k = 0; k < 3; ++k) {
+    for (int c = 0; c < 3; ++c) {
+      targets[k].position[c] = {dense_p[k][c], 3};
+      targets[k].normal[c] = {dense_n[k][c], 3};
+    }
+  }
+  InputStreams in;
+  for (int c = 0; c < 3; ++c) {
+    in.position[c] = {position[c], 3};
+    in.normal[c] = {normal[c], 3};
+  }
+  in.morph_targets = targets;
+  in.morph_target_count = 3;
+  const float weights[3] = {0.5f, 0.0f, -1.0f};
+  FrameConstants frame;
+  frame.morph_weights = weights;
+  frame.morph_weight_count = 3;
+  const Frame<T> prepared = prepareFrame<T>(scene, frame);
+  const Vec3<T> p(1, 2, 3), n(0, 0, 2);
+  expectNear(morphAttribute(scene, prepared, in, MorphAttribute::kPosition, 1, p),
+             Vec3<T>(2, 1, 4));
+  expectNear(morphAttribute(scene, prepared, in, MorphAttribute::kNormal, 1, n), Vec3<T>(0, 1, 0));
+
+  // Sparse: the same targets as index lists; entry e of target 0 is vertex {1, 2}[e].
+  scene.morph.form = MorphForm::kSparse;
+  const uint32_t index0[2] = {1, 2}, index2[2] = {0, 2};
+  const float sparse_p0[3][2] = {{2, 7}, {0, 7}, {0, 7}},
+              sparse_n0[3][2] = {{0, 7}, {2, 7}, {0, 7}};
+  const float other[2] = {50, 50};
+  targets[0].index = {index0, 2};
+  targets[1].index = {index2, 2};
+  targets[2].index = {index2, 2};
+  for (int c = 0; c < 3; ++c) {
+    targets[0].position[c] = {sparse_p0[c], 2};
+    targets[0].normal[c] = {sparse_n0[c], 2};
+    for (int k = 1; k < 3; ++k) targets[k].position[c] = targets[k].normal[c] = {other, 2};
+  }
+  expectNear(morphDelta<T>(scene, in, 2, MorphAttribute::kPosition, 1), Vec3<T>(0));
+  expectNear(morphDelta<T>(scene, in, 0, MorphAttribute::kPosition, 2), Vec3<T>(7, 7, 7));
+  expectNear(morphAttribute(scene, prepared, in, MorphAttribute::kPosition, 1, p),
+             Vec3<T>(2, 2, 3));
+  const Vec3<T> morphed = morphAttribute(scene, prepared, in, MorphAttribute::kNormal, 1, n);
+  expectNear(normalizeOrZero(morphed), Vec3<T>(0, 1 / std::sqrt(T(5)), 2 / std::sqrt(T(5))));
+
+  // Through run(): renormalization happens before the transform, so with normalize off the
+  // output normal is the unit N' (identity world and view).
+  scene.morph.renormalize = true;
+  scene.normalize = false;
+  OutputBuffers<T> out;
+  out.allocate(scene, 3);
+  run<T>(scene, prepared, in, 1, 1, out.arrays());
+  expectNear(Vec3<T>(out.normal[0][1], out.normal[1][1], out.normal[2][1]),
+             Vec3<T>(0, 1 / std::sqrt(T(5)), 2 / std::sqrt(T(5))));
+  expectNear(Vec3<T>(out.position[0][1], out.position[1][1], out.position[2][1]), Vec3<T>(2, 2, 3));
+  // Vertex 0, N = 0: only target 2 (w = -1, deltas 50) lists it, N' = (-50, -50, -50).
+  run<T>(scene, prepared, in, 0, 1, out.arrays());
+  const T third = 1 / std::sqrt(T(3));
+  expectNear(Vec3<T>(out.normal[0][0], out.normal[1][0], out.normal[2][0]),
+             Vec3<T>(-third, -third, -third));
+}
+
+TEST(MorphStages, RenormalizesAfterTheSum) {
+  checkMorph<float>();
+  checkMorph<double>();
+}
+
+}  // namespace
+}  // namespace vertexpipe::reference
