@@ -186,6 +186,18 @@ SceneDesc takeScene(FuzzInput& input) {
   scene.outputs = outputs < 240 ? (outputs % 15u) + 1u : outputs;
   scene.precision = static_cast<Precision>(takeChoice(input, 4));
   scene.bounds = static_cast<BoundsSpace>(takeChoice(input, 2));
+  // Morph targets: usually none (one zero byte), else 1..4 targets or a raw count, then one
+  // byte of form and attributes (raw above 239, so validation sees unknown forms).
+  const uint8_t morph = input.byte();
+  scene.morph.targets = morph < 240 ? morph % 5u : morph;
+  if (scene.morph.targets > 0) {
+    const uint8_t flags = input.byte();
+    scene.morph.form =
+        flags < 240 ? static_cast<MorphForm>(flags & 1) : static_cast<MorphForm>(flags);
+    scene.morph.positions = (flags & 2) == 0;
+    scene.morph.normals = (flags & 4) != 0;
+    scene.morph.renormalize = (flags & 8) != 0;
+  }
   return scene;
 }
 
@@ -218,6 +230,15 @@ class StreamPlacer {
  public:
   StreamPlacer(FuzzInput& input, Arena& arena, size_t vertex_count)
       : input_(input), arena_(arena), vertex_count_(vertex_count) {}
+
+  // `size` elements in the next unused region (shortened to what is left).
+  template <class T>
+  Stream<T> region(size_t size) {
+    return fresh<T>(0, size);
+  }
+  // Starts placing at byte `cursor`, past the regions another placer used.
+  void skip(size_t cursor) { cursor_ = std::max(cursor_, cursor); }
+  size_t cursor() const { return cursor_; }
 
   template <class T>
   void place(Stream<T>* s, bool needed) {
@@ -310,8 +331,9 @@ class StreamPlacer {
   size_t record_begin_ = 0, record_stride_ = 0, record_used_ = 0, record_size_ = 0;
 };
 
-void placeStreams(FuzzInput& input, Arena& arena, const SceneDesc& scene, size_t vertex_count,
-                  InputStreams* in, OutputStreams* out) {
+// Returns the arena bytes used so far (where the morph targets' streams begin).
+size_t placeStreams(FuzzInput& input, Arena& arena, const SceneDesc& scene, size_t vertex_count,
+                    InputStreams* in, OutputStreams* out) {
   const StreamSet need = requiredStreams(scene);
   StreamPlacer placer(input, arena, vertex_count);
   auto place = [&](auto* streams, const bool* needed, int n) {
@@ -328,6 +350,7 @@ void placeStreams(FuzzInput& input, Arena& arena, const SceneDesc& scene, size_t
   place(out->normal, need.out.normal, 3);
   place(out->texcoord, need.out.texcoord, 4);
   out->memory = input.flag() ? OutputStreams::Memory::kWriteOnce : OutputStreams::Memory::kCached;
+  return placer.cursor();
 }
 
 // The arena's content: the input's last bytes as they are, or as small floats in [-2, 2).
@@ -429,15 +452,18 @@ class Case {
 
     takeFrame();
     vertex_count_ = takeVertexCount();
-    placeStreams(input_, arena_, scene_, vertex_count_, &in_, &out_);
+    morph_cursor_ = placeStreams(input_, arena_, scene_, vertex_count_, &in_, &out_);
+    placeMorphTargets();
     slots_ = slotsOf(in_, out_);
     const uint8_t run_mode = input_.byte();
     fillArena(input_, arena_);
+    writeSparseIndices();
 
     scan();
     Binding binding;
+    // bind() reads the sparse morph indices (their order and range), and no other stream data.
     const Status bound = checkedCall([&] { return plan_.bind(in_, out_, vertex_count_, &binding); },
-                                     ByteMask(kArenaBytes, 0), false);
+                                     morphIndexMask(), false);
     if (!created) {
       VERTEXPIPE_FUZZ_CHECK(!bound, "bind() fails on a plan create() refused");
       runWhole(binding);
@@ -445,6 +471,7 @@ class Case {
     }
     if (!bound) return;
     checkAcceptedBinding(arena_, slots_, vertex_count_);
+    checkAcceptedMorph();
     switch (run_mode % 7) {
       case 0:
         runWhole(binding);
@@ -477,6 +504,142 @@ class Case {
   }
 
  private:
+  // The morph targets' streams, after the other streams (so the layout of a case without
+  // targets is unchanged): per target the index list (sparse), then the position and normal
+  // deltas, each placed as the placer's modes say. A sparse index list placed as needed is
+  // `vertex_count / step` entries whose values writeSparseIndices() makes strictly increasing.
+  void placeMorphTargets() {
+    const uint32_t targets = std::min<uint32_t>(scene_.morph.targets, kMaxMorphTargets);
+    if (targets == 0) return;
+    const StreamSet::Inputs need = requiredStreams(scene_).in;
+    StreamPlacer placer(input_, arena_, vertex_count_);
+    placer.skip(morph_cursor_);
+    morph_targets_.assign(targets, MorphTarget{});
+    index_steps_.assign(targets, 0);
+    for (uint32_t k = 0; k < targets; ++k) {
+      MorphTarget& t = morph_targets_[k];
+      const uint8_t mode = input_.byte();
+      if (need.morph_index && mode % 2 == 0) {
+        const uint32_t step = 1 + (mode >> 1) % 4;
+        index_steps_[k] = step;
+        t.index = placer.region<const uint32_t>(vertex_count_ / step);
+      } else {
+        placer.place(&t.index, need.morph_index);
+      }
+      for (int c = 0; c < 3; ++c) placer.place(&t.position[c], need.morph_position[c]);
+      for (int c = 0; c < 3; ++c) placer.place(&t.normal[c], need.morph_normal[c]);
+    }
+    in_.morph_targets = morph_targets_.data();
+    in_.morph_target_count = input_.byte() < 250 ? targets : targets + 1;
+  }
+
+  // The sparse index lists placed as needed: entry e is vertex e * step + offset, so strictly
+  // increasing and (with vertex_count / step entries) in range.
+  void writeSparseIndices() {
+    for (size_t k = 0; k < morph_targets_.size(); ++k) {
+      const uint32_t step = index_steps_[k];
+      MorphTarget& t = morph_targets_[k];
+      if (step == 0 || t.index.data == nullptr) continue;
+      auto* index = const_cast<uint32_t*>(t.index.data);
+      const uint32_t offset = static_cast<uint32_t>(k) % step;
+      for (size_t e = 0; e < t.index.size; ++e) {
+        index[e] = static_cast<uint32_t>(e) * step + offset;
+      }
+    }
+  }
+
+  // The bytes of every sparse index list given.
+  ByteMask morphIndexMask() const {
+    ByteMask bytes(kArenaBytes, 0);
+    for (const MorphTarget& t : morph_targets_) {
+      if (t.index.data == nullptr || t.index.size == 0) continue;
+      const size_t begin = arena_.offsetOf(t.index.data);
+      const size_t end = std::min(kArenaBytes, begin + t.index.size * sizeof(uint32_t));
+      if (begin < end) std::memset(bytes.data() + begin, 1, end - begin);
+    }
+    return bytes;
+  }
+
+  // What a run of [first, first + count) may read of the morph targets: every index list (the
+  // search for a block's entries), and the deltas of the range's vertices (dense) or entries
+  // (sparse), as far as each stream reaches.
+  ByteMask morphRangeMask(size_t first, size_t count) const {
+    ByteMask bytes = morphIndexMask();
+    const bool sparse = scene_.morph.form == MorphForm::kSparse;
+    for (const MorphTarget& t : morph_targets_) {
+      auto allow = [&](const Stream<const float>& d, size_t element) {
+        if (d.data == nullptr || element >= d.size) return;
+        const size_t at = arena_.offsetOf(d.data) + element * (d.stride == 0 ? 4 : d.stride);
+        if (at + 4 <= kArenaBytes) std::memset(bytes.data() + at, 1, 4);
+      };
+      auto allowElement = [&](size_t element) {
+        for (int c = 0; c < 3; ++c) {
+          allow(t.position[c], element);
+          allow(t.normal[c], element);
+        }
+      };
+      if (!sparse) {
+        for (size_t v = first; v < first + count && v < kArenaBytes; ++v) allowElement(v);
+      } else if (t.index.data != nullptr) {
+        for (size_t e = 0; e < t.index.size && e < kArenaBytes; ++e) {
+          if (t.index.data[e] >= first && t.index.data[e] - first < count) allowElement(e);
+        }
+      }
+    }
+    return bytes;
+  }
+
+  // What bind() accepted of the targets: sparse indices strictly increasing and in range,
+  // delta streams long enough, no output element on a morph stream's bytes.
+  void checkAcceptedMorph() const {
+    if (morph_targets_.empty()) return;
+    const bool sparse = scene_.morph.form == MorphForm::kSparse;
+    ByteMask morph_bytes(kArenaBytes, 0);
+    for (const MorphTarget& t : morph_targets_) {
+      size_t entries = vertex_count_;
+      if (sparse) {
+        entries = t.index.size;
+        for (size_t e = 0; e < t.index.size; ++e) {
+          VERTEXPIPE_FUZZ_CHECK(t.index.data[e] < vertex_count_, "accepted indices are in range");
+          VERTEXPIPE_FUZZ_CHECK(e == 0 || t.index.data[e] > t.index.data[e - 1],
+                                "accepted indices are strictly increasing");
+        }
+      }
+      auto mark = [&](const auto& stream) {
+        if (stream.data == nullptr) return;
+        const size_t begin = arena_.offsetOf(stream.data);
+        const size_t end = std::min(kArenaBytes, begin + stream.size * sizeof(*stream.data));
+        if (begin < end) std::memset(morph_bytes.data() + begin, 1, end - begin);
+      };
+      mark(t.index);
+      for (int c = 0; c < 3; ++c) {
+        for (const Stream<const float>* d : {&t.position[c], &t.normal[c]}) {
+          VERTEXPIPE_FUZZ_CHECK(d->data == nullptr ? d->size == 0 : d->size >= entries,
+                                "accepted morph deltas are empty or long enough");
+          mark(*d);
+        }
+      }
+    }
+    const ByteMask outputs = rangeBytes(arena_, slots_, 0, vertex_count_, false, true);
+    for (size_t i = 0; i < kArenaBytes; ++i) {
+      VERTEXPIPE_FUZZ_CHECK(!(outputs[i] && morph_bytes[i]), "accepted outputs overlap no target");
+    }
+  }
+
+  void takeMorphWeights(uint8_t mode) {
+    const uint32_t targets = std::min<uint32_t>(scene_.morph.targets, kMaxMorphTargets);
+    morph_weights_.clear();
+    for (uint32_t k = 0; k < targets; ++k) {
+      const uint8_t b = input_.byte();
+      // Mostly [-2, 2) with exact zeros among them; sometimes a raw float (NaN, Inf, huge).
+      morph_weights_.push_back(b < 200 ? (b - 100) / 50.0f : b < 250 ? 0.0f : input_.take<float>());
+    }
+    if (targets > 0) {
+      frame_.morph_weights = morph_weights_.data();
+      frame_.morph_weight_count = mode % 64 == 13 ? targets + 1 : targets;
+    }
+  }
+
   void takeFrame() {
     const uint8_t mode = input_.byte();
     size_t bones = std::min<size_t>(scene_.bone_count, kMaxFrameBones);
@@ -489,6 +652,7 @@ class Case {
     frame_.view = takeMatrix(input_);
     frame_.projection = takeMatrix(input_);
     frame_.texture = takeMatrix(input_);
+    takeMorphWeights(mode);
     // Usually one call; sometimes none, or a second one with a palette one bone short (or a
     // null one) whose failure must not break the frame already set.
     const int calls = mode < 224 ? 1 : mode < 240 ? 0 : 2;
@@ -516,7 +680,12 @@ class Case {
   }
 
   ByteMask rangeMask(size_t first, size_t count, bool inputs = true, bool outputs = true) const {
-    return rangeBytes(arena_, slots_, first, count, inputs, outputs);
+    ByteMask bytes = rangeBytes(arena_, slots_, first, count, inputs, outputs);
+    if (inputs && !morph_targets_.empty()) {
+      const ByteMask morph = morphRangeMask(first, count);
+      for (size_t i = 0; i < kArenaBytes; ++i) bytes[i] |= morph[i];
+    }
+    return bytes;
   }
 
   // Runs `call` with only `allowed` unpoisoned. On failure the arena must be unchanged; on
@@ -748,6 +917,10 @@ class Case {
   InputStreams in_;
   OutputStreams out_;
   std::vector<Slot> slots_;
+  std::vector<MorphTarget> morph_targets_;
+  std::vector<uint32_t> index_steps_;  // per target: the step of its written indices, or 0
+  std::vector<float> morph_weights_;
+  size_t morph_cursor_ = 0;  // the arena bytes the other streams' regions use
 };
 
 }  // namespace

@@ -17,7 +17,9 @@ PRECISION = {"fast": 0, "refined": 1, "exact": 2, "deterministic": 3}
 ISA = {"auto": 0, "scalar": 1, "sse41": 2, "avx2": 3, "avx512": 4}
 RUN = {"whole": 0, "range": 1, "bad_range": 2, "convenience": 3, "split": 4, "other_plan": 5,
        "scalar_agreement": 6}
-STREAMS = 31  # in: 3 position, 3 normal, 2 texcoord, 4 u8, 4 u16, 4 weight; out: 3+4+3+4
+STREAMS = 34  # in: 3 position, 3 normal, 2 texcoord, 4 u8, 4 u16, 4 weight; out: 3+4+3+4
+# The explicit stream lists below were written for the first 31 (their last three streams,
+# out.texcoord[1..3], are placed as needed).
 
 
 def nice_matrix(scale, tx, ty, tz):
@@ -31,8 +33,8 @@ IDENTITY = bytes([0])
 
 def seed(influences=0, weights="explicit", index="u8", bones=0, bone_matrix=False,
          normalize=True, texgen="none", orthogonal=False, right=False, count=2, projected=False,
-         divide=False, outputs=("position",), precision="refined", bounds=False, isa="auto",
-         frame_mode=0,
+         divide=False, outputs=("position",), precision="refined", bounds=False, morph_targets=0,
+         morph_flags=0, morph_weights=b"", morph_streams=b"", isa="auto", frame_mode=0,
          vertices=64, streams=None, run="whole", run_high=0, raw_fill=False, tail=b"",
          scene_bytes=None):
     b = bytearray()
@@ -60,6 +62,9 @@ def seed(influences=0, weights="explicit", index="u8", bones=0, bone_matrix=Fals
         b.append(sum(OUT[o] for o in outputs) - 1)
         b.append(PRECISION[precision])
         b.append(1 if bounds else 0)
+        b.append(morph_targets)
+        if morph_targets:
+            b.append(morph_flags)
         bones_in_frame = bones
     b.append(ISA[isa])
     b.append(frame_mode)
@@ -69,12 +74,15 @@ def seed(influences=0, weights="explicit", index="u8", bones=0, bone_matrix=Fals
     b += nice_matrix(1.0, 0.0, 0.0, 1.5)  # view: the mesh in front of the camera
     b += IDENTITY  # projection
     b += nice_matrix(0.25, 0.5, 0.5, 0.0)  # texture
+    b += morph_weights  # one byte per morph target: (b - 100) / 50
     if isinstance(vertices, bytes):
         b += vertices
     else:
         b.append(0)
         b += struct.pack("<H", vertices)
-    b += bytes(streams if streams is not None else [0] * STREAMS)
+    b += bytes(streams + [0] * 3 if streams is not None else [0] * STREAMS)
+    b.append(0)  # out.memory: cached
+    b += morph_streams  # per target its streams, then the target count byte
     b.append(RUN[run] + 7 * run_high)
     b.append(1 if raw_fill else 0)
     b += tail if tail else bytes(range(0, 256, 3))
@@ -118,13 +126,35 @@ SEEDS = {
     "second_setframe_short": seed(influences=4, bones=6, frame_mode=240, vertices=24),
     "no_setframe": seed(influences=1, bones=2, frame_mode=224, vertices=24),
     "influences_out_of_range": seed(influences=250, bones=4, vertices=8),
-    "unknown_isa": seed(vertices=8)[:15] + bytes([250]) + seed(vertices=8)[16:],  # 15 scene bytes
+    "unknown_isa": seed(vertices=8)[:16] + bytes([250]) + seed(vertices=8)[17:],  # 16 scene bytes
     "bounds_clip_only_split": seed(influences=2, bones=5, bounds=True, outputs=("clip",),
                                    vertices=70, run="split", run_high=3),
     "bounds_sphere_range": seed(bounds=True, texgen="sphere", outputs=("position", "texcoord"),
                                  vertices=45, run="range",
                                  tail=struct.pack("<II", 3, 40) + bytes(range(5, 250, 3))),
     "unknown_bounds": seed(vertices=8)[:14] + bytes([250]) + seed(vertices=8)[15:],
+    # Morph targets (flags: 1 sparse, 2 no positions, 4 normals, 8 renormalize). Per target one
+    # mode byte (sparse, even: a valid list of every (1 + mode / 2 % 4)-th vertex; otherwise
+    # the index is placed like any stream, one more byte), then six delta placements.
+    "morph_dense_pn_split": seed(
+        influences=2, bones=4, outputs=("position", "normal"), morph_targets=3, morph_flags=4,
+        morph_weights=bytes([125, 100, 60]), morph_streams=bytes([0] * 24 + [0]), vertices=70,
+        run="split", run_high=2),
+    "morph_sparse_renormalize_deterministic": seed(
+        influences=4, bones=8, texgen="reflection", outputs=("position", "normal", "texcoord"),
+        precision="deterministic", morph_targets=2, morph_flags=1 | 4 | 8,
+        morph_weights=bytes([150, 75]), morph_streams=bytes([2] + [0] * 6 + [4] + [0] * 6 + [0]),
+        vertices=53, run="scalar_agreement"),
+    "morph_sparse_range": seed(
+        outputs=("position",), morph_targets=4, morph_flags=1, morph_weights=bytes([110, 90, 100, 140]),
+        morph_streams=bytes(([0] + [0] * 6) * 4 + [0]), vertices=90, run="range",
+        tail=struct.pack("<II", 17, 60) + bytes(range(5, 250, 3))),
+    "morph_unsorted_indices": seed(
+        outputs=("position",), morph_targets=1, morph_flags=1, morph_weights=bytes([120]),
+        morph_streams=bytes([1] + [0] * 7 + [0]), vertices=30),
+    "morph_nan_weight": seed(
+        outputs=("position",), morph_targets=1, morph_weights=bytes([255]) + struct.pack("<f", float("nan")),
+        morph_streams=bytes([0] * 8 + [0]), vertices=30),
     "raw_matrices_raw_fill": seed(influences=2, bones=3, texgen="sphere",
                                   outputs=("normal", "texcoord"), vertices=64, raw_fill=True,
                                   tail=struct.pack("<8f", float("nan"), float("inf"), 1e-40,
