@@ -452,6 +452,117 @@ VERTEXPIPE_INSTANTIATE_ISA_PRECISION(Transforms);
 // The caller's floating-point control state.
 
 #if VERTEXPIPE_TEST_HAVE_MXCSR
+// Morph targets (semantics.md section 2a) against the double reference. The kernels sum in
+// float from P, target by target; the bound is the one of recursive summation: per component,
+// |got - reference| <= (K + 1) 2^-23 (|P| + sum_k |w_k d_k|), whatever cancellation leaves.
+struct MorphCase {
+  std::vector<Vertex> vertices;
+  std::vector<std::vector<glm::vec3>> position_deltas, normal_deltas;  // [target][vertex]
+  std::vector<float> weights;
+};
+
+// Runs `scene` (dense targets) on `isa` and checks every vertex against the reference.
+void expectMorphMatchesReference(const SceneDesc& scene, const MorphCase& c, Isa isa,
+                                 GuardedOutputs* out) {
+  const meshdata::MeshData mesh = meshOf(c.vertices);
+  const size_t n = mesh.vertexCount(), targets = c.weights.size();
+  std::vector<std::vector<float>> deltas(targets, std::vector<float>(6 * n));
+  std::vector<MorphTarget> streams(targets);
+  for (size_t k = 0; k < targets; ++k) {
+    for (int a = 0; a < 3; ++a) {
+      for (size_t v = 0; v < n; ++v) {
+        deltas[k][a * n + v] = c.position_deltas[k][v][a];
+        deltas[k][(3 + a) * n + v] = c.normal_deltas[k][v][a];
+      }
+      streams[k].position[a] = {deltas[k].data() + a * n, n};
+      if (scene.morph.normals) streams[k].normal[a] = {deltas[k].data() + (3 + a) * n, n};
+    }
+  }
+  InputStreams in = mesh.streams(scene);
+  in.morph_targets = streams.data();
+  in.morph_target_count = targets;
+  FrameConstants frame;
+  frame.morph_weights = c.weights.data();
+  frame.morph_weight_count = targets;
+  PlanOptions options;
+  options.isa = isa;
+  Plan plan;
+  ASSERT_TRUE(Plan::create(scene, options, &plan).ok());
+  ASSERT_TRUE(plan.setFrame(frame).ok());
+  out->allocate(scene, n);
+  const Status s = plan.run(in, out->streams(), n);
+  ASSERT_TRUE(s.ok()) << s.field << ": " << s.message;
+  EXPECT_TRUE(out->guardsIntact());
+
+  reference::OutputBuffers<double> ref;
+  ref.allocate(scene, n);
+  reference::run<double>(scene, reference::prepareFrame<double>(scene, frame), in, 0, n,
+                         ref.arrays());
+  const double u = std::ldexp(1.0, -23) * static_cast<double>(targets + 1);
+  for (size_t v = 0; v < n; ++v) {
+    for (int a = 0; a < 3; ++a) {
+      double magnitude = std::fabs(c.vertices[v].position[a]);
+      for (size_t k = 0; k < targets; ++k) {
+        magnitude += std::fabs(double{c.weights[k]} * c.position_deltas[k][v][a]);
+      }
+      EXPECT_LE(std::fabs(out->position[a][v] - ref.position[a][v]), u * magnitude)
+          << "position " << a << " of vertex " << v;
+    }
+    if (!scene.morph.normals) continue;
+    const glm::dvec3 rn(ref.normal[0][v], ref.normal[1][v], ref.normal[2][v]);
+    if (glm::length(rn) == 0.0) {
+      expectZero(out->normalAt(v), "zero morphed normal");
+    } else if (scene.morph.renormalize || scene.normalize) {
+      EXPECT_LE(angleBetween(glm::dvec3(out->normalAt(v)), rn), kDirectionBound)
+          << "normal of vertex " << v;
+    }
+  }
+}
+
+TEST_P(Transforms, MorphTargetsAgainstTheDoubleReference) {
+  SceneDesc scene = normalScene(precision());
+  scene.normalize = false;  // what reaches the output is the morph's (renormalized) normal
+  scene.morph.normals = true;
+  scene.morph.renormalize = true;
+  // 64 targets, every weight non-zero, mixed signs and magnitudes 1e-3..1e3.
+  MorphCase many;
+  for (int v = 0; v < 37; ++v) {
+    many.vertices.push_back({glm::vec3(0.5f * v - 9.0f, 1.0f, -2.0f), glm::vec3(0, 0, -1)});
+  }
+  for (uint32_t k = 0; k < kMaxMorphTargets; ++k) {
+    const float w = std::ldexp(k % 2 == 0 ? 1.0f : -1.0f, static_cast<int>(k % 21) - 10);
+    many.weights.push_back(w);
+    std::vector<glm::vec3> dp, dn;
+    for (int v = 0; v < 37; ++v) {
+      dp.push_back(glm::vec3(0.01f * (v - 18), 0.3f / (k + 1), std::sin(float(k + v))) / w);
+      dn.push_back(glm::vec3(0.001f * k, -0.002f * v, 0.0f));
+    }
+    many.position_deltas.push_back(dp);
+    many.normal_deltas.push_back(dn);
+  }
+  scene.morph.targets = kMaxMorphTargets;
+  GuardedOutputs out;
+  expectMorphMatchesReference(scene, many, isa(), &out);
+
+  // Exact cancellation: P = (1, 2, 3) + 1 * (-1, -2, -3) = 0, N = (0, 0, -1) + 1 * (0, 0, 1) = 0
+  // (renormalized: stays zero); then a morphed normal of length 1e-30, renormalized to unit in
+  // every mode (the renormalization is exact: prescaled, and 1e-30 is no denormal).
+  MorphCase cancel;
+  cancel.vertices = {{glm::vec3(1, 2, 3), glm::vec3(0, 0, -1)},
+                     {glm::vec3(1, 2, 3), glm::vec3(0, 0, -1)}};
+  cancel.weights = {1.0f};
+  cancel.position_deltas = {{glm::vec3(-1, -2, -3), glm::vec3(0)}};
+  cancel.normal_deltas = {{glm::vec3(0, 0, 1), glm::vec3(6e-31f, 0.0f, 1.0f - 8e-31f)}};
+  scene.morph.targets = 1;
+  GuardedOutputs cancelled;
+  expectMorphMatchesReference(scene, cancel, isa(), &cancelled);
+  expectZero(cancelled.positionAt(0), "cancelled position");
+  expectZero(cancelled.normalAt(0), "cancelled normal");
+  // (6e-31, 0, -8e-31) in float: the -1 + (1 - 8e-31) rounds to 0 in float, so the morphed
+  // normal is (6e-31, 0, 0) and renormalizes to (1, 0, 0).
+  EXPECT_EQ(cancelled.normalAt(1), glm::vec3(1, 0, 0));
+}
+
 using CallerMxcsr = IsaPrecisionTest;
 
 TEST_P(CallerMxcsr, ModeStateIsSetAndTheCallersRestored) {
