@@ -17,6 +17,7 @@
 #include "cases.h"
 #include "engine.h"
 #include "meshdata.h"
+#include "morph.h"
 #include "report.h"
 #include "sections.h"
 #include "vertexpipe/spheremap.h"
@@ -42,6 +43,7 @@ struct Options {
   std::vector<size_t> sizes;  // empty: chosen from the cache sizes
   std::vector<size_t> placement_sizes = {100'000, 4'000'000};
   std::vector<size_t> engine_sizes = EngineOptions().sizes;
+  std::vector<size_t> morph_sizes = MorphOptions().sizes;
   bool full = false;
   std::vector<std::string> isas, precisions, sections, scenes;
   size_t threads = 0;  // 0: every online CPU
@@ -356,6 +358,21 @@ void engineSection(Run& run) {
   }
 }
 
+// --- Morph targets before skinning: fused against a separate scalar pass ---------------------
+
+void morphSection(Run& run) {
+  MorphOptions morph;
+  morph.sizes = run.options.morph_sizes;
+  morph.bones = run.options.bones;
+  morph.influences = run.options.influences;
+  morph.isa = run.bestIsa();
+  morph.budget = run.options.budget;
+  for (CaseResult& r : runMorphSection(run.context, morph)) {
+    run.results.push_back(std::move(r));
+    if (run.progress) run.progress->step("morph: " + run.results.back().spec.label);
+  }
+}
+
 // --- Command line --------------------------------------------------------------------------
 
 template <class T, class Parse>
@@ -407,6 +424,11 @@ int benchMain(int argc, char** argv) {
       ->capture_default_str()
       ->delimiter(',')
       ->check(CLI::Range(size_t{1}, size_t{1} << 32));
+  app.add_option("--morph-sizes", o.morph_sizes,
+                 "vertex counts of the morph section (8 dense targets before skinning)")
+      ->capture_default_str()
+      ->delimiter(',')
+      ->check(CLI::Range(size_t{1}, size_t{1} << 32));
   app.add_option("--isa", o.isas,
                  "ISAs to measure: scalar,sse4.1,avx2,avx512 (default: all "
                  "this CPU runs)")
@@ -415,7 +437,7 @@ int benchMain(int argc, char** argv) {
                  "precision modes: fast,refined,exact,deterministic (default: all)")
       ->delimiter(',');
   app.add_option("--sections", o.sections,
-                 "tables to run: main,stages,sizes,threads,placement,engine (default: all)")
+                 "tables to run: main,stages,sizes,threads,placement,engine,morph (default: all)")
       ->delimiter(',')
       ->check(CLI::IsMember({"main", "stages", "sizes", "threads", "placement", "engine"}));
   app.add_option("--threads", o.threads,
@@ -460,7 +482,7 @@ int benchMain(int argc, char** argv) {
   Run run;
   run.options = o;
   if (run.options.sections.empty())
-    run.options.sections = {"main", "stages", "sizes", "threads", "placement", "engine"};
+    run.options.sections = {"main", "stages", "sizes", "threads", "placement", "engine", "morph"};
   // ISAs and precisions.
   std::vector<Isa> requested;
   if (!parseList(o.isas, "ISA", parseIsa, &requested)) return 2;
@@ -537,6 +559,7 @@ int benchMain(int argc, char** argv) {
   if (run.wants("threads")) total += thread_sizes.size() * run.options.threads;
   if (run.wants("placement")) total += o.placement_sizes.size() * 2 * run.isas.size() * 2;
   if (run.wants("engine")) total += o.engine_sizes.size() * 5;
+  if (run.wants("morph")) total += o.morph_sizes.size() * 3;
   run.progress = std::make_unique<Progress>(total);
 
   const double start = steadySeconds();
@@ -554,6 +577,7 @@ int benchMain(int argc, char** argv) {
   largest.reset();
   if (run.wants("placement")) placementTable(run);
   if (run.wants("engine")) engineSection(run);
+  if (run.wants("morph")) morphSection(run);
   run.progress->finish();
 
   // Files, then the verdict.

@@ -709,15 +709,10 @@ bool wholeLineLayout(const OutputStreams& out, char** vertex, size_t* stride) {
 
 namespace {
 
-void runBlocks(const Pipeline& p, const kernels::FrameData& frame, const Binding& binding,
-               size_t first, size_t count, float* box) {
+// The block loop; `morph` is the run's morph targets, or null without a morph stage.
+void runBlocksWith(const Pipeline& p, const kernels::FrameData& frame, const Binding& binding,
+                   size_t first, size_t count, float* box, MorphRun* morph) {
   BlockScratch scratch;
-  MorphRun morph_run;
-  MorphRun* morph = nullptr;
-  if (morphs(p, frame)) {
-    morph = &morph_run;
-    beginMorph(p, frame, binding.in, first, morph);
-  }
   if (anyStrided(binding)) {
     runStrided(p, frame, binding, first, count, scratch, box, morph);
     return;
@@ -738,6 +733,24 @@ void runBlocks(const Pipeline& p, const kernels::FrameData& frame, const Binding
   }
   if (full < count) {
     runTail(p, frame, binding.in, binding.out, first + full, count - full, scratch, box, morph);
+  }
+}
+
+// A frame of its own for the morph state (about 18 KiB), so that a run without morph targets
+// does not have it on its stack.
+[[gnu::noinline]] void runMorphed(const Pipeline& p, const kernels::FrameData& frame,
+                                  const Binding& binding, size_t first, size_t count, float* box) {
+  MorphRun morph;
+  beginMorph(p, frame, binding.in, first, &morph);
+  runBlocksWith(p, frame, binding, first, count, box, &morph);
+}
+
+void runBlocks(const Pipeline& p, const kernels::FrameData& frame, const Binding& binding,
+               size_t first, size_t count, float* box) {
+  if (morphs(p, frame)) {
+    runMorphed(p, frame, binding, first, count, box);
+  } else {
+    runBlocksWith(p, frame, binding, first, count, box, nullptr);
   }
 }
 

@@ -492,8 +492,9 @@ class VERTEXPIPE_API Plan {
   // mix of poses and disjoint output ranges. Saves the caller's MXCSR, sets the mode's FTZ/DAZ
   // (with round-to-nearest and every exception masked, so the caller's rounding mode or traps
   // never change a result) and restores it, sticky flags included, before returning. Uses up to
-  // about 44 KiB of stack (the blocks the stages pass between them, kept in L1): fibers of a job
-  // system that call run() need stacks of 64 KiB or more.
+  // about 44 KiB of stack (the blocks the stages pass between them, kept in L1), about 62 KiB
+  // with morph targets: fibers of a job system that call run() need stacks of 64 KiB or more
+  // (96 KiB for scenes with morph targets).
   Status run(const Pose& pose, const Binding& binding, size_t first, size_t count) const;
 
   // run() of a scene with bounds (SceneDesc::bounds != kNone): also writes the box of the range's
