@@ -439,7 +439,8 @@ int benchMain(int argc, char** argv) {
   app.add_option("--sections", o.sections,
                  "tables to run: main,stages,sizes,threads,placement,engine,morph (default: all)")
       ->delimiter(',')
-      ->check(CLI::IsMember({"main", "stages", "sizes", "threads", "placement", "engine"}));
+      ->check(
+          CLI::IsMember({"main", "stages", "sizes", "threads", "placement", "engine", "morph"}));
   app.add_option("--threads", o.threads,
                  "thread table from 1 to T threads (default: every online CPU)")
       ->check(CLI::Range(size_t{1}, size_t{256}));

@@ -86,22 +86,26 @@ std::vector<CaseResult> runMorphSection(const Context& context, const MorphOptio
     scene.morph.targets = o.targets;
     scene.morph.normals = true;
 
-    // Deltas: small, every target moving every vertex; weights all non-zero.
+    // Deltas: small, every target moving every vertex; weights all non-zero. One block holds
+    // every stream, one after the other with a cache line between them, as a loader that
+    // allocates a target's streams together stores them: streams that all start at the same
+    // offset within a page (one allocation each, page-aligned) would share a few L1 sets.
     meshdata::Rng rng(0x6d6f7270);
-    std::vector<std::vector<float>> delta(size_t{o.targets} * 6, std::vector<float>(n));
-    for (auto& d : delta) {
-      for (float& x : d) x = rng.uniform(-0.05f, 0.05f);
-    }
+    const size_t streams = size_t{o.targets} * 6, pitch = n + 16;
+    std::vector<float> storage(streams * pitch);
+    for (float& x : storage) x = rng.uniform(-0.05f, 0.05f);
+    std::vector<float*> delta(streams);
+    for (size_t i = 0; i < streams; ++i) delta[i] = storage.data() + i * pitch;
     std::vector<float> weights;
     for (uint32_t k = 0; k < o.targets; ++k) weights.push_back(0.1f + 0.8f * rng.uniform());
     std::vector<MorphTarget> targets(o.targets);
     std::vector<const float*> delta_pointers;
     for (uint32_t k = 0; k < o.targets; ++k) {
       for (int c = 0; c < 3; ++c) {
-        targets[k].position[c] = {delta[k * 6 + c].data(), n};
-        targets[k].normal[c] = {delta[k * 6 + 3 + c].data(), n};
+        targets[k].position[c] = {delta[k * 6 + c], n};
+        targets[k].normal[c] = {delta[k * 6 + 3 + c], n};
       }
-      for (int c = 0; c < 6; ++c) delta_pointers.push_back(delta[k * 6 + c].data());
+      for (int c = 0; c < 6; ++c) delta_pointers.push_back(delta[k * 6 + c]);
     }
     FrameConstants frame = w.frame();
     FrameConstants morph_frame = frame;

@@ -605,18 +605,19 @@ class Case {
                                 "accepted indices are strictly increasing");
         }
       }
-      auto mark = [&](const auto& stream) {
+      // The elements a run reads: the index list, and the first `entries` deltas.
+      auto mark = [&](const auto& stream, size_t elements) {
         if (stream.data == nullptr) return;
         const size_t begin = arena_.offsetOf(stream.data);
-        const size_t end = std::min(kArenaBytes, begin + stream.size * sizeof(*stream.data));
+        const size_t end = std::min(kArenaBytes, begin + elements * sizeof(*stream.data));
         if (begin < end) std::memset(morph_bytes.data() + begin, 1, end - begin);
       };
-      mark(t.index);
+      mark(t.index, t.index.size);
       for (int c = 0; c < 3; ++c) {
         for (const Stream<const float>* d : {&t.position[c], &t.normal[c]}) {
           VERTEXPIPE_FUZZ_CHECK(d->data == nullptr ? d->size == 0 : d->size >= entries,
                                 "accepted morph deltas are empty or long enough");
-          mark(*d);
+          mark(*d, std::min(d->size, entries));
         }
       }
     }
