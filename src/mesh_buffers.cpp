@@ -24,7 +24,7 @@ static_assert(kStreamPageBytes % kStreamAlignmentBytes == 0 &&
               "the stagger keeps every stream aligned");
 
 // Every stream of InputStreams and OutputStreams, at most.
-constexpr size_t kMaxStreams = 3 + 3 + 2 + 4 + 4 + 4 + 3 + 4 + 3 + 4;
+constexpr size_t kMaxStreams = 3 + 3 + 2 + 4 + 4 + 4 + 4 + 3 + 4 + 3 + 4 + 4 + 3;
 
 // Calls f(stream) for every stream `need` marks, inputs then outputs, each group in the order
 // of its struct: the order that numbers the streams for the stagger.
@@ -41,10 +41,13 @@ void forEachNeeded(const StreamSet& need, WritableInputStreams& in, OutputStream
   group(in.bone_index_u8, need.in.bone_index_u8, 4);
   group(in.bone_index_u16, need.in.bone_index_u16, 4);
   group(in.weight, need.in.weight, 4);
+  group(in.tangent, need.in.tangent, 4);
   group(out.position, need.out.position, 3);
   group(out.clip, need.out.clip, 4);
   group(out.normal, need.out.normal, 3);
   group(out.texcoord, need.out.texcoord, 4);
+  group(out.tangent, need.out.tangent, 4);
+  group(out.bitangent, need.out.bitangent, 3);
 }
 
 // Byte offsets of the streams in the block, and the block's size (a whole number of pages).
@@ -192,6 +195,7 @@ Status MeshBuffers::copyInputs(const InputStreams& source) {
   copy(in_.bone_index_u8, source.bone_index_u8, 4);
   copy(in_.bone_index_u16, source.bone_index_u16, 4);
   copy(in_.weight, source.weight, 4);
+  copy(in_.tangent, source.tangent, 4);
   return Status{};
 }
 
@@ -206,6 +210,7 @@ InputStreams readOnly(const WritableInputStreams& streams) {
   view(streams.bone_index_u8, r.bone_index_u8, 4);
   view(streams.bone_index_u16, r.bone_index_u16, 4);
   view(streams.weight, r.weight, 4);
+  view(streams.tangent, r.tangent, 4);
   return r;
 }
 

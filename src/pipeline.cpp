@@ -23,8 +23,14 @@ StageKey stageKey(const SceneDesc& scene) {
   key.influences = scene.influences;
   const bool reflects = scene.texgen == TexGen::kReflection || scene.texgen == TexGen::kSphereMap;
   const bool local = scene.viewer == Viewer::kLocal;
+  key.tangent = (scene.outputs & (kOutputTangent | kOutputBitangent)) != 0;
+  key.orthogonalize_tangent = key.tangent && scene.orthogonalize_tangent;
+  key.normalize_tangent = key.tangent && scene.normalize_tangent;
+  key.bitangent = (scene.outputs & kOutputBitangent) != 0;
+  key.tangent_stage = key.orthogonalize_tangent || key.normalize_tangent || key.bitangent;
   const bool normals = (scene.outputs & kOutputNormal) != 0 || reflects ||
-                       scene.texgen == TexGen::kCameraSpaceNormal;
+                       scene.texgen == TexGen::kCameraSpaceNormal || key.orthogonalize_tangent ||
+                       key.bitangent;
   if (normals) {
     key.normal_source = scene.normal_matrix == NormalMatrixMode::kBoneMatrix
                             ? NormalSource::kBoneMatrix
@@ -35,7 +41,7 @@ StageKey stageKey(const SceneDesc& scene) {
   key.bounds = scene.bounds == BoundsSpace::kCamera;
   key.position_needed = (scene.outputs & kOutputPosition) != 0 || key.clip ||
                         scene.texgen == TexGen::kCameraSpacePosition || (reflects && local) ||
-                        key.bounds;
+                        key.bounds || key.tangent;
   switch (scene.texgen) {
     case TexGen::kNone:
       key.texgen = TexGenStage::kNone;
@@ -57,7 +63,8 @@ StageKey stageKey(const SceneDesc& scene) {
       break;
   }
   key.shading = key.normalize || key.clip || key.texgen != TexGenStage::kNone;
-  const bool root = kernels::shadingTakesRoot(key.texgen, key.normalize);
+  const bool root = kernels::shadingTakesRoot(key.texgen, key.normalize) ||
+                    kernels::tangentTakesRoot(key.normalize_tangent);
   const auto requested = static_cast<PrecisionStage>(scene.precision);
   key.precision =
       root || requested == PrecisionStage::kDeterministic ? requested : PrecisionStage::kExact;
@@ -81,6 +88,10 @@ Pipeline makePipeline(const kernels::StageTable& table, const StageKey& key,
     p.shading = table.shading[static_cast<int>(key.texgen)][key.normalize ? 1 : 0][precision];
   }
   if (key.bounds) p.bounds = table.bounds;
+  if (key.tangent_stage) {
+    p.tangent =
+        table.tangent[key.orthogonalize_tangent ? 1 : 0][key.normalize_tangent ? 1 : 0][precision];
+  }
   p.texcoord_count = scene.texcoord_count;
   if (scene.influences > 0) {
     if (scene.index_type == IndexType::kU16) p.flags |= kernels::kFlagIndexU16;
@@ -88,7 +99,12 @@ Pipeline makePipeline(const kernels::StageTable& table, const StageKey& key,
   }
   if (scene.handedness == Handedness::kRight) p.flags |= kernels::kFlagRightHanded;
   if (scene.projected && scene.divide_per_vertex) p.flags |= kernels::kFlagDividePerVertex;
-  if ((scene.outputs & kOutputNormal) != 0) p.flags |= kernels::kFlagWriteNormal;
+  if ((scene.outputs & kOutputNormal) != 0 || key.orthogonalize_tangent || key.bitangent) {
+    p.flags |= kernels::kFlagWriteNormal;
+  }
+  if (key.tangent && scene.tangent_sign == TangentSign::kFlipWhenMirrored) {
+    p.flags |= kernels::kFlagFlipMirrored;
+  }
   for (int c = 0; c < kernels::kMaxGroupComponents; ++c) {
     p.unpack[c] = table.unpack[c];
     p.pack[c] = table.pack[c];
@@ -102,6 +118,9 @@ namespace {
 struct BlockScratch {
   alignas(64) float camera_position[3][kBlockVertices];
   alignas(64) float camera_normal[3][kBlockVertices];
+  // T_c and w of a scene without a tangent output (the bitangent's) or with a strided one: those
+  // run in strided-sized blocks, which keeps this 8 KiB smaller on the stack.
+  alignas(64) float camera_tangent[4][kStridedBlockVertices];
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -111,9 +130,9 @@ constexpr size_t kSB = kStridedBlockVertices;
 
 // Packed copies of a block's strided streams, and the outputs waiting to be packed.
 struct StridedScratch {
-  alignas(64) float position[3][kSB], normal[3][kSB], texcoord[2][kSB];
+  alignas(64) float position[3][kSB], normal[3][kSB], texcoord[2][kSB], tangent[4][kSB];
   alignas(64) float weight[kernels::kMaxInfluences][kSB];
-  alignas(64) float out_clip[4][kSB], out_texcoord[4][kSB];
+  alignas(64) float out_clip[4][kSB], out_texcoord[4][kSB], out_bitangent[3][kSB];
   alignas(64) uint16_t index_u16[kernels::kMaxInfluences][kSB];
   alignas(64) uint8_t index_u8[kernels::kMaxInfluences][kSB];
 };
@@ -137,7 +156,7 @@ struct IndexGroup {
 };
 
 // At most one group per float stream: the input and output float streams of Input/OutputStreams.
-constexpr int kMaxGroups = 3 + 3 + 2 + 4 + 3 + 4 + 3 + 4;
+constexpr int kMaxGroups = 3 + 3 + 2 + 4 + 4 + 3 + 4 + 3 + 4 + 4 + 3;
 
 struct StridedLayout {
   FloatGroup inputs[kMaxGroups];
@@ -233,12 +252,13 @@ bool anyStrided(const Binding& b) {
     for (const auto& s : streams) strided |= s.data != nullptr && !packed(s);
   };
   check(b.in.position), check(b.in.normal), check(b.in.texcoord), check(b.in.bone_index_u8);
-  check(b.in.bone_index_u16), check(b.in.weight);
+  check(b.in.bone_index_u16), check(b.in.weight), check(b.in.tangent);
   check(b.out.position), check(b.out.clip), check(b.out.normal), check(b.out.texcoord);
+  check(b.out.tangent), check(b.out.bitangent);
   return strided;
 }
 
-// The layout of a binding with at least one strided stream. P_c and N_c go to the block
+// The layout of a binding with at least one strided stream. P_c, N_c and T_c go to the block
 // scratch when their outputs are strided (the stages write them there anyway).
 void stridedLayout(const Binding& b, StridedScratch& s, BlockScratch& blocks,
                    StridedLayout* layout) {
@@ -250,6 +270,7 @@ void stridedLayout(const Binding& b, StridedScratch& s, BlockScratch& blocks,
   collectStrided(b.in.normal, 3, s.normal, layout->in.normal, list, &count);
   collectStrided(b.in.texcoord, 2, s.texcoord, layout->in.texcoord, list, &count);
   collectStrided(b.in.weight, 4, s.weight, layout->in.weight, list, &count);
+  collectStrided(b.in.tangent, 4, s.tangent, layout->in.tangent, list, &count);
   formGroups(list, count, layout->inputs, &layout->input_groups, true);
   groupIndices(b.in.bone_index_u8, s.index_u8, layout->in.bone_index_u8, layout);
   groupIndices(b.in.bone_index_u16, s.index_u16, layout->in.bone_index_u16, layout);
@@ -258,6 +279,8 @@ void stridedLayout(const Binding& b, StridedScratch& s, BlockScratch& blocks,
   collectStrided(b.out.clip, 4, s.out_clip, layout->out.clip, list, &count);
   collectStrided(b.out.normal, 3, blocks.camera_normal, layout->out.normal, list, &count);
   collectStrided(b.out.texcoord, 4, s.out_texcoord, layout->out.texcoord, list, &count);
+  collectStrided(b.out.tangent, 4, blocks.camera_tangent, layout->out.tangent, list, &count);
+  collectStrided(b.out.bitangent, 3, s.out_bitangent, layout->out.bitangent, list, &count);
   formGroups(list, count, layout->outputs, &layout->output_groups, false);
 }
 
@@ -269,10 +292,11 @@ void stridedLayout(const Binding& b, StridedScratch& s, BlockScratch& blocks,
 constexpr size_t kLine = 64;
 
 struct WholeLineWriter {
-  alignas(64) char staging[kLine + kSB * 64];  // a vertex of whole-line outputs is <= 56 bytes
-  char* dest = nullptr;                        // destination of staging[offset]
-  size_t offset = 0;                           // where the bytes not yet written start (< kLine)
-  size_t filled = 0;                           // bytes staged past `offset`
+  // A vertex of whole-line outputs tiles its stride: at most every output float, 84 bytes.
+  alignas(64) char staging[kLine + kSB * 4 * (3 + 4 + 3 + 4 + 4 + 3)];
+  char* dest = nullptr;  // destination of staging[offset]
+  size_t offset = 0;     // where the bytes not yet written start (< kLine)
+  size_t filled = 0;     // bytes staged past `offset`
 
   void begin(char* destination) {
     dest = destination;
@@ -335,12 +359,19 @@ kernels::BlockArgs blockArgs(const Pipeline& p, const InputStreams& in, const Ou
   offsetInto(in.bone_index_u8, first, b.index_u8);
   offsetInto(in.bone_index_u16, first, b.index_u16);
   offsetInto(in.weight, first, b.weight);
+  offsetInto(in.tangent, first, b.tangent);
   offsetInto(out.clip, first, b.out_clip);
   offsetInto(out.texcoord, first, b.out_texcoord);
+  offsetInto(out.bitangent, first, b.out_bitangent);
   float* out_position[3];
   float* out_normal[3];
+  float* out_tangent[4];
   offsetInto(out.position, first, out_position);
   offsetInto(out.normal, first, out_normal);
+  offsetInto(out.tangent, first, out_tangent);
+  for (int c = 0; c < 4 && p.key.tangent; ++c) {
+    b.camera_tangent[c] = out_tangent[c] != nullptr ? out_tangent[c] : scratch.camera_tangent[c];
+  }
   for (int c = 0; c < 3; ++c) {
     if (p.key.position_needed) {
       b.camera_position[c] =
@@ -363,6 +394,7 @@ void runStages(const Pipeline& p, const kernels::FrameData& frame, const kernels
                size_t valid) {
   if (p.transform != nullptr) p.transform(frame, b);
   if (p.shading != nullptr) p.shading(frame, b);
+  if (p.tangent != nullptr) p.tangent(frame, b);
   if (p.bounds != nullptr) {
     for (int c = 0; c < 3; ++c) {
       float* position = b.camera_position[c];
@@ -390,11 +422,12 @@ void runTail(const Pipeline& p, const kernels::FrameData& frame, const InputStre
              float* box) {
   struct TailScratch {
     float position[3][kMaxWidth], normal[3][kMaxWidth], texcoord[2][kMaxWidth];
+    float tangent[4][kMaxWidth];
     float weight[kernels::kMaxInfluences][kMaxWidth];
     uint8_t index_u8[kernels::kMaxInfluences][kMaxWidth];
     uint16_t index_u16[kernels::kMaxInfluences][kMaxWidth];
     float out_position[3][kMaxWidth], out_clip[4][kMaxWidth], out_normal[3][kMaxWidth];
-    float out_texcoord[4][kMaxWidth];
+    float out_texcoord[4][kMaxWidth], out_tangent[4][kMaxWidth], out_bitangent[3][kMaxWidth];
   } tail{};
   InputStreams padded_in;
   OutputStreams padded_out;
@@ -410,6 +443,7 @@ void runTail(const Pipeline& p, const kernels::FrameData& frame, const InputStre
   copyIn(in.position, padded_in.position, tail.position, 3);
   copyIn(in.normal, padded_in.normal, tail.normal, 3);
   copyIn(in.texcoord, padded_in.texcoord, tail.texcoord, 2);
+  copyIn(in.tangent, padded_in.tangent, tail.tangent, 4);
   copyIn(in.weight, padded_in.weight, tail.weight, kernels::kMaxInfluences);
   copyIn(in.bone_index_u8, padded_in.bone_index_u8, tail.index_u8, kernels::kMaxInfluences);
   copyIn(in.bone_index_u16, padded_in.bone_index_u16, tail.index_u16, kernels::kMaxInfluences);
@@ -423,6 +457,8 @@ void runTail(const Pipeline& p, const kernels::FrameData& frame, const InputStre
   redirect(out.clip, padded_out.clip, tail.out_clip, 4);
   redirect(out.normal, padded_out.normal, tail.out_normal, 3);
   redirect(out.texcoord, padded_out.texcoord, tail.out_texcoord, 4);
+  redirect(out.tangent, padded_out.tangent, tail.out_tangent, 4);
+  redirect(out.bitangent, padded_out.bitangent, tail.out_bitangent, 3);
   runStages(p, frame,
             blockArgs(p, padded_in, padded_out, scratch, 0, static_cast<size_t>(p.width), box),
             valid);
@@ -438,6 +474,8 @@ void runTail(const Pipeline& p, const kernels::FrameData& frame, const InputStre
   copyOut(out.clip, tail.out_clip, 4);
   copyOut(out.normal, tail.out_normal, 3);
   copyOut(out.texcoord, tail.out_texcoord, 4);
+  copyOut(out.tangent, tail.out_tangent, 4);
+  copyOut(out.bitangent, tail.out_bitangent, 3);
 }
 
 // Indices of kCount influences side by side: one load of the group per vertex, split in
@@ -513,11 +551,14 @@ void offsetPacked(const Binding& b, size_t at, kernels::BlockArgs* args) {
   move(args->index_u8, b.in.bone_index_u8, kernels::kMaxInfluences);
   move(args->index_u16, b.in.bone_index_u16, kernels::kMaxInfluences);
   move(args->weight, b.in.weight, kernels::kMaxInfluences);
+  move(args->tangent, b.in.tangent, 4);
   move(args->out_clip, b.out.clip, 4);
   move(args->out_texcoord, b.out.texcoord, 4);
-  // P_c and N_c are the caller's packed outputs, or the block scratch (blockArgs()).
+  move(args->out_bitangent, b.out.bitangent, 3);
+  // P_c, N_c and T_c are the caller's packed outputs, or the block scratch (blockArgs()).
   move(args->camera_position, b.out.position, 3);
   move(args->camera_normal, b.out.normal, 3);
+  move(args->camera_tangent, b.out.tangent, 4);
 }
 
 void runStrided(const Pipeline& p, const kernels::FrameData& frame, const Binding& binding,
@@ -580,6 +621,7 @@ bool wholeLineLayout(const OutputStreams& out, char** vertex, size_t* stride) {
     }
   };
   visit(out.position, 3), visit(out.clip, 4), visit(out.normal, 3), visit(out.texcoord, 4);
+  visit(out.tangent, 4), visit(out.bitangent, 3);
   // bind() rejected overlapping outputs, so elements of `bytes` in total that all lie within
   // one stride of the lowest one tile it exactly when they add up to the stride.
   if (lowest == nullptr || !same_stride || bytes != common_stride) return false;
@@ -591,6 +633,7 @@ bool wholeLineLayout(const OutputStreams& out, char** vertex, size_t* stride) {
     }
   };
   inside(out.position, 3), inside(out.clip, 4), inside(out.normal, 3), inside(out.texcoord, 4);
+  inside(out.tangent, 4), inside(out.bitangent, 3);
   if (!within) return false;
   *vertex = lowest;
   *stride = common_stride;
@@ -610,8 +653,13 @@ void runBlocks(const Pipeline& p, const kernels::FrameData& frame, const Binding
   const size_t full = count - count % width;
   // A transform alone writes only output streams: it needs no blocks, and their setup would be
   // a fifth of the fastest paths' time. The bounds stage needs them: it reads P_c back from L1
-  // (and from the block scratch when P_c is not an output).
-  const size_t block = p.shading != nullptr || p.bounds != nullptr ? kBlockVertices : full;
+  // (and from the block scratch when P_c is not an output). T_c without a tangent output lives
+  // in the block scratch, sized for strided blocks.
+  const bool tangent_scratch = p.key.tangent && binding.out.tangent[0].data == nullptr;
+  const size_t block = tangent_scratch ? kSB
+                       : p.shading != nullptr || p.bounds != nullptr || p.tangent != nullptr
+                           ? kBlockVertices
+                           : full;
   for (size_t done = 0; done < full; done += block) {
     const size_t n = std::min(block, full - done);
     runStages(p, frame, blockArgs(p, binding.in, binding.out, scratch, first + done, n, box));

@@ -21,6 +21,13 @@ struct StageKey {
   kernels::TexGenStage texgen = kernels::TexGenStage::kNone;
   bool shading = false;  // anything after the transform: normalize, clip or a texgen
   bool bounds = false;   // the box of P_c (SceneDesc::bounds)
+  // The transform writes T_c and w: the scene outputs a tangent or a bitangent (P_c is then
+  // computed too, position_needed).
+  bool tangent = false;
+  bool orthogonalize_tangent = false;
+  bool normalize_tangent = false;
+  bool bitangent = false;
+  bool tangent_stage = false;  // anything after the transform's T_c: the three above
   // The scene's precision, or kExact where no stage takes a root or a divide and the mode
   // would change nothing but the name (kDeterministic stays: it turns fusing off).
   kernels::PrecisionStage precision = kernels::PrecisionStage::kExact;
@@ -35,6 +42,7 @@ struct Pipeline {
   kernels::StageFn transform = nullptr;
   kernels::StageFn shading = nullptr;
   kernels::StageFn bounds = nullptr;
+  kernels::StageFn tangent = nullptr;
   // The format stages of strided streams, by component count - 1 (always present).
   kernels::UnpackFn unpack[kernels::kMaxGroupComponents] = {};
   kernels::PackFn pack[kernels::kMaxGroupComponents] = {};

@@ -92,15 +92,20 @@ void describePlan(const SceneDesc& s, Isa isa, const StageKey& k, char* buffer, 
   }
   if ((s.outputs & kOutputClip) != 0) line.append(" clip");
   if (k.bounds) line.append(" bounds(camera)");
+  if (k.tangent) {
+    line.append(" tangent(%s%s%s)%s",
+                s.tangent_sign == TangentSign::kFlipWhenMirrored ? "flip-mirrored" : "copy-w",
+                k.orthogonalize_tangent ? ",orthogonalize" : "",
+                k.normalize_tangent ? ",normalize" : "", k.bitangent ? "+bitangent" : "");
+  }
   line.append(" out:");
   const char* separator = "";
   const struct {
     uint32_t bit;
     const char* name;
-  } kOutputs[] = {{kOutputPosition, "position"},
-                  {kOutputClip, "clip"},
-                  {kOutputNormal, "normal"},
-                  {kOutputTexcoord, "texcoord"}};
+  } kOutputs[] = {{kOutputPosition, "position"}, {kOutputClip, "clip"},
+                  {kOutputNormal, "normal"},     {kOutputTexcoord, "texcoord"},
+                  {kOutputTangent, "tangent"},   {kOutputBitangent, "bitangent"}};
   for (const auto& o : kOutputs) {
     if ((s.outputs & o.bit) != 0) {
       line.append("%s%s", separator, o.name);

@@ -9,7 +9,8 @@
 namespace vertexpipe::detail {
 namespace {
 
-constexpr uint32_t kKnownOutputs = kOutputPosition | kOutputClip | kOutputNormal | kOutputTexcoord;
+constexpr uint32_t kKnownOutputs = kOutputPosition | kOutputClip | kOutputNormal | kOutputTexcoord |
+                                   kOutputTangent | kOutputBitangent;
 
 }  // namespace
 
@@ -93,6 +94,16 @@ Status validateScene(const SceneDesc& s) {
   if (static_cast<unsigned>(s.bounds) > static_cast<unsigned>(BoundsSpace::kCamera)) {
     return fail(ErrorCode::kInvalidScene, "scene.bounds", "unknown BoundsSpace",
                 static_cast<uint64_t>(s.bounds));
+  }
+  if (static_cast<unsigned>(s.tangent_sign) > static_cast<unsigned>(TangentSign::kCopy)) {
+    return fail(ErrorCode::kInvalidScene, "scene.tangent_sign", "unknown TangentSign",
+                static_cast<uint64_t>(s.tangent_sign));
+  }
+  // As with texgen: an orthogonalization whose result is never written is a forgotten output.
+  if (s.orthogonalize_tangent && (s.outputs & (kOutputTangent | kOutputBitangent)) == 0) {
+    return fail(ErrorCode::kInvalidScene, "scene.orthogonalize_tangent",
+                "orthogonalize_tangent is set but neither kOutputTangent nor kOutputBitangent is "
+                "requested");
   }
   return kOkStatus;
 }

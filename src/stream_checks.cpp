@@ -52,6 +52,15 @@ constexpr StreamName kOutNormal[3] = {VERTEXPIPE_STREAM_NAME("out.normal[0]"),
 constexpr StreamName kOutTexcoord[4] = {
     VERTEXPIPE_STREAM_NAME("out.texcoord[0]"), VERTEXPIPE_STREAM_NAME("out.texcoord[1]"),
     VERTEXPIPE_STREAM_NAME("out.texcoord[2]"), VERTEXPIPE_STREAM_NAME("out.texcoord[3]")};
+constexpr StreamName kInTangent[4] = {
+    VERTEXPIPE_STREAM_NAME("in.tangent[0]"), VERTEXPIPE_STREAM_NAME("in.tangent[1]"),
+    VERTEXPIPE_STREAM_NAME("in.tangent[2]"), VERTEXPIPE_STREAM_NAME("in.tangent[3]")};
+constexpr StreamName kOutTangent[4] = {
+    VERTEXPIPE_STREAM_NAME("out.tangent[0]"), VERTEXPIPE_STREAM_NAME("out.tangent[1]"),
+    VERTEXPIPE_STREAM_NAME("out.tangent[2]"), VERTEXPIPE_STREAM_NAME("out.tangent[3]")};
+constexpr StreamName kOutBitangent[3] = {VERTEXPIPE_STREAM_NAME("out.bitangent[0]"),
+                                         VERTEXPIPE_STREAM_NAME("out.bitangent[1]"),
+                                         VERTEXPIPE_STREAM_NAME("out.bitangent[2]")};
 #undef VERTEXPIPE_STREAM_NAME
 
 // One stream, type-erased for the checks.
@@ -70,7 +79,7 @@ struct StreamRef {
   }
 };
 
-constexpr size_t kMaxStreams = 3 + 3 + 2 + 4 + 4 + 4 + 3 + 4 + 3 + 4;
+constexpr size_t kMaxStreams = 3 + 3 + 2 + 4 + 4 + 4 + 4 + 3 + 4 + 3 + 4 + 4 + 3;
 
 class StreamList {
  public:
@@ -97,6 +106,7 @@ void addInputs(const SceneDesc& scene, const InputStreams& in, StreamList* list)
     list->add(in.bone_index_u16[j], kInIndexU16[j], need.bone_index_u16[j]);
   }
   for (int j = 0; j < 4; ++j) list->add(in.weight[j], kInWeight[j], need.weight[j]);
+  for (int c = 0; c < 4; ++c) list->add(in.tangent[c], kInTangent[c], need.tangent[c]);
 }
 
 void addOutputs(const SceneDesc& scene, const OutputStreams& out, StreamList* list) {
@@ -105,6 +115,8 @@ void addOutputs(const SceneDesc& scene, const OutputStreams& out, StreamList* li
   for (int c = 0; c < 4; ++c) list->add(out.clip[c], kOutClip[c], need.clip[c]);
   for (int c = 0; c < 3; ++c) list->add(out.normal[c], kOutNormal[c], need.normal[c]);
   for (int c = 0; c < 4; ++c) list->add(out.texcoord[c], kOutTexcoord[c], need.texcoord[c]);
+  for (int c = 0; c < 4; ++c) list->add(out.tangent[c], kOutTangent[c], need.tangent[c]);
+  for (int c = 0; c < 3; ++c) list->add(out.bitangent[c], kOutBitangent[c], need.bitangent[c]);
 }
 
 // Presence and length of every stream, in catalogue order (so the first bad field is reported).

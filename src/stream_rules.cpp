@@ -22,6 +22,8 @@ StreamSet requiredStreams(const SceneDesc& scene) {
     in.bone_index_u16[j] = u16 && j < scene.influences;
     in.weight[j] = j < weights;
   }
+  const bool tangents = (scene.outputs & (kOutputTangent | kOutputBitangent)) != 0;
+  for (int c = 0; c < 4; ++c) in.tangent[c] = tangents;
 
   StreamSet::Outputs& out = need.out;
   const uint32_t o = scene.outputs;
@@ -31,6 +33,8 @@ StreamSet requiredStreams(const SceneDesc& scene) {
   for (uint32_t c = 0; c < 4; ++c) {
     out.texcoord[c] = (o & kOutputTexcoord) != 0 && c < scene.texcoord_count;
   }
+  for (int c = 0; c < 4; ++c) out.tangent[c] = (o & kOutputTangent) != 0;
+  for (int c = 0; c < 3; ++c) out.bitangent[c] = (o & kOutputBitangent) != 0;
   return need;
 }
 
@@ -52,6 +56,8 @@ size_t streamNames(const StreamSet& streams, const char** names, size_t capacity
                                             "in.bone_index_u16[2]", "in.bone_index_u16[3]"};
   static const char* const kInWeight[] = {"in.weight[0]", "in.weight[1]", "in.weight[2]",
                                           "in.weight[3]"};
+  static const char* const kInTangent[] = {"in.tangent[0]", "in.tangent[1]", "in.tangent[2]",
+                                           "in.tangent[3]"};
   static const char* const kOutPosition[] = {"out.position[0]", "out.position[1]",
                                              "out.position[2]"};
   static const char* const kOutClip[] = {"out.clip[0]", "out.clip[1]", "out.clip[2]",
@@ -59,16 +65,23 @@ size_t streamNames(const StreamSet& streams, const char** names, size_t capacity
   static const char* const kOutNormal[] = {"out.normal[0]", "out.normal[1]", "out.normal[2]"};
   static const char* const kOutTexcoord[] = {"out.texcoord[0]", "out.texcoord[1]",
                                              "out.texcoord[2]", "out.texcoord[3]"};
+  static const char* const kOutTangent[] = {"out.tangent[0]", "out.tangent[1]", "out.tangent[2]",
+                                            "out.tangent[3]"};
+  static const char* const kOutBitangent[] = {"out.bitangent[0]", "out.bitangent[1]",
+                                              "out.bitangent[2]"};
   visit(streams.in.position, kInPosition, 3);
   visit(streams.in.normal, kInNormal, 3);
   visit(streams.in.texcoord, kInTexcoord, 2);
   visit(streams.in.bone_index_u8, kInIndexU8, 4);
   visit(streams.in.bone_index_u16, kInIndexU16, 4);
   visit(streams.in.weight, kInWeight, 4);
+  visit(streams.in.tangent, kInTangent, 4);
   visit(streams.out.position, kOutPosition, 3);
   visit(streams.out.clip, kOutClip, 4);
   visit(streams.out.normal, kOutNormal, 3);
   visit(streams.out.texcoord, kOutTexcoord, 4);
+  visit(streams.out.tangent, kOutTangent, 4);
+  visit(streams.out.bitangent, kOutBitangent, 3);
   return count;
 }
 

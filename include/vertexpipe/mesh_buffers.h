@@ -49,6 +49,7 @@ struct WritableInputStreams {
   Stream<uint8_t> bone_index_u8[4];
   Stream<uint16_t> bone_index_u16[4];
   Stream<float> weight[4];
+  Stream<float> tangent[4];
 };
 
 // The same streams, read-only, as Plan::bind() takes them.

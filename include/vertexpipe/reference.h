@@ -44,6 +44,8 @@ struct OutputArrays {
   T* clip[4] = {};
   T* normal[3] = {};
   T* texcoord[4] = {};
+  T* tangent[4] = {};
+  T* bitangent[3] = {};
   Box<T>* bounds = nullptr;  // SceneDesc::bounds == kCamera: the box of the range's P_c
 };
 
@@ -73,7 +75,7 @@ void run(const SceneDesc& scene, const Frame<T>& frame, const InputStreams& in, 
 // Owning output storage for run(): allocates the arrays the scene's outputs need.
 template <class T>
 struct OutputBuffers {
-  std::vector<T> position[3], clip[4], normal[3], texcoord[4];
+  std::vector<T> position[3], clip[4], normal[3], texcoord[4], tangent[4], bitangent[3];
   void allocate(const SceneDesc& scene, size_t vertex_count);
   OutputArrays<T> arrays();
 };
@@ -146,6 +148,28 @@ Vec3<T> skinPosition(const Frame<T>& frame, const Influences<T>& influences, con
 template <class T>
 Vec3<T> skinNormal(const Frame<T>& frame, const Influences<T>& influences, const Vec3<T>& n);
 
+// The blended 3x3 that transforms tangents: sum_j w_j * M[i_j], M the upper 3x3 of skin[i]
+// (the model-view matrix itself, not its normal matrix); with no influences, that of skin[0].
+template <class T>
+Mat3<T> blendedLinear(const Frame<T>& frame, const Influences<T>& influences);
+
+// --- Tangents (docs/semantics.md, section 3a) -------------------------------------------------
+
+// The tangent's handedness after the transform: kCopy gives w; kFlipWhenMirrored gives -w (the
+// sign flipped, NaN included) when det(blended) < 0, else w.
+template <class T>
+T tangentSign(T w, const Mat3<T>& blended, TangentSign mode);
+
+// Gram-Schmidt: p = t - (n . t / n . n) n (n = 0 leaves t); zero when the largest |component| of
+// p is below 1e-6 times that of t (t along n, or t zero); (NaN, NaN, NaN) when p has an Inf or
+// NaN component.
+template <class T>
+Vec3<T> orthogonalizeTangent(const Vec3<T>& t, const Vec3<T>& n);
+
+// cross(n, t) * w.
+template <class T>
+Vec3<T> bitangentOf(const Vec3<T>& n, const Vec3<T>& t, T w);
+
 // --- Normalization ----------------------------------------------------------------------------
 
 // v / |v| with the project's rules: (0,0,0) stays (0,0,0); any Inf or NaN component gives
@@ -207,7 +231,8 @@ Vec4<T> clipPosition(const Mat4<T>& projection, const Vec3<T>& p_c);
 template <class T>
 void growBox(Box<T>* box, const Vec3<T>& p_c);
 
-// Whether the scene computes N_c at all: it outputs normals or its texgen reads them.
+// Whether the scene computes N_c at all: it outputs normals, its texgen reads them, or its
+// tangent stage does (orthogonalization, bitangent).
 bool sceneNeedsNormal(const SceneDesc& scene);
 
 }  // namespace vertexpipe::reference

@@ -9,6 +9,7 @@
 //      vector with a local or an orthogonal viewer, exact sphere map, or pass-through),
 //   4. the 4x4 texture matrix on that coordinate, and the camera- and clip-space position,
 //   5. optionally the axis-aligned box of the camera-space positions, for culling (Bounds).
+//   6. optionally the camera-space tangent frame: tangent with its handedness, bitangent.
 // docs/semantics.md fixes every formula, sign and edge case; this header is the contract.
 //
 // Usage: build a Plan once when a mesh is loaded (it validates the scene and picks the ISA and
@@ -137,6 +138,9 @@ struct InputStreams {
   Stream<const uint16_t> bone_index_u16[4];
   // Weights of influence j: j < influences (explicit) or j < influences - 1 (implicit last).
   Stream<const float> weight[4];
+  // Object-space tangent x, y, z and its handedness w = +-1 (glTF TANGENT, MikkTSpace): required
+  // when the scene outputs a tangent or a bitangent (Output::kTangent, kBitangent).
+  Stream<const float> tangent[4];
 };
 
 // Outputs. Every output the scene asks for must be present, and nothing else. Outputs must
@@ -149,6 +153,10 @@ struct OutputStreams {
   // Texture coordinate after the texture matrix: components 0..texcoord_count-1 are written
   // (Output::kTexcoord); the rest must be empty.
   Stream<float> texcoord[4];
+  // Camera-space tangent T_c and its handedness w (Output::kTangent), per SceneDesc's tangent
+  // options; the bitangent cross(N_c, T_c) * w (Output::kBitangent).
+  Stream<float> tangent[4];
+  Stream<float> bitangent[3];
   // Where the outputs go: ordinary memory, or memory written once and never read.
   enum class Memory : uint8_t {
     kCached,  // ordinary stores, block by block
@@ -175,12 +183,15 @@ struct StreamSet {
     bool bone_index_u8[4] = {};
     bool bone_index_u16[4] = {};
     bool weight[4] = {};
+    bool tangent[4] = {};
   } in;
   struct Outputs {
     bool position[3] = {};
     bool clip[4] = {};
     bool normal[3] = {};
     bool texcoord[4] = {};
+    bool tangent[4] = {};
+    bool bitangent[3] = {};
   } out;
 };
 
@@ -240,10 +251,23 @@ enum class Precision : uint8_t {
 
 // Which outputs a scene wants; OR them together.
 enum Output : uint32_t {
-  kOutputPosition = 1u << 0,  // OutputStreams::position
-  kOutputClip = 1u << 1,      // OutputStreams::clip
-  kOutputNormal = 1u << 2,    // OutputStreams::normal
-  kOutputTexcoord = 1u << 3,  // OutputStreams::texcoord (exactly when texgen != kNone)
+  kOutputPosition = 1u << 0,   // OutputStreams::position
+  kOutputClip = 1u << 1,       // OutputStreams::clip
+  kOutputNormal = 1u << 2,     // OutputStreams::normal
+  kOutputTexcoord = 1u << 3,   // OutputStreams::texcoord (exactly when texgen != kNone)
+  kOutputTangent = 1u << 4,    // OutputStreams::tangent (xyz and w)
+  kOutputBitangent = 1u << 5,  // OutputStreams::bitangent; needs the normal input
+};
+
+// What the tangent's handedness w becomes (docs/semantics.md, section 3a).
+enum class TangentSign : uint8_t {
+  // -w where the blended 3x3 (the one that transforms the tangent) has a negative determinant,
+  // w elsewhere: a mirrored bone or instance keeps cross(N_c, T_c) * w the transformed
+  // bitangent. The flip is a flip of the sign bit, exact for every w, NaN included.
+  kFlipWhenMirrored,
+  // w as stored, bit for bit, whatever the matrices (a shader that applies the instance's
+  // mirroring itself, as Unity's unity_WorldTransformParams.w does).
+  kCopy,
 };
 
 // Whether run() also returns the axis-aligned box of the positions it computed (struct Bounds),
@@ -282,6 +306,16 @@ struct SceneDesc {
   Precision precision = Precision::kRefined;
   // kCamera: every run() of the plan takes a Bounds* and fills it (see Bounds).
   BoundsSpace bounds = BoundsSpace::kNone;
+  // Tangents (Output::kTangent, kBitangent). T_c is the tangent transformed by the blended 3x3
+  // itself (not its inverse transpose), then, in this order:
+  // Gram-Schmidt against N_c (the normal as output, after `normalize`): T_c - (N.T / N.N) N,
+  // and zero when what is left is shorter than 1e-6 |T_c| (a tangent along the normal). Needs
+  // the normal input. Off by default: MikkTSpace tangents are perpendicular to the normal, and
+  // the blended 3x3 and its inverse transpose keep them so (exactly for one bone).
+  bool orthogonalize_tangent = false;
+  // Normalize T_c, with the rules of `normalize` (a zero tangent stays zero).
+  bool normalize_tangent = true;
+  TangentSign tangent_sign = TangentSign::kFlipWhenMirrored;
 };
 
 // The axis-aligned box of the positions a run computed (SceneDesc::bounds), component by

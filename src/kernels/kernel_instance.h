@@ -11,6 +11,7 @@
 #include "kernels/stage_bounds.h"
 #include "kernels/stage_format.h"
 #include "kernels/stage_shading.h"
+#include "kernels/stage_tangent.h"
 #include "kernels/stage_transform.h"
 
 namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
@@ -71,12 +72,32 @@ constexpr void fillFormats(ShadingSlice& slice, std::integer_sequence<int, kC...
     slice.pack[kC] = &FormatStage<Lane, kC + 1>::pack),
    ...);
 }
+// The tangent stage's precisions, by the same rule: only its normalization takes a root.
+constexpr PrecisionStage tangentPrecision(int normalize, int p) {
+  const auto precision = distinctPrecision(p);
+  if (tangentTakesRoot(normalize != 0) || precision == PrecisionStage::kDeterministic) {
+    return precision;
+  }
+  return distinctPrecision(static_cast<int>(PrecisionStage::kExact));
+}
+template <int kOrthogonalize, int kNormalize, int... kP>
+constexpr void fillTangent(ShadingSlice& slice, std::integer_sequence<int, kP...>) {
+  ((slice.tangent[kOrthogonalize][kNormalize][kP] =
+        &TangentStage<Lane, kOrthogonalize != 0, kNormalize != 0,
+                      tangentPrecision(kNormalize, kP)>::run),
+   ...);
+}
 constexpr ShadingSlice makeShadingSlice() {
   ShadingSlice slice{};
   slice.width = Lane::kWidth;
   fillTexGens(slice, std::make_integer_sequence<int, kTexGenStages>{});
   fillFormats(slice, std::make_integer_sequence<int, kMaxGroupComponents>{});
   slice.bounds = &BoundsStage<Lane>::run;
+  const auto precisions = std::make_integer_sequence<int, kPrecisions>{};
+  fillTangent<0, 0>(slice, precisions);
+  fillTangent<0, 1>(slice, precisions);
+  fillTangent<1, 0>(slice, precisions);
+  fillTangent<1, 1>(slice, precisions);
   return slice;
 }
 
@@ -115,6 +136,11 @@ StageTable assembleTable() {
     table.pack[c] = shading.pack[c];
   }
   table.bounds = shading.bounds;
+  for (int o = 0; o < 2; ++o) {
+    for (int n = 0; n < 2; ++n) {
+      for (int p = 0; p < kPrecisions; ++p) table.tangent[o][n][p] = shading.tangent[o][n][p];
+    }
+  }
   return table;
 }
 }  // namespace

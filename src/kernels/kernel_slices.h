@@ -22,7 +22,8 @@ struct ShadingSlice {
   StageFn fn[kTexGenStages][2][kPrecisions];
   UnpackFn unpack[kMaxGroupComponents];  // the format stages ride in the shading part
   PackFn pack[kMaxGroupComponents];
-  StageFn bounds;  // so does the bounds stage
+  StageFn bounds;                      // so does the bounds stage
+  StageFn tangent[2][2][kPrecisions];  // and the tangent stage
 };
 
 template <int kInfluences>

@@ -113,6 +113,8 @@ struct Lane {
   static F max(F a, F b) { return F{_mm256_max_ps(a.v, b.v)}; }
   static F min(F a, F b) { return F{_mm256_min_ps(a.v, b.v)}; }
   static Mask equal(F a, F b) { return _mm256_cmp_ps(a.v, b.v, _CMP_EQ_OQ); }
+  static Mask less(F a, F b) { return _mm256_cmp_ps(a.v, b.v, _CMP_LT_OQ); }
+  static F negate(F a) { return F{_mm256_xor_ps(_mm256_set1_ps(-0.0f), a.v)}; }
   static F select(Mask m, F a, F b) { return F{_mm256_blendv_ps(b.v, a.v, m)}; }
 
   static F exponentScale(F m) {

@@ -109,6 +109,12 @@ struct Lane {
   static F max(F a, F b) { return F{_mm512_max_ps(a.v, b.v)}; }
   static F min(F a, F b) { return F{_mm512_min_ps(a.v, b.v)}; }
   static Mask equal(F a, F b) { return _mm512_cmp_ps_mask(a.v, b.v, _CMP_EQ_OQ); }
+  static Mask less(F a, F b) { return _mm512_cmp_ps_mask(a.v, b.v, _CMP_LT_OQ); }
+  // The sign bit flipped; an integer xor, since _mm512_xor_ps needs AVX-512DQ.
+  static F negate(F a) {
+    return F{_mm512_castsi512_ps(
+        _mm512_xor_si512(_mm512_castps_si512(a.v), _mm512_set1_epi32(INT32_MIN)))};
+  }
   static F select(Mask m, F a, F b) { return F{_mm512_mask_blend_ps(m, b.v, a.v)}; }
 
   static F exponentScale(F m) {

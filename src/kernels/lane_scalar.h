@@ -56,6 +56,8 @@ struct Lane {
   static F max(F a, F b) { return a.v > b.v ? a : b; }
   static F min(F a, F b) { return a.v < b.v ? a : b; }
   static Mask equal(F a, F b) { return a.v == b.v; }
+  static Mask less(F a, F b) { return a.v < b.v; }
+  static F negate(F a) { return F{-a.v}; }  // the sign bit flipped (IEEE negate), NaN too
   static F select(Mask m, F a, F b) { return m ? a : b; }
 
   static F exponentScale(F m) {

@@ -50,6 +50,8 @@ struct Lane {
   static F max(F a, F b) { return F{_mm_max_ps(a.v, b.v)}; }
   static F min(F a, F b) { return F{_mm_min_ps(a.v, b.v)}; }
   static Mask equal(F a, F b) { return _mm_cmpeq_ps(a.v, b.v); }
+  static Mask less(F a, F b) { return _mm_cmplt_ps(a.v, b.v); }
+  static F negate(F a) { return F{_mm_xor_ps(_mm_set1_ps(-0.0f), a.v)}; }
   static F select(Mask m, F a, F b) { return F{_mm_blendv_ps(b.v, a.v, m)}; }
 
   static F exponentScale(F m) {

@@ -61,6 +61,8 @@ constexpr bool shadingTakesRoot(TexGenStage t, bool normalize) {
   return normalize || t == TexGenStage::kReflectLocal || t == TexGenStage::kSphereLocal ||
          t == TexGenStage::kSphereOrthogonal;
 }
+// The tangent stage takes a root only to normalize (its Gram-Schmidt divide is IEEE in every mode).
+constexpr bool tangentTakesRoot(bool normalize) { return normalize; }
 
 // Per-bone records in the prepared palette, in floats, rows row-major so that one influence's
 // record is a few contiguous loads that the stages transpose in registers instead of gathering
@@ -96,7 +98,9 @@ enum CallFlags : uint32_t {
   kFlagImplicitLast = 1u << 1,     // last weight = 1 - sum of the stored ones
   kFlagRightHanded = 1u << 2,      // f = (0,0,-1), sphere map uses (Rz + 1) and t = 1/2 + Ry/m
   kFlagDividePerVertex = 1u << 3,  // projected texcoords divided by component n-1 per vertex
-  kFlagWriteNormal = 1u << 4,      // N_c is an output: the shading stage stores it normalized
+  // N_c is an output, or the tangent stage reads it: the shading stage stores it normalized
+  kFlagWriteNormal = 1u << 4,
+  kFlagFlipMirrored = 1u << 5,  // tangent w = -w where the blended 3x3 has det < 0
 };
 
 // One block of `count` vertices, `count` a multiple of the ISA's width (the pipeline sends
@@ -111,10 +115,15 @@ struct BlockArgs {
   const uint8_t* index_u8[kMaxInfluences] = {};
   const uint16_t* index_u16[kMaxInfluences] = {};
   const float* weight[kMaxInfluences] = {};
+  const float* tangent[4] = {};  // x, y, z, w
   // Written by the transform stage: P_c (null when nothing needs it) and N_c (null without a
   // normal); the shading stage reads them and, normalizing an output N_c, rewrites it.
   float* camera_position[3] = {};
   float* camera_normal[3] = {};
+  // Written by the transform stage when the scene has tangents (null otherwise): T_c, the tangent
+  // by the blended 3x3, and its w after the sign rule; the tangent stage rewrites T_c in place.
+  float* camera_tangent[4] = {};
+  float* out_bitangent[3] = {};  // the tangent stage's bitangent output (null: not written)
   // The clip-space and texture-coordinate outputs (texcoord_count of them).
   float* out_clip[4] = {};
   float* out_texcoord[4] = {};
@@ -150,6 +159,7 @@ struct StageTable {
   int width;  // vertices per lane group: blocks are multiples of it
   StageFn transform[kMaxInfluences + 1][kNormalSources][2];
   StageFn shading[kTexGenStages][2][kPrecisions];  // [texgen][normalize][precision]
+  StageFn tangent[2][2][kPrecisions];              // [orthogonalize][normalize][precision]
   UnpackFn unpack[kMaxGroupComponents];
   PackFn pack[kMaxGroupComponents];
   StageFn bounds;  // the box of P_c (SceneDesc::bounds): one variant

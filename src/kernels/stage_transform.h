@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The transform stage: linear-blend skinning (or the one model-view matrix of an unskinned
-// mesh), writing the camera-space position P_c and normal N_c of a block. Specialised on the
+// mesh), writing the camera-space position P_c and normal N_c of a block, and, for a scene with
+// tangents, the tangent T_c by the blended 3x3 and its handedness w. Specialised on the
 // influence count, where the normal's rows come from (NormalSource) and the multiply-add
 // policy; index width and weight mode are run-time flags of the call.
 //
@@ -22,6 +23,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <type_traits>
 
 #include "kernels/stage_table.h"
@@ -54,6 +56,7 @@ struct TransformStage {
       L::kHalfVectors && kBlendFloats == kWidth + kWidth / 2 && kInfluences > 0;
   template <int kValue>
   using Int = std::integral_constant<int, kValue>;
+  static constexpr float kInfinity = std::numeric_limits<float>::infinity();
 
   // The influences of one lane group, read with vector loads: each influence's clamped bone
   // indices packed four 16-bit fields a word, and its weights.
@@ -157,18 +160,32 @@ struct TransformStage {
     });
   }
 
-  // One lane group at `first`; kWantPosition: P_c is written. `model_view` is the caller's
-  // local copy of the unskinned record (a local, the output stores cannot alias it, and its
-  // broadcasts stay out of the loop).
-  template <bool kWantPosition>
+  // The tangent's w: -w (the sign bit flipped, exact for every w) where det < mirror_limit,
+  // else w bit for bit. mirror_limit is 0 to flip where the 3x3 mirrors, -Inf never to flip
+  // (no determinant is below it), so the sign rule is a constant of the call, not a branch.
+  [[gnu::always_inline]] static inline F signedW(const F* m, F w, F mirror_limit) {
+    // det = row0 . (row1 x row2), the rows of the blended 3x3.
+    const F c0 = M::nmadd(m[6], m[9], L::mul(m[5], m[10]));
+    const F c1 = M::nmadd(m[4], m[10], L::mul(m[6], m[8]));
+    const F c2 = M::nmadd(m[5], m[8], L::mul(m[4], m[9]));
+    const F det = M::dot3(m[0], m[1], m[2], c0, c1, c2);
+    return L::select(L::less(det, mirror_limit), L::negate(w), w);
+  }
+
+  // One lane group at `first`; kWantPosition: P_c is written; kWantTangent: T_c and its w are
+  // (with P_c: tangent scenes always compute P_c). `model_view` is the caller's local copy of
+  // the unskinned record (a local, the output stores cannot alias it, and its broadcasts stay
+  // out of the loop).
+  template <bool kWantPosition, bool kWantTangent>
   [[gnu::always_inline]] static inline void group(const FrameData& frame, const BlockArgs& b,
-                                                  const float* model_view, size_t first) {
+                                                  const float* model_view, F mirror_limit,
+                                                  size_t first) {
     // Record components, SoA: m[0..11] the 3x4 rows, m[12..23] the normal rows (3 used of 4).
     // Indexed by compile-time constants only, so each m[c] is a register. A row of the output
     // is computed as soon as the pass that completes its components is transposed, which lets
     // the registers of the consumed components be reused by the next pass.
     F m[kBlendFloats];
-    F pc[3], nc[3];
+    F pc[3], nc[3], tc[3];
     auto finishRows = [&](auto before, auto after) __attribute__((always_inline)) {
       constexpr auto completed = [](int component, int chunks_before, int chunks_after) {
         return component >= chunkStart(chunks_before) && component < chunkStart(chunks_after);
@@ -180,6 +197,11 @@ struct TransformStage {
             const F pz = L::load(b.position[2] + first);
             pc[r] = M::madd(m[4 * r + 2], pz,
                             M::madd(m[4 * r + 1], py, M::madd(m[4 * r], px, m[4 * r + 3])));
+          }
+          if constexpr (kWantTangent) {
+            const F tx = L::load(b.tangent[0] + first), ty = L::load(b.tangent[1] + first);
+            const F tz = L::load(b.tangent[2] + first);
+            tc[r] = M::dot3(m[4 * r], m[4 * r + 1], m[4 * r + 2], tx, ty, tz);
           }
           if constexpr (kRecordSource == NormalSource::kBoneMatrix) {
             const F nx = L::load(b.normal[0] + first), ny = L::load(b.normal[1] + first);
@@ -227,6 +249,11 @@ struct TransformStage {
     if constexpr (kHasNormal) {
       staticFor<3>([&](auto r) { L::store(b.camera_normal[r] + first, nc[r]); });
     }
+    if constexpr (kWantTangent) {
+      staticFor<3>([&](auto r) { L::store(b.camera_tangent[r] + first, tc[r]); });
+      const F w = signedW(m, L::load(b.tangent[3] + first), mirror_limit);
+      L::store(b.camera_tangent[3] + first, w);
+    }
   }
 
   static void run(const FrameData& frame, const BlockArgs& block) {
@@ -239,13 +266,19 @@ struct TransformStage {
     if constexpr (kInfluences == 0) {
       for (int c = 0; c < kBlendFloats; ++c) model_view[c] = frame.model_view[c];
     }
-    if (!kHasNormal || b.camera_position[0] != nullptr) {
+    // So is whether T_c is written: a scene without tangents runs the loops it ran before.
+    const F mirror_limit = L::set1((b.flags & kFlagFlipMirrored) != 0 ? 0.0f : -kInfinity);
+    if (b.camera_tangent[0] != nullptr) {
       for (size_t first = 0; first < b.count; first += kWidth) {
-        group<true>(frame, b, model_view, first);
+        group<true, true>(frame, b, model_view, mirror_limit, first);
+      }
+    } else if (!kHasNormal || b.camera_position[0] != nullptr) {
+      for (size_t first = 0; first < b.count; first += kWidth) {
+        group<true, false>(frame, b, model_view, mirror_limit, first);
       }
     } else {
       for (size_t first = 0; first < b.count; first += kWidth) {
-        group<false>(frame, b, model_view, first);
+        group<false, false>(frame, b, model_view, mirror_limit, first);
       }
     }
   }

@@ -152,6 +152,20 @@ MeshData makeSkinned(size_t vertices, uint32_t bones, uint32_t influences, uint6
     m.palette.push_back(glm::translate(glm::mat4(1.0f), t) * glm::mat4_cast(q) *
                         glm::scale(glm::mat4(1.0f), glm::vec3(scale)));
   }
+  Rng tangent_rng(seed ^ 0x7a9e9700u);
+  for (std::vector<float>& c : m.tangent) c.reserve(vertices);
+  for (size_t i = 0; i < vertices; ++i) {
+    const glm::vec3 n(m.normal[0][i], m.normal[1][i], m.normal[2][i]);
+    glm::vec3 t;
+    do {
+      const glm::vec3 r(tangent_rng.uniform(-1, 1), tangent_rng.uniform(-1, 1),
+                        tangent_rng.uniform(-1, 1));
+      t = r - glm::dot(r, n) * n;
+    } while (glm::dot(t, t) < 1e-2f);
+    t = glm::normalize(t);
+    for (int c = 0; c < 3; ++c) m.tangent[c].push_back(t[c]);
+    m.tangent[3].push_back(tangent_rng.below(2) != 0 ? 1.0f : -1.0f);
+  }
   return m;
 }
 

@@ -27,6 +27,8 @@ struct MeshData {
   std::vector<uint8_t> index_u8[4];
   std::vector<uint16_t> index_u16[4];
   std::vector<float> weight[4];  // all `influences` weights stored (explicit)
+  // Tangent x, y, z and handedness w = +-1 (glTF TANGENT); empty for meshes without tangents.
+  std::vector<float> tangent[4];
   // 3 indices per triangle; may be empty (point clouds). The procedural meshes wind them
   // counter-clockwise seen from outside, (b - a) x (c - a) pointing out, as OpenGL, OBJ, PLY
   // and glTF take front faces (Direct3D's left-handed camera space then sees them clockwise,
@@ -41,8 +43,8 @@ struct MeshData {
 };
 
 // The input streams `scene` needs (requiredStreams()) from per-component arrays (members
-// position[3], normal[3], texcoord[2], index_u8[4], index_u16[4], weight[4] of any contiguous
-// containers), each `count` elements; the streams the scene does not use stay empty.
+// position[3], normal[3], texcoord[2], index_u8[4], index_u16[4], weight[4], tangent[4] of any
+// contiguous containers), each `count` elements; the streams the scene does not use stay empty.
 template <class Arrays>
 InputStreams inputStreamsOf(const Arrays& arrays, const SceneDesc& scene, size_t count) {
   const StreamSet::Inputs need = requiredStreams(scene).in;
@@ -58,12 +60,14 @@ InputStreams inputStreamsOf(const Arrays& arrays, const SceneDesc& scene, size_t
   pick(in.bone_index_u8, arrays.index_u8, need.bone_index_u8, 4);
   pick(in.bone_index_u16, arrays.index_u16, need.bone_index_u16, 4);
   pick(in.weight, arrays.weight, need.weight, 4);
+  pick(in.tangent, arrays.tangent, need.tangent, 4);
   return in;
 }
 
 // The output streams of per-component buffers (members position[3], clip[4], normal[3],
-// texcoord[4] of any contiguous float container, e.g. reference::OutputBuffers<float>): every
-// non-empty buffer is bound, the empty ones are outputs not asked for.
+// texcoord[4], tangent[4], bitangent[3] of any contiguous float container, e.g.
+// reference::OutputBuffers<float>): every non-empty buffer is bound, the empty ones are outputs not
+// asked for.
 template <class Buffers>
 OutputStreams outputStreamsOf(Buffers& buffers) {
   OutputStreams out;
@@ -76,6 +80,8 @@ OutputStreams outputStreamsOf(Buffers& buffers) {
   bind(buffers.clip, out.clip, 4);
   bind(buffers.normal, out.normal, 3);
   bind(buffers.texcoord, out.texcoord, 4);
+  bind(buffers.tangent, out.tangent, 4);
+  bind(buffers.bitangent, out.bitangent, 3);
   return out;
 }
 
@@ -83,7 +89,7 @@ OutputStreams outputStreamsOf(Buffers& buffers) {
 // Buffer: any contiguous container of float (std::vector, the benchmark's aligned vector).
 template <class Buffer>
 struct OutputBuffersOf {
-  Buffer position[3], clip[4], normal[3], texcoord[4];
+  Buffer position[3], clip[4], normal[3], texcoord[4], tangent[4], bitangent[3];
   // vertex_count zeros for every output `scene` writes; the others stay empty.
   void allocate(const SceneDesc& scene, size_t vertex_count) {
     auto size = [vertex_count](Buffer* v, int count, bool wanted) {
@@ -94,6 +100,8 @@ struct OutputBuffersOf {
     size(normal, 3, (scene.outputs & kOutputNormal) != 0);
     const bool texcoords = (scene.outputs & kOutputTexcoord) != 0;
     for (uint32_t c = 0; c < 4; ++c) size(texcoord + c, 1, texcoords && c < scene.texcoord_count);
+    size(tangent, 4, (scene.outputs & kOutputTangent) != 0);
+    size(bitangent, 3, (scene.outputs & kOutputBitangent) != 0);
   }
   OutputStreams streams() { return outputStreamsOf(*this); }
 };
@@ -122,7 +130,9 @@ MeshData makeTorus(float major = 1.0f, float minor = 0.4f, uint32_t rings = 96,
 MeshData makeSphere(float radius = 1.0f, uint32_t stacks = 32, uint32_t slices = 64);
 // `vertices` random points in [-1,1]^3 with random unit normals, `influences` random distinct
 // bones out of `bones` each, random positive weights that sum to one, and a random palette of
-// rigid bones with a mild uniform scale (0.9..1.1) and translations in [-1,1].
+// rigid bones with a mild uniform scale (0.9..1.1) and translations in [-1,1]. Tangents are
+// random unit vectors perpendicular to the normals, w = +-1, from a generator of their own (the
+// other arrays are the bytes they were before tangents).
 MeshData makeSkinned(size_t vertices, uint32_t bones = 64, uint32_t influences = 4,
                      uint64_t seed = 0x5eed);
 

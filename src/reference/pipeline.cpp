@@ -8,8 +8,8 @@
 namespace vertexpipe::reference {
 namespace {
 
-template <class T>
-Vec3<T> readVec3(const Stream<const float> (&streams)[3], size_t vertex) {
+template <class T, size_t N>
+Vec3<T> readVec3(const Stream<const float> (&streams)[N], size_t vertex) {
   return Vec3<T>(streams[0][vertex], streams[1][vertex], streams[2][vertex]);
 }
 
@@ -55,6 +55,7 @@ void run(const SceneDesc& scene, const Frame<T>& frame, const InputStreams& in, 
          size_t count, const OutputArrays<T>& out) {
   const bool needs_normal = sceneNeedsNormal(scene);
   const bool needs_texcoord = (scene.outputs & kOutputTexcoord) != 0;
+  const bool tangents = (scene.outputs & (kOutputTangent | kOutputBitangent)) != 0;
   const bool bounds = scene.bounds == BoundsSpace::kCamera && out.bounds != nullptr;
   if (bounds) *out.bounds = Box<T>{};
   for (size_t v = first; v < first + count; ++v) {
@@ -72,6 +73,17 @@ void run(const SceneDesc& scene, const Frame<T>& frame, const InputStreams& in, 
     if (scene.outputs & kOutputClip)
       writeComponents(out.clip, v, clipPosition(frame.projection, p_c));
     if (scene.outputs & kOutputNormal) writeComponents(out.normal, v, n_c);
+    if (tangents) {
+      const Mat3<T> blended = blendedLinear(frame, influences);
+      Vec3<T> t_c = blended * readVec3<T>(in.tangent, v);
+      const T w = tangentSign(T(in.tangent[3][v]), blended, scene.tangent_sign);
+      if (scene.orthogonalize_tangent) t_c = orthogonalizeTangent(t_c, n_c);
+      if (scene.normalize_tangent) t_c = normalizeOrZero(t_c);
+      if (scene.outputs & kOutputTangent) writeComponents(out.tangent, v, Vec4<T>(t_c, w));
+      if (scene.outputs & kOutputBitangent) {
+        writeComponents(out.bitangent, v, bitangentOf(n_c, t_c, w));
+      }
+    }
     if (needs_texcoord) {
       Vec2<T> uv(0);
       if (scene.texgen == TexGen::kPassThrough) {
@@ -100,6 +112,8 @@ void OutputBuffers<T>::allocate(const SceneDesc& scene, size_t vertex_count) {
   size(position, 3, (scene.outputs & kOutputPosition) != 0);
   size(clip, 4, (scene.outputs & kOutputClip) != 0);
   size(normal, 3, (scene.outputs & kOutputNormal) != 0);
+  size(tangent, 4, (scene.outputs & kOutputTangent) != 0);
+  size(bitangent, 3, (scene.outputs & kOutputBitangent) != 0);
   for (uint32_t c = 0; c < 4; ++c) {
     const bool wanted = (scene.outputs & kOutputTexcoord) != 0 && c < scene.texcoord_count;
     texcoord[c].assign(wanted ? vertex_count : 0, T{0});
@@ -114,6 +128,8 @@ OutputArrays<T> OutputBuffers<T>::arrays() {
   for (int c = 0; c < 4; ++c) a.clip[c] = data(clip[c]);
   for (int c = 0; c < 3; ++c) a.normal[c] = data(normal[c]);
   for (int c = 0; c < 4; ++c) a.texcoord[c] = data(texcoord[c]);
+  for (int c = 0; c < 4; ++c) a.tangent[c] = data(tangent[c]);
+  for (int c = 0; c < 3; ++c) a.bitangent[c] = data(bitangent[c]);
   return a;
 }
 

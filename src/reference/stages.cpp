@@ -133,6 +133,40 @@ Vec3<T> skinNormal(const Frame<T>& frame, const Influences<T>& influences, const
 }
 
 template <class T>
+Mat3<T> blendedLinear(const Frame<T>& frame, const Influences<T>& influences) {
+  if (influences.count == 0) return Mat3<T>(frame.skin[0]);
+  Mat3<T> sum(T{0});
+  for (uint32_t j = 0; j < influences.count; ++j) {
+    sum += influences.weight[j] * Mat3<T>(frame.skin[influences.bone[j]]);
+  }
+  return sum;
+}
+
+template <class T>
+T tangentSign(T w, const Mat3<T>& blended, TangentSign mode) {
+  if (mode == TangentSign::kCopy) return w;
+  return glm::determinant(blended) < T{0} ? -w : w;
+}
+
+template <class T>
+Vec3<T> orthogonalizeTangent(const Vec3<T>& t, const Vec3<T>& n) {
+  const T nn = glm::dot(n, n);
+  const T s = nn == T{0} ? T{0} : glm::dot(n, t) / nn;
+  const Vec3<T> p = t - s * n;
+  if (!allFinite(p)) return quietNaN3<T>();
+  const auto largest = [](const Vec3<T>& v) {
+    return std::fmax(std::fabs(v.x), std::fmax(std::fabs(v.y), std::fabs(v.z)));
+  };
+  if (largest(p) < T{1e-6f} * largest(t)) return Vec3<T>(0);
+  return p;
+}
+
+template <class T>
+Vec3<T> bitangentOf(const Vec3<T>& n, const Vec3<T>& t, T w) {
+  return glm::cross(n, t) * w;
+}
+
+template <class T>
 Vec3<T> normalizeOrZero(const Vec3<T>& v) {
   if (!allFinite(v)) return quietNaN3<T>();
   if (v.x == 0 && v.y == 0 && v.z == 0) return Vec3<T>(0);
@@ -234,7 +268,10 @@ bool sceneNeedsNormal(const SceneDesc& scene) {
   const bool texgen_reads_normal = scene.texgen == TexGen::kCameraSpaceNormal ||
                                    scene.texgen == TexGen::kReflection ||
                                    scene.texgen == TexGen::kSphereMap;
-  return (scene.outputs & kOutputNormal) != 0 || texgen_reads_normal;
+  const bool tangent = (scene.outputs & (kOutputTangent | kOutputBitangent)) != 0;
+  const bool tangent_reads_normal =
+      (scene.outputs & kOutputBitangent) != 0 || (tangent && scene.orthogonalize_tangent);
+  return (scene.outputs & kOutputNormal) != 0 || texgen_reads_normal || tangent_reads_normal;
 }
 
 #define VERTEXPIPE_REFERENCE_INSTANTIATE_STAGES(T)                                                 \
@@ -243,6 +280,10 @@ bool sceneNeedsNormal(const SceneDesc& scene) {
   template Influences<T> readInfluences<T>(const SceneDesc&, const InputStreams&, size_t, size_t); \
   template Vec3<T> skinPosition<T>(const Frame<T>&, const Influences<T>&, const Vec3<T>&);         \
   template Vec3<T> skinNormal<T>(const Frame<T>&, const Influences<T>&, const Vec3<T>&);           \
+  template Mat3<T> blendedLinear<T>(const Frame<T>&, const Influences<T>&);                        \
+  template T tangentSign<T>(T, const Mat3<T>&, TangentSign);                                       \
+  template Vec3<T> orthogonalizeTangent<T>(const Vec3<T>&, const Vec3<T>&);                        \
+  template Vec3<T> bitangentOf<T>(const Vec3<T>&, const Vec3<T>&, T);                              \
   template Vec3<T> normalizeOrZero<T>(const Vec3<T>&);                                             \
   template Vec3<T> forwardAxis<T>(Handedness);                                                     \
   template Vec3<T> reflectVector<T>(const Vec3<T>&, const Vec3<T>&);                               \

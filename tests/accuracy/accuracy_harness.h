@@ -95,13 +95,13 @@ inline std::string isaPrecisionName(
 struct GuardedOutputs {
   static constexpr size_t kGuards = 32;
   static constexpr float kSentinel = -12345.678f;
-  std::vector<float> position[3], clip[4], normal[3], texcoord[4];
+  std::vector<float> position[3], clip[4], normal[3], texcoord[4], tangent[4], bitangent[3];
   size_t count = 0;
 
   void allocate(const SceneDesc& scene, size_t n) {
     count = n;
-    auto fill = [n](std::vector<float>* v, int components, bool wanted) {
-      for (int c = 0; c < 4; ++c) v[c].clear();
+    auto fill = [n](auto& v, int components, bool wanted) {
+      for (std::vector<float>& c : v) c.clear();
       if (!wanted) return;
       for (int c = 0; c < components; ++c) v[c].assign(n + kGuards, kSentinel);
     };
@@ -110,6 +110,8 @@ struct GuardedOutputs {
     fill(normal, 3, (scene.outputs & kOutputNormal) != 0);
     fill(texcoord, static_cast<int>(scene.texcoord_count),
          (scene.outputs & kOutputTexcoord) != 0 && scene.texgen != TexGen::kNone);
+    fill(tangent, 4, (scene.outputs & kOutputTangent) != 0);
+    fill(bitangent, 3, (scene.outputs & kOutputBitangent) != 0);
   }
 
   OutputStreams streams() {
@@ -122,6 +124,8 @@ struct GuardedOutputs {
     bind(clip, out.clip, 4);
     bind(normal, out.normal, 3);
     bind(texcoord, out.texcoord, 4);
+    bind(tangent, out.tangent, 4);
+    bind(bitangent, out.bitangent, 3);
     return out;
   }
 
@@ -132,10 +136,17 @@ struct GuardedOutputs {
           if (std::memcmp(&v[c][i], &kSentinel, sizeof(float)) != 0) return false;
       return true;
     };
-    return intact(position, 3) && intact(clip, 4) && intact(normal, 3) && intact(texcoord, 4);
+    return intact(position, 3) && intact(clip, 4) && intact(normal, 3) && intact(texcoord, 4) &&
+           intact(tangent, 4) && intact(bitangent, 3);
   }
 
   glm::vec3 normalAt(size_t i) const { return {normal[0][i], normal[1][i], normal[2][i]}; }
+  glm::vec4 tangentAt(size_t i) const {
+    return {tangent[0][i], tangent[1][i], tangent[2][i], tangent[3][i]};
+  }
+  glm::vec3 bitangentAt(size_t i) const {
+    return {bitangent[0][i], bitangent[1][i], bitangent[2][i]};
+  }
   glm::vec3 positionAt(size_t i) const { return {position[0][i], position[1][i], position[2][i]}; }
   glm::vec4 texcoordAt(size_t i) const {
     glm::vec4 t(0.0f);
@@ -177,10 +188,11 @@ inline reference::OutputBuffers<double> runReference(const SceneDesc& scene,
   return ref;
 }
 
-// A hand-built vertex: position, normal and up to four (bone, weight) influences.
+// A hand-built vertex: position, normal, tangent and up to four (bone, weight) influences.
 struct Vertex {
   glm::vec3 position{0.0f};
   glm::vec3 normal{0.0f, 0.0f, -1.0f};
+  glm::vec4 tangent{1.0f, 0.0f, 0.0f, 1.0f};
   uint16_t bones[4] = {0, 0, 0, 0};
   float weights[4] = {1.0f, 0.0f, 0.0f, 0.0f};
 };
@@ -197,6 +209,7 @@ inline meshdata::MeshData meshOf(const std::vector<Vertex>& vertices, uint32_t i
       m.position[c].push_back(v.position[c]);
       m.normal[c].push_back(v.normal[c]);
     }
+    for (int c = 0; c < 4; ++c) m.tangent[c].push_back(v.tangent[c]);
     m.texcoord[0].push_back(0.0f);
     m.texcoord[1].push_back(0.0f);
     for (uint32_t j = 0; j < influences; ++j) {

@@ -6,6 +6,7 @@
 // guards of GuardedOutputs) and for the results decision 4 still fixes (zero, NaN, DAZ).
 #include <cfloat>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include <glm/ext/matrix_transform.hpp>
@@ -447,6 +448,138 @@ TEST_P(Transforms, HugeAndTinyCoordinates) {
 }
 
 VERTEXPIPE_INSTANTIATE_ISA_PRECISION(Transforms);
+
+// ---------------------------------------------------------------------------------------------
+// Tangents: zero, along the normal, NaN w, mirrored matrices (docs/semantics.md, section 3a).
+
+// Every tangent switch on: Gram-Schmidt, normalization, the bitangent, w flipped under a mirror.
+SceneDesc tangentScene(Precision p) {
+  SceneDesc s = normalScene(p);
+  s.outputs |= kOutputTangent | kOutputBitangent;
+  s.orthogonalize_tangent = true;
+  return s;
+}
+
+uint32_t bitsOf(float f) {
+  uint32_t b;
+  std::memcpy(&b, &f, sizeof b);
+  return b;
+}
+
+using TangentExtremes = IsaPrecisionTest;
+
+TEST_P(TangentExtremes, ZeroTangent) {
+  for (bool orthogonalize : {false, true}) {
+    SceneDesc scene = tangentScene(precision());
+    scene.orthogonalize_tangent = orthogonalize;
+    std::vector<Vertex> v(5);
+    for (Vertex& x : v) x.tangent = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
+    GuardedOutputs out;
+    ASSERT_TRUE(runPlan(scene, FrameConstants{}, meshOf(v), isa(), &out));
+    for (size_t i = 0; i < v.size(); ++i) {
+      expectZero(glm::vec3(out.tangentAt(i)), "zero tangent");
+      expectZero(out.bitangentAt(i), "bitangent of a zero tangent");
+      EXPECT_EQ(out.tangentAt(i).w, 1.0f);
+    }
+  }
+}
+
+TEST_P(TangentExtremes, TangentParallelToTheNormal) {
+  // Along the normal exactly, and within rounding of it after a rotation (which moves N by the
+  // inverse transpose and T by the matrix: the same rotation, up to rounding).
+  const glm::vec3 n = glm::normalize(glm::vec3(0.3f, -0.5f, -0.8f));
+  std::vector<Vertex> v;
+  for (float scale : {1.0f, -2.0f, 1e-20f, 1e20f}) {
+    Vertex x{glm::vec3(1.0f), n};
+    x.tangent = glm::vec4(n * scale, -1.0f);
+    v.push_back(x);
+  }
+  FrameConstants frame;
+  frame.world = glm::rotate(glm::mat4(1.0f), 0.9f, glm::vec3(1.0f, 2.0f, -1.0f));
+  GuardedOutputs out;
+  ASSERT_TRUE(runPlan(tangentScene(precision()), frame, meshOf(v), isa(), &out));
+  for (size_t i = 0; i < v.size(); ++i) {
+    expectZero(glm::vec3(out.tangentAt(i)), "tangent along the normal");
+    expectZero(out.bitangentAt(i), "bitangent of a tangent along the normal");
+  }
+  // A tangent 1e-3 rad off the normal keeps its perpendicular part, normalized, in the
+  // reference's direction: Gram-Schmidt's angle error grows as the float rounding of T_c and
+  // N_c divided by the sine of their angle, here 1e-3.
+  const glm::vec3 off = glm::normalize(glm::cross(n, glm::vec3(1, 0, 0)));
+  Vertex x{glm::vec3(1.0f), n};
+  x.tangent = glm::vec4(n + 1e-3f * off, 1.0f);
+  const SceneDesc scene = tangentScene(precision());
+  const meshdata::MeshData nearly = meshOf({x});
+  ASSERT_TRUE(runPlan(scene, FrameConstants{}, nearly, isa(), &out));
+  const reference::OutputBuffers<double> ref = runReference(scene, FrameConstants{}, nearly);
+  const glm::dvec3 want(ref.tangent[0][0], ref.tangent[1][0], ref.tangent[2][0]);
+  const glm::dvec3 got(glm::vec3(out.tangentAt(0)));
+  EXPECT_LE(std::fabs(glm::length(got) - 1.0), unitLengthBound(precision()));
+  EXPECT_LE(angleBetween(got, want), 4.0 * FLT_EPSILON / 1e-3) << "nearly parallel";
+}
+
+TEST_P(TangentExtremes, NaNTangentW) {
+  const uint32_t kNaNs[] = {0x7FC00000u, 0xFFC00001u, 0x7F800001u, 0x7FFFFFFFu};
+  for (TangentSign sign : {TangentSign::kFlipWhenMirrored, TangentSign::kCopy}) {
+    for (bool mirrored : {false, true}) {
+      SceneDesc scene = tangentScene(precision());
+      scene.tangent_sign = sign;
+      std::vector<Vertex> v;
+      for (uint32_t bits : kNaNs) {
+        Vertex x;
+        float w;
+        std::memcpy(&w, &bits, sizeof w);
+        x.tangent.w = w;
+        v.push_back(x);
+      }
+      FrameConstants frame;
+      if (mirrored) frame.world = glm::scale(glm::mat4(1.0f), glm::vec3(1.0f, -1.0f, 1.0f));
+      GuardedOutputs out;
+      ASSERT_TRUE(runPlan(scene, frame, meshOf(v), isa(), &out));
+      const uint32_t flip = mirrored && sign == TangentSign::kFlipWhenMirrored ? 0x80000000u : 0u;
+      for (size_t i = 0; i < v.size(); ++i) {
+        EXPECT_EQ(bitsOf(out.tangentAt(i).w), kNaNs[i] ^ flip) << "w of vertex " << i;
+        expectNan(out.bitangentAt(i), "bitangent of a NaN w");
+        expectUnit(glm::vec3(out.tangentAt(i)), glm::dvec3(1, 0, 0), precision(), "tangent");
+      }
+    }
+  }
+}
+
+TEST_P(TangentExtremes, MirroredMatrixFlipsW) {
+  // One mirrored bone, one plain, and a blend of a mirrored bone with a plain one of larger
+  // weight (det > 0: not flipped). The bitangent of the mirrored bone stays the transformed one.
+  const glm::mat4 rotation = glm::rotate(glm::mat4(1.0f), 0.4f, glm::vec3(0.0f, 1.0f, 0.0f));
+  const glm::mat4 mirror = rotation * glm::scale(glm::mat4(1.0f), glm::vec3(-1.0f, 1.0f, 1.0f));
+  const std::vector<glm::mat4> bones = {rotation, mirror};
+  std::vector<Vertex> v(3);
+  v[0].bones[0] = 0;
+  v[1].bones[0] = 1;
+  v[2].bones[0] = 0, v[2].bones[1] = 1, v[2].weights[0] = 0.75f, v[2].weights[1] = 0.25f;
+  const meshdata::MeshData mesh = meshOf(v, 2, bones);
+  FrameConstants frame;
+  frame.bones = mesh.palette.data();
+  frame.bone_count = mesh.palette.size();
+  for (TangentSign sign : {TangentSign::kFlipWhenMirrored, TangentSign::kCopy}) {
+    SceneDesc scene = tangentScene(precision());
+    scene.influences = 2;
+    scene.bone_count = 2;
+    scene.tangent_sign = sign;
+    GuardedOutputs out;
+    ASSERT_TRUE(runPlan(scene, frame, mesh, isa(), &out));
+    const bool flips = sign == TangentSign::kFlipWhenMirrored;
+    EXPECT_EQ(out.tangentAt(0).w, 1.0f);
+    EXPECT_EQ(out.tangentAt(1).w, flips ? -1.0f : 1.0f);
+    EXPECT_EQ(out.tangentAt(2).w, 1.0f);
+    // The input bitangent cross(N, T) * w = cross((0, 0, -1), (1, 0, 0)) = (0, -1, 0), moved by
+    // the mirrored bone, is (0, -1, 0) again; without the flip it comes out reversed.
+    const glm::dvec3 moved(glm::mat3(mirror) * glm::vec3(0.0f, -1.0f, 0.0f));
+    const glm::dvec3 b(out.bitangentAt(1));
+    EXPECT_LE(angleBetween(b, flips ? moved : -moved), reflectionDirectionBound(precision()));
+  }
+}
+
+VERTEXPIPE_INSTANTIATE_ISA_PRECISION(TangentExtremes);
 
 // ---------------------------------------------------------------------------------------------
 // The caller's floating-point control state.

@@ -3,7 +3,7 @@
 # reference: every stage combination, deterministic bit equality, tails, guard pages, clamping.
 vertexpipe_add_test(vertexpipe_kernel_tests
                     SOURCES kernel_test_util.cpp test_combinations.cpp test_bounds.cpp test_palettes.cpp
-                            test_strided.cpp test_culling_bounds.cpp
+                            test_strided.cpp test_culling_bounds.cpp test_tangents.cpp
                     LIBS vertexpipe::vertexpipe vertexpipe::reference vertexpipe_meshdata
                     LABELS kernels)
 

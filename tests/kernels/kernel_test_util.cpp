@@ -151,6 +151,21 @@ TestMesh makeMesh(size_t count, uint32_t bone_count, bool right_handed, uint64_t
       mesh.index_u8[j].push_back(static_cast<uint8_t>(std::min(bone, 255u)));
     }
   }
+  // Tangents from a generator of their own, so that the other arrays are what they were before
+  // tangents: unit, perpendicular to the normal, in a random direction around it.
+  meshdata::Rng tangent_rng(seed ^ 0x7a9e9700u);
+  for (size_t i = 0; i < mesh.normal[0].size(); ++i) {
+    const glm::vec3 n(mesh.normal[0][i], mesh.normal[1][i], mesh.normal[2][i]);
+    glm::vec3 t;
+    do {
+      const glm::vec3 r(tangent_rng.uniform(-1.0f, 1.0f), tangent_rng.uniform(-1.0f, 1.0f),
+                        tangent_rng.uniform(-1.0f, 1.0f));
+      t = glm::cross(n, r);
+    } while (glm::dot(t, t) < 1e-2f);
+    t = glm::normalize(t);
+    for (int c = 0; c < 3; ++c) mesh.tangent[c].push_back(t[c]);
+    mesh.tangent[3].push_back(tangent_rng.below(2) != 0 ? 1.0f : -1.0f);
+  }
   for (uint32_t b = 0; b < bone_count; ++b)
     mesh.bones.push_back(smallRigidScaled(rng, 0.2f, 0.5f, true));
   mesh.world = smallRigidScaled(rng, 0.2f, 0.5f, true);
@@ -194,6 +209,8 @@ void Outputs::allocate(const SceneDesc& scene, size_t vertex_count) {
   if (scene.outputs & kOutputClip) fill(clip, 4);
   if (scene.outputs & kOutputNormal) fill(normal, 3);
   if (scene.outputs & kOutputTexcoord) fill(texcoord, static_cast<int>(scene.texcoord_count));
+  if (scene.outputs & kOutputTangent) fill(tangent, 4);
+  if (scene.outputs & kOutputBitangent) fill(bitangent, 3);
 }
 
 OutputStreams Outputs::streams() {
@@ -207,6 +224,8 @@ OutputStreams Outputs::streams() {
   bind(clip, out.clip, 4);
   bind(normal, out.normal, 3);
   bind(texcoord, out.texcoord, 4);
+  bind(tangent, out.tangent, 4);
+  bind(bitangent, out.bitangent, 3);
   return out;
 }
 
@@ -255,6 +274,8 @@ OutputTolerance measureErrors(const SceneDesc& scene, const TestMesh& mesh, cons
   e.clip = worst(expected.clip, out.clip, 4);
   e.normal = worst(expected.normal, out.normal, 3);
   e.texcoord = worst(expected.texcoord, out.texcoord, static_cast<int>(scene.texcoord_count));
+  e.tangent = worst(expected.tangent, out.tangent, 4);
+  e.bitangent = worst(expected.bitangent, out.bitangent, 3);
   return e;
 }
 
@@ -266,6 +287,8 @@ void expectWithinTolerance(const SceneDesc& scene, const TestMesh& mesh, const O
   EXPECT_LE(e.clip, tolerance.clip) << what;
   EXPECT_LE(e.normal, tolerance.normal) << what;
   EXPECT_LE(e.texcoord, tolerance.texcoord) << what;
+  EXPECT_LE(e.tangent, tolerance.tangent) << what;
+  EXPECT_LE(e.bitangent, tolerance.bitangent) << what;
 }
 
 const char* isaUnavailableReason(Isa isa) {

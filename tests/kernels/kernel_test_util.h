@@ -63,6 +63,7 @@ SceneDesc makeScene(uint32_t influences, NormalKind n, TexGenKind t, Precision p
 // keeps every output well conditioned (see tolerances.h).
 struct TestMesh {
   std::vector<float> position[3], normal[3], texcoord[2], weight[4];
+  std::vector<float> tangent[4];  // unit, perpendicular to the normal, w = +-1
   std::vector<uint8_t> index_u8[4];
   std::vector<uint16_t> index_u16[4];
   std::vector<glm::mat4> bones;
@@ -76,7 +77,7 @@ TestMesh makeMesh(size_t count, uint32_t bone_count, bool right_handed, uint64_t
 
 // Output storage in float, every stream the scene asks for, `count` elements each.
 struct Outputs {
-  std::vector<float> position[3], clip[4], normal[3], texcoord[4];
+  std::vector<float> position[3], clip[4], normal[3], texcoord[4], tangent[4], bitangent[3];
   size_t count = 0;  // the streams' size (the vectors hold at least one element)
   void allocate(const SceneDesc& scene, size_t count);
   OutputStreams streams();

@@ -23,21 +23,27 @@ constexpr unsigned char kUntouched = 0xA5;
 
 // The scenes: the full pipeline with every output, u16 implicit weights with the orthogonal
 // sphere map and 4 texture outputs, an unskinned pass-through (texture coordinates read), and
-// the bone-matrix positions + normals transform alone (no shading stage).
+// the bone-matrix positions + normals transform alone (no shading stage). Tangents ride along:
+// the full pipeline writes tangent and bitangent (Gram-Schmidt on), the second scene a bitangent
+// alone (its T_c in the block scratch), the last an unnormalized tangent straight from the
+// transform.
 std::vector<SceneDesc> stridedScenes() {
   std::vector<SceneDesc> scenes;
   RuntimeSwitches s;
   s.out_clip = true;
   SceneDesc full = makeScene(4, NormalKind::kTransformNormalize, TexGenKind::kReflectLocal,
                              Precision::kRefined, s, kBones);
-  full.outputs |= kOutputNormal;
+  full.outputs |= kOutputNormal | kOutputTangent | kOutputBitangent;
+  full.orthogonalize_tangent = true;
   scenes.push_back(full);
   s = RuntimeSwitches{};
   s.index_u16 = true;
   s.implicit_last = true;
   s.texcoord_count = 4;
-  scenes.push_back(makeScene(3, NormalKind::kTransform, TexGenKind::kSphereOrthogonal,
-                             Precision::kExact, s, kBones));
+  SceneDesc sphere = makeScene(3, NormalKind::kTransform, TexGenKind::kSphereOrthogonal,
+                               Precision::kExact, s, kBones);
+  sphere.outputs |= kOutputBitangent;
+  scenes.push_back(sphere);
   s = RuntimeSwitches{};
   s.texcoord_count = 3;
   scenes.push_back(makeScene(0, NormalKind::kNone, TexGenKind::kPassThrough,
@@ -46,7 +52,8 @@ std::vector<SceneDesc> stridedScenes() {
   s.bone_matrix = true;
   SceneDesc skin =
       makeScene(4, NormalKind::kTransform, TexGenKind::kNone, Precision::kFast, s, kBones);
-  skin.outputs = kOutputPosition | kOutputNormal;
+  skin.outputs = kOutputPosition | kOutputNormal | kOutputTangent;
+  skin.normalize_tangent = false;
   scenes.push_back(skin);
   return scenes;
 }
@@ -56,11 +63,11 @@ std::vector<SceneDesc> stridedScenes() {
 constexpr size_t kAbsent = ~size_t{0};
 struct InputLayout {
   size_t stride = 0;
-  size_t position[3], normal[3], texcoord[2], index[4], weight[4];
+  size_t position[3], normal[3], texcoord[2], index[4], weight[4], tangent[4];
 };
 struct OutputLayout {
   size_t stride = 0;  // 0: packed outputs
-  size_t position[3], clip[4], normal[3], texcoord[4];
+  size_t position[3], clip[4], normal[3], texcoord[4], tangent[4], bitangent[3];
 };
 
 enum class InputKind {
@@ -115,11 +122,13 @@ InputLayout inputLayout(const SceneDesc& scene, InputKind kind) {
     a.attribute(l.index, index_need, 4, index_bytes, false);
     floats(l.weight, need.in.weight, 4);
     floats(l.texcoord, need.in.texcoord, 2);
+    floats(l.tangent, need.in.tangent, 4);
     floats(l.normal, need.in.normal, 3);
     floats(l.position, need.in.position, 3);
   } else {
     floats(l.position, need.in.position, 3);
     floats(l.normal, need.in.normal, 3);
+    floats(l.tangent, need.in.tangent, 4);
     floats(l.texcoord, need.in.texcoord, 2);
     floats(l.weight, need.in.weight, 4);
     a.attribute(l.index, index_need, 4, index_bytes, false);
@@ -136,6 +145,8 @@ OutputLayout outputLayout(const SceneDesc& scene, OutputKind kind) {
   a.attribute(l.normal, need.out.normal, 3, 4, false);
   a.attribute(l.clip, need.out.clip, 4, 4, false);
   a.attribute(l.texcoord, need.out.texcoord, 4, 4, false);
+  a.attribute(l.tangent, need.out.tangent, 4, 4, false);
+  a.attribute(l.bitangent, need.out.bitangent, 3, 4, false);
   l.stride = kind == OutputKind::kPacked ? 0 : a.end();
   return l;
 }
@@ -152,12 +163,14 @@ size_t vertexBytes(const InputLayout& l, size_t index_bytes) {
   size_t end = 0;
   end = lastByte(l.position, 4, end), end = lastByte(l.normal, 4, end);
   end = lastByte(l.texcoord, 4, end), end = lastByte(l.weight, 4, end);
+  end = lastByte(l.tangent, 4, end);
   return lastByte(l.index, index_bytes, end);
 }
 size_t vertexBytes(const OutputLayout& l) {
   size_t end = 0;
   end = lastByte(l.position, 4, end), end = lastByte(l.normal, 4, end);
-  end = lastByte(l.clip, 4, end);
+  end = lastByte(l.clip, 4, end), end = lastByte(l.tangent, 4, end);
+  end = lastByte(l.bitangent, 4, end);
   return lastByte(l.texcoord, 4, end);
 }
 // The buffer of `count` vertices ends with the last element's last byte.
@@ -184,6 +197,7 @@ InputStreams interleave(const TestMesh& mesh, const SceneDesc& scene, const Inpu
   place(packed.normal, in.normal, l.normal, 3);
   place(packed.texcoord, in.texcoord, l.texcoord, 2);
   place(packed.weight, in.weight, l.weight, 4);
+  place(packed.tangent, in.tangent, l.tangent, 4);
   if (scene.index_type == IndexType::kU16) {
     place(packed.bone_index_u16, in.bone_index_u16, l.index, 4);
   } else {
@@ -205,6 +219,8 @@ OutputStreams interleavedOutputs(const OutputLayout& l, size_t count, unsigned c
   place(out.clip, l.clip, 4);
   place(out.normal, l.normal, 3);
   place(out.texcoord, l.texcoord, 4);
+  place(out.tangent, l.tangent, 4);
+  place(out.bitangent, l.bitangent, 3);
   return out;
 }
 
@@ -222,6 +238,7 @@ std::vector<float> gather(const OutputStreams& out, size_t count) {
     }
   };
   take(out.position, 3), take(out.clip, 4), take(out.normal, 3), take(out.texcoord, 4);
+  take(out.tangent, 4), take(out.bitangent, 3);
   return values;
 }
 
@@ -322,7 +339,7 @@ TEST_P(Strided, SameBytesAsPackedStreamsWithinGuardedBuffers) {
                     }
                   };
                   owns(ol.position, 3), owns(ol.clip, 4), owns(ol.normal, 3);
-                  owns(ol.texcoord, 4);
+                  owns(ol.texcoord, 4), owns(ol.tangent, 4), owns(ol.bitangent, 3);
                   if (!owned) {
                     ASSERT_EQ(out_buffer[i * ol.stride + b], kUntouched)
                         << what << ": vertex " << i << " byte " << b;
