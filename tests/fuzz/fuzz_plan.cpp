@@ -107,9 +107,10 @@ void addSlot(std::vector<Slot>* slots, const char* name, const Stream<T>& s, boo
 }
 
 std::vector<Slot> slotsOf(const InputStreams& in, const OutputStreams& out) {
-  static const char* const kIn[] = {"in.position", "in.normal",    "in.texcoord",
-                                    "in.index_u8", "in.index_u16", "in.weight"};
-  static const char* const kOut[] = {"out.position", "out.clip", "out.normal", "out.texcoord"};
+  static const char* const kIn[] = {"in.position",  "in.normal", "in.texcoord", "in.index_u8",
+                                    "in.index_u16", "in.weight", "in.tangent"};
+  static const char* const kOut[] = {"out.position", "out.clip",    "out.normal",
+                                     "out.texcoord", "out.tangent", "out.bitangent"};
   std::vector<Slot> slots;
   for (const auto& s : in.position) addSlot(&slots, kIn[0], s, false);
   for (const auto& s : in.normal) addSlot(&slots, kIn[1], s, false);
@@ -121,6 +122,9 @@ std::vector<Slot> slotsOf(const InputStreams& in, const OutputStreams& out) {
   for (const auto& s : out.clip) addSlot(&slots, kOut[1], s, true);
   for (const auto& s : out.normal) addSlot(&slots, kOut[2], s, true);
   for (const auto& s : out.texcoord) addSlot(&slots, kOut[3], s, true);
+  for (const auto& s : in.tangent) addSlot(&slots, kIn[6], s, false);
+  for (const auto& s : out.tangent) addSlot(&slots, kOut[4], s, true);
+  for (const auto& s : out.bitangent) addSlot(&slots, kOut[5], s, true);
   return slots;
 }
 
@@ -183,9 +187,12 @@ SceneDesc takeScene(FuzzInput& input) {
   scene.projected = input.flag();
   scene.divide_per_vertex = input.flag();
   const uint8_t outputs = input.byte();
-  scene.outputs = outputs < 240 ? (outputs % 15u) + 1u : outputs;
+  scene.outputs = outputs < 240 ? (outputs % 63u) + 1u : outputs;
   scene.precision = static_cast<Precision>(takeChoice(input, 4));
   scene.bounds = static_cast<BoundsSpace>(takeChoice(input, 2));
+  scene.orthogonalize_tangent = input.flag();
+  scene.normalize_tangent = input.flag();
+  scene.tangent_sign = static_cast<TangentSign>(takeChoice(input, 2));
   return scene;
 }
 
@@ -327,6 +334,11 @@ void placeStreams(FuzzInput& input, Arena& arena, const SceneDesc& scene, size_t
   place(out->clip, need.out.clip, 4);
   place(out->normal, need.out.normal, 3);
   place(out->texcoord, need.out.texcoord, 4);
+  // The tangent streams after the others, so that the seeds written before them keep their
+  // meaning.
+  place(in->tangent, need.in.tangent, 4);
+  place(out->tangent, need.out.tangent, 4);
+  place(out->bitangent, need.out.bitangent, 3);
   out->memory = input.flag() ? OutputStreams::Memory::kWriteOnce : OutputStreams::Memory::kCached;
 }
 
@@ -581,7 +593,7 @@ class Case {
     std::vector<float> computed[3];
     Stream<float> position[3];
     for (int c = 0; c < 3; ++c) position[c] = binding.out.position[c];
-    std::vector<float> extra[4 + 3 + 4];
+    std::vector<float> extra[4 + 3 + 4 + 4 + 3];
     if (position[0].data == nullptr) {
       SceneDesc scene = scene_;
       scene.outputs |= kOutputPosition;
@@ -610,6 +622,8 @@ class Case {
       allocate(out.clip, need.clip, 4, extra);
       allocate(out.normal, need.normal, 3, extra + 4);
       allocate(out.texcoord, need.texcoord, 4, extra + 7);
+      allocate(out.tangent, need.tangent, 4, extra + 11);
+      allocate(out.bitangent, need.bitangent, 3, extra + 15);
       const Status s = other.run(binding.in, out, vertex_count_);
       VERTEXPIPE_FUZZ_CHECK(s.ok(), "the same scene with a position output runs");
       if (!s) return;

@@ -11,13 +11,16 @@ import os
 import struct
 import sys
 
-OUT = {"position": 1, "clip": 2, "normal": 4, "texcoord": 8}
+OUT = {"position": 1, "clip": 2, "normal": 4, "texcoord": 8, "tangent": 16, "bitangent": 32}
+SIGN = {"flip": 0, "copy": 1}
 TEXGEN = {"none": 0, "pass": 1, "normal": 2, "position": 3, "reflection": 4, "sphere": 5}
 PRECISION = {"fast": 0, "refined": 1, "exact": 2, "deterministic": 3}
 ISA = {"auto": 0, "scalar": 1, "sse41": 2, "avx2": 3, "avx512": 4}
 RUN = {"whole": 0, "range": 1, "bad_range": 2, "convenience": 3, "split": 4, "other_plan": 5,
        "scalar_agreement": 6}
-STREAMS = 31  # in: 3 position, 3 normal, 2 texcoord, 4 u8, 4 u16, 4 weight; out: 3+4+3+4
+# in: 3 position, 3 normal, 2 texcoord, 4 u8, 4 u16, 4 weight (20); out: 3+4+3+4 (14); then the
+# tangent streams (fuzz_plan.cpp places them last): in 4, out 4 tangent, 3 bitangent (11).
+STREAMS = 45
 
 
 def nice_matrix(scale, tx, ty, tz):
@@ -31,8 +34,8 @@ IDENTITY = bytes([0])
 
 def seed(influences=0, weights="explicit", index="u8", bones=0, bone_matrix=False,
          normalize=True, texgen="none", orthogonal=False, right=False, count=2, projected=False,
-         divide=False, outputs=("position",), precision="refined", bounds=False, isa="auto",
-         frame_mode=0,
+         divide=False, outputs=("position",), precision="refined", bounds=False,
+         orthogonalize=False, normalize_tangent=True, sign="flip", isa="auto", frame_mode=0,
          vertices=64, streams=None, run="whole", run_high=0, raw_fill=False, tail=b"",
          scene_bytes=None):
     b = bytearray()
@@ -60,6 +63,9 @@ def seed(influences=0, weights="explicit", index="u8", bones=0, bone_matrix=Fals
         b.append(sum(OUT[o] for o in outputs) - 1)
         b.append(PRECISION[precision])
         b.append(1 if bounds else 0)
+        b.append(1 if orthogonalize else 0)
+        b.append(1 if normalize_tangent else 0)
+        b.append(SIGN[sign])
         bones_in_frame = bones
     b.append(ISA[isa])
     b.append(frame_mode)
@@ -74,7 +80,8 @@ def seed(influences=0, weights="explicit", index="u8", bones=0, bone_matrix=Fals
     else:
         b.append(0)
         b += struct.pack("<H", vertices)
-    b += bytes(streams if streams is not None else [0] * STREAMS)
+    given = list(streams) if streams is not None else []
+    b += bytes(given + [0] * (STREAMS - len(given)))
     b.append(RUN[run] + 7 * run_high)
     b.append(1 if raw_fill else 0)
     b += tail if tail else bytes(range(0, 256, 3))
@@ -118,13 +125,24 @@ SEEDS = {
     "second_setframe_short": seed(influences=4, bones=6, frame_mode=240, vertices=24),
     "no_setframe": seed(influences=1, bones=2, frame_mode=224, vertices=24),
     "influences_out_of_range": seed(influences=250, bones=4, vertices=8),
-    "unknown_isa": seed(vertices=8)[:15] + bytes([250]) + seed(vertices=8)[16:],  # 15 scene bytes
+    "unknown_isa": seed(vertices=8)[:18] + bytes([250]) + seed(vertices=8)[19:],  # 18 scene bytes
     "bounds_clip_only_split": seed(influences=2, bones=5, bounds=True, outputs=("clip",),
                                    vertices=70, run="split", run_high=3),
     "bounds_sphere_range": seed(bounds=True, texgen="sphere", outputs=("position", "texcoord"),
                                  vertices=45, run="range",
                                  tail=struct.pack("<II", 3, 40) + bytes(range(5, 250, 3))),
     "unknown_bounds": seed(vertices=8)[:14] + bytes([250]) + seed(vertices=8)[15:],
+    "tangent_frame_skin2_split": seed(
+        influences=2, bones=6, orthogonalize=True,
+        outputs=("position", "normal", "tangent", "bitangent"), vertices=70, run="split",
+        run_high=2),
+    "bitangent_only_copy_w_deterministic": seed(
+        influences=4, bones=10, sign="copy", precision="deterministic", outputs=("bitangent",),
+        vertices=150, run="scalar_agreement"),
+    "tangent_unnormalized_interleaved": seed(
+        normalize_tangent=False, outputs=("position", "tangent"), vertices=41,
+        streams=[3] * 3 + [0] * 28 + [3] * 4),
+    "orthogonalize_without_tangent_output": seed(orthogonalize=True, vertices=8),
     "raw_matrices_raw_fill": seed(influences=2, bones=3, texgen="sphere",
                                   outputs=("normal", "texcoord"), vertices=64, raw_fill=True,
                                   tail=struct.pack("<8f", float("nan"), float("inf"), 1e-40,

@@ -63,6 +63,13 @@ MeshBuffers::MeshBuffers(const SceneDesc& s, size_t vertex_count, uint32_t seed)
       for (auto& c : texcoord) c[v] = rng.next(0.0f, 1.0f);
     }
   }
+  if (sceneReadsTangents(s)) {
+    for (auto& c : tangent) c.resize(storage);
+    for (size_t v = 0; v < n; ++v) {
+      for (int c = 0; c < 3; ++c) tangent[c][v] = rng.next(-1.0f, 1.0f);
+      tangent[3][v] = rng.next(-1.0f, 1.0f) < 0.0f ? -1.0f : 1.0f;
+    }
+  }
   for (uint32_t j = 0; j < s.influences; ++j) {
     if (s.index_type == IndexType::kU8) {
       index_u8[j].resize(storage);
@@ -98,6 +105,12 @@ MeshBuffers::MeshBuffers(const SceneDesc& s, size_t vertex_count, uint32_t seed)
   if (o & kOutputTexcoord) {
     for (uint32_t c = 0; c < s.texcoord_count; ++c) out_texcoord[c].resize(storage);
   }
+  if (o & kOutputTangent) {
+    for (auto& c : out_tangent) c.resize(storage);
+  }
+  if (o & kOutputBitangent) {
+    for (auto& c : out_bitangent) c.resize(storage);
+  }
   fillOutputs(kSentinel);
 }
 
@@ -111,6 +124,7 @@ InputStreams MeshBuffers::in() const {
     r.bone_index_u16[j] = view(index_u16[j], n);
     r.weight[j] = view(weight[j], n);
   }
+  for (int c = 0; c < 4; ++c) r.tangent[c] = view(tangent[c], n);
   return r;
 }
 
@@ -120,6 +134,8 @@ OutputStreams MeshBuffers::out() {
   for (int c = 0; c < 4; ++c) r.clip[c] = view(out_clip[c], n);
   for (int c = 0; c < 3; ++c) r.normal[c] = view(out_normal[c], n);
   for (int c = 0; c < 4; ++c) r.texcoord[c] = view(out_texcoord[c], n);
+  for (int c = 0; c < 4; ++c) r.tangent[c] = view(out_tangent[c], n);
+  for (int c = 0; c < 3; ++c) r.bitangent[c] = view(out_bitangent[c], n);
   return r;
 }
 
@@ -127,9 +143,10 @@ void MeshBuffers::fillOutputs(float value) {
   for (auto* group : {out_position, out_normal}) {
     for (int c = 0; c < 3; ++c) std::fill(group[c].begin(), group[c].end(), value);
   }
-  for (auto* group : {out_clip, out_texcoord}) {
+  for (auto* group : {out_clip, out_texcoord, out_tangent}) {
     for (int c = 0; c < 4; ++c) std::fill(group[c].begin(), group[c].end(), value);
   }
+  for (auto& c : out_bitangent) std::fill(c.begin(), c.end(), value);
 }
 
 std::vector<float> MeshBuffers::outputBytes() const {
@@ -138,6 +155,8 @@ std::vector<float> MeshBuffers::outputBytes() const {
   for (const auto& c : out_clip) all.insert(all.end(), c.begin(), c.end());
   for (const auto& c : out_normal) all.insert(all.end(), c.begin(), c.end());
   for (const auto& c : out_texcoord) all.insert(all.end(), c.begin(), c.end());
+  for (const auto& c : out_tangent) all.insert(all.end(), c.begin(), c.end());
+  for (const auto& c : out_bitangent) all.insert(all.end(), c.begin(), c.end());
   return all;
 }
 

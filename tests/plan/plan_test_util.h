@@ -15,9 +15,15 @@
 namespace vertexpipe::plantest {
 
 // The test's own statement of which inputs a scene reads (independent of plan.cpp).
+// Tangents are read for a tangent or a bitangent output; the bitangent and Gram-Schmidt read
+// the normal too.
+inline bool sceneReadsTangents(const SceneDesc& s) {
+  return (s.outputs & (kOutputTangent | kOutputBitangent)) != 0;
+}
 inline bool sceneReadsNormals(const SceneDesc& s) {
-  return (s.outputs & kOutputNormal) != 0 || s.texgen == TexGen::kCameraSpaceNormal ||
-         s.texgen == TexGen::kReflection || s.texgen == TexGen::kSphereMap;
+  return (s.outputs & (kOutputNormal | kOutputBitangent)) != 0 ||
+         s.texgen == TexGen::kCameraSpaceNormal || s.texgen == TexGen::kReflection ||
+         s.texgen == TexGen::kSphereMap || (sceneReadsTangents(s) && s.orthogonalize_tangent);
 }
 inline uint32_t sceneStoredWeights(const SceneDesc& s) {
   if (s.influences == 0) return 0;
@@ -33,10 +39,11 @@ struct MeshBuffers {
 
   SceneDesc scene;
   size_t n;
-  std::vector<float> position[3], normal[3], texcoord[2], weight[4];
+  std::vector<float> position[3], normal[3], texcoord[2], weight[4], tangent[4];
   std::vector<uint8_t> index_u8[4];
   std::vector<uint16_t> index_u16[4];
   std::vector<float> out_position[3], out_clip[4], out_normal[3], out_texcoord[4];
+  std::vector<float> out_tangent[4], out_bitangent[3];
 
   InputStreams in() const;
   OutputStreams out();

@@ -42,10 +42,13 @@ std::vector<Span> spansOf(const InputStreams& in, const OutputStreams& out) {
   add("in.bone_index_u8", in.bone_index_u8, 4);
   add("in.bone_index_u16", in.bone_index_u16, 4);
   add("in.weight", in.weight, 4);
+  add("in.tangent", in.tangent, 4);
   add("out.position", out.position, 3);
   add("out.clip", out.clip, 4);
   add("out.normal", out.normal, 3);
   add("out.texcoord", out.texcoord, 4);
+  add("out.tangent", out.tangent, 4);
+  add("out.bitangent", out.bitangent, 3);
   return spans;
 }
 
@@ -61,10 +64,13 @@ std::vector<std::string> expectedStreams(const SceneDesc& s) {
   if (s.texgen == TexGen::kPassThrough) add("in.texcoord", 2);
   add(s.index_type == IndexType::kU8 ? "in.bone_index_u8" : "in.bone_index_u16", s.influences);
   add("in.weight", plantest::sceneStoredWeights(s));
+  if (plantest::sceneReadsTangents(s)) add("in.tangent", 4);
   if (s.outputs & kOutputPosition) add("out.position", 3);
   if (s.outputs & kOutputClip) add("out.clip", 4);
   if (s.outputs & kOutputNormal) add("out.normal", 3);
   if (s.outputs & kOutputTexcoord) add("out.texcoord", s.texcoord_count);
+  if (s.outputs & kOutputTangent) add("out.tangent", 4);
+  if (s.outputs & kOutputBitangent) add("out.bitangent", 3);
   return names;
 }
 
@@ -108,6 +114,19 @@ std::vector<SceneDesc> sceneSweep() {
   SceneDesc clip_only;
   clip_only.outputs = kOutputClip;
   scenes.push_back(clip_only);
+  // Tangents: with every output, a bitangent alone, Gram-Schmidt without a normal output.
+  SceneDesc tangents;
+  tangents.influences = 2;
+  tangents.bone_count = 8;
+  tangents.outputs = kOutputPosition | kOutputNormal | kOutputTangent | kOutputBitangent;
+  scenes.push_back(tangents);
+  SceneDesc bitangent_only;
+  bitangent_only.outputs = kOutputBitangent;
+  scenes.push_back(bitangent_only);
+  SceneDesc orthogonalized;
+  orthogonalized.outputs = kOutputTangent;
+  orthogonalized.orthogonalize_tangent = true;
+  scenes.push_back(orthogonalized);
   return scenes;
 }
 

@@ -183,7 +183,7 @@ TEST(SceneValidity, Outputs) {
   }
   {
     SceneDesc s;
-    s.outputs = kOutputPosition | (1u << 4);
+    s.outputs = kOutputPosition | (1u << 6);
     expectRejected(s, ErrorCode::kInvalidScene, "scene.outputs");
   }
   for (uint32_t o : {uint32_t{kOutputPosition}, uint32_t{kOutputClip}, uint32_t{kOutputNormal},
@@ -210,6 +210,37 @@ TEST(SceneValidity, Bounds) {
   for (unsigned value : {2u, 3u, 255u}) {
     s.bounds = static_cast<BoundsSpace>(value);
     expectRejected(s, ErrorCode::kInvalidScene, "scene.bounds");
+  }
+}
+
+TEST(SceneValidity, Tangents) {
+  for (uint32_t o : {uint32_t{kOutputTangent}, uint32_t{kOutputBitangent},
+                     uint32_t{kOutputPosition | kOutputTangent | kOutputBitangent}}) {
+    for (bool orthogonalize : {false, true}) {
+      SceneDesc s;
+      s.outputs = o;
+      s.orthogonalize_tangent = orthogonalize;
+      expectAccepted(s);
+    }
+  }
+  {
+    // Gram-Schmidt whose result nothing writes: a forgotten output bit.
+    SceneDesc s;
+    s.orthogonalize_tangent = true;
+    expectRejected(s, ErrorCode::kInvalidScene, "scene.orthogonalize_tangent");
+  }
+  {
+    // normalize_tangent is on by default: ignored without tangents, like the viewer without a
+    // reflection.
+    SceneDesc s;
+    s.normalize_tangent = false;
+    expectAccepted(s);
+  }
+  for (unsigned value : {2u, 255u}) {
+    SceneDesc s;
+    s.outputs = kOutputTangent;
+    s.tangent_sign = static_cast<TangentSign>(value);
+    expectRejected(s, ErrorCode::kInvalidScene, "scene.tangent_sign");
   }
 }
 

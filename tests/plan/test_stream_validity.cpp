@@ -29,13 +29,16 @@ void forEachStream(InputStreams& in, OutputStreams& out, F&& f) {
   each("in.bone_index_u8", in.bone_index_u8);
   each("in.bone_index_u16", in.bone_index_u16);
   each("in.weight", in.weight);
+  each("in.tangent", in.tangent);
   each("out.position", out.position);
   each("out.clip", out.clip);
   each("out.normal", out.normal);
   each("out.texcoord", out.texcoord);
+  each("out.tangent", out.tangent);
+  each("out.bitangent", out.bitangent);
 }
 
-constexpr int kStreamCount = 3 + 3 + 2 + 4 + 4 + 4 + 3 + 4 + 3 + 4;
+constexpr int kStreamCount = 3 + 3 + 2 + 4 + 4 + 4 + 4 + 3 + 4 + 3 + 4 + 4 + 3;
 
 // Storage for streams a scene does not use, big enough for any vertex count used here.
 template <class T>
@@ -57,8 +60,14 @@ std::vector<Case> scenes() {
     s.bone_count = 8;
     s.texgen = TexGen::kPassThrough;
     s.texcoord_count = 4;
-    s.outputs = kOutputPosition | kOutputClip | kOutputNormal | kOutputTexcoord;
+    s.outputs = kOutputPosition | kOutputClip | kOutputNormal | kOutputTexcoord | kOutputTangent |
+                kOutputBitangent;
     cases.push_back({"everything", s});
+  }
+  {
+    SceneDesc s;  // a bitangent alone: tangents and normals in, no normal out
+    s.outputs = kOutputPosition | kOutputBitangent;
+    cases.push_back({"bitangent-only", s});
   }
   {
     SceneDesc s;  // the minimum: positions in, positions out
@@ -108,11 +117,12 @@ TEST_P(StreamValidity, RequiredStreamsAreTheOnesBindNeeds) {
   const StreamSet need = requiredStreams(GetParam().scene);
   const bool* flags[] = {need.in.position,      need.in.normal,         need.in.texcoord,
                          need.in.bone_index_u8, need.in.bone_index_u16, need.in.weight,
-                         need.out.position,     need.out.clip,          need.out.normal,
-                         need.out.texcoord};
-  const int counts[] = {3, 3, 2, 4, 4, 4, 3, 4, 3, 4};
+                         need.in.tangent,       need.out.position,      need.out.clip,
+                         need.out.normal,       need.out.texcoord,      need.out.tangent,
+                         need.out.bitangent};
+  const int counts[] = {3, 3, 2, 4, 4, 4, 4, 3, 4, 3, 4, 4, 3};
   std::vector<bool> required;
-  for (int g = 0; g < 10; ++g) {
+  for (int g = 0; g < 13; ++g) {
     for (int c = 0; c < counts[g]; ++c) required.push_back(flags[g][c]);
   }
   std::vector<std::string> given_names;
