@@ -185,6 +185,12 @@ constexpr Stage kStages[] = {
     // The culling box: the budget is 3 % of the full pipeline (the row above).
     {"+ bounds (camera-space box)", 4, kPosTex, true, TexGen::kSphereMap, Viewer::kLocal, 2,
      Stage::kExactSphereMap, true},
+    // Tangents, on "+ normalize" (the 4-influence positions + normals case; the budget
+    // is 25 % of it): T_c and w (flipped where mirrored), normalized, then the bitangent.
+    {"normalize + tangent (normalized, w)", 4, kPosNormal | kOutputTangent, true, TexGen::kNone,
+     Viewer::kLocal, 2, Stage::kIdentity},
+    {"normalize + tangent + bitangent", 4, kPosNormal | kOutputTangent | kOutputBitangent, true,
+     TexGen::kNone, Viewer::kLocal, 2, Stage::kIdentity},
 };
 
 void stageTable(Run& run) {

@@ -34,6 +34,7 @@ void forEachInput(const InputStreams& from, WritableInputStreams& to, F&& f) {
   group(from.bone_index_u8, to.bone_index_u8, 4);
   group(from.bone_index_u16, to.bone_index_u16, 4);
   group(from.weight, to.weight, 4);
+  group(from.tangent, to.tangent, 4);
 }
 
 // sum_j |w_j x_j| / |sum_j w_j x_j|; 1 where every term is zero.
@@ -169,8 +170,9 @@ std::string CaseStreams::create(const BenchMesh& mesh, const SceneDesc& scene,
   bool ok = error.empty();
   for (auto* group : {out.position, out.normal})
     for (int c = 0; c < 3 && ok; ++c) ok = allocate(group[c]);
-  for (auto* group : {out.clip, out.texcoord})
+  for (auto* group : {out.clip, out.texcoord, out.tangent})
     for (int c = 0; c < 4 && ok; ++c) ok = allocate(group[c]);
+  for (int c = 0; c < 3 && ok; ++c) ok = allocate(out.bitangent[c]);
   if (!error.empty()) return error;
   if (!ok) return "out of memory for the separate streams";
   in_ = readOnly(to);
@@ -195,6 +197,9 @@ size_t CaseStreams::distinctPageOffsets() const {
   add(out_.clip, 4);
   add(out_.normal, 3);
   add(out_.texcoord, 4);
+  add(in_.tangent, 4);
+  add(out_.tangent, 4);
+  add(out_.bitangent, 3);
   return offsets.size();
 }
 
@@ -237,7 +242,8 @@ double bytesPerVertex(const InputStreams& in, const OutputStreams& out) {
   return streamBytes(in.position, 3) + streamBytes(in.normal, 3) + streamBytes(in.texcoord, 2) +
          streamBytes(in.bone_index_u8, 4) + streamBytes(in.bone_index_u16, 4) +
          streamBytes(in.weight, 4) + streamBytes(out.position, 3) + streamBytes(out.clip, 4) +
-         streamBytes(out.normal, 3) + streamBytes(out.texcoord, 4);
+         streamBytes(out.normal, 3) + streamBytes(out.texcoord, 4) + streamBytes(in.tangent, 4) +
+         streamBytes(out.tangent, 4) + streamBytes(out.bitangent, 3);
 }
 
 double opsPerVertex(const SceneDesc& scene) {
@@ -254,6 +260,13 @@ double opsPerVertex(const SceneDesc& scene) {
   if (normals) {
     ops += (k > 0 ? 9 * k : 0) + 9;  // blend k 3x3 normal matrices, then transform
     if (scene.normalize) ops += normalize_ops;
+  }
+  if ((scene.outputs & (kOutputTangent | kOutputBitangent)) != 0) {
+    ops += 9;  // the tangent by the blended 3x3 (blended with the position's rows)
+    if (scene.tangent_sign == TangentSign::kFlipWhenMirrored) ops += 9;  // det of that 3x3
+    if (scene.orthogonalize_tangent) ops += 3 + 3 + 1 + 6;  // N.N, N.T, the divide, T - sN
+    if (scene.normalize_tangent) ops += normalize_ops;
+    if ((scene.outputs & kOutputBitangent) != 0) ops += 6 + 3;  // cross(N, T) * w
   }
   const bool local = scene.viewer == Viewer::kLocal;
   switch (scene.texgen) {

@@ -463,7 +463,7 @@ class VERTEXPIPE_API Plan {
   // mix of poses and disjoint output ranges. Saves the caller's MXCSR, sets the mode's FTZ/DAZ
   // (with round-to-nearest and every exception masked, so the caller's rounding mode or traps
   // never change a result) and restores it, sticky flags included, before returning. Uses up to
-  // about 44 KiB of stack (the blocks the stages pass between them, kept in L1): fibers of a job
+  // about 53 KiB of stack (the blocks the stages pass between them, kept in L1): fibers of a job
   // system that call run() need stacks of 64 KiB or more.
   Status run(const Pose& pose, const Binding& binding, size_t first, size_t count) const;
 
