@@ -187,6 +187,12 @@ constexpr Stage kStages[] = {
     // The culling box: the budget is 3 % of the full pipeline (the row above).
     {"+ bounds (camera-space box)", 4, kPosTex, true, TexGen::kSphereMap, Viewer::kLocal, 2,
      Stage::kExactSphereMap, true},
+    // Tangents, on "+ normalize" (the 4-influence positions + normals case; the budget
+    // is 25 % of it): T_c and w (flipped where mirrored), normalized, then the bitangent.
+    {"normalize + tangent (normalized, w)", 4, kPosNormal | kOutputTangent, true, TexGen::kNone,
+     Viewer::kLocal, 2, Stage::kIdentity},
+    {"normalize + tangent + bitangent", 4, kPosNormal | kOutputTangent | kOutputBitangent, true,
+     TexGen::kNone, Viewer::kLocal, 2, Stage::kIdentity},
 };
 
 void stageTable(Run& run) {
@@ -450,9 +456,10 @@ int benchMain(int argc, char** argv) {
       ->check(CLI::Range(0, 4095));
   app.add_flag("--no-pin", o.no_pin, "do not pin threads");
 #if defined(VERTEXPIPE_BENCH_HAVE_IO)
-  app.add_option("--scene", o.scenes,
-                 "also run a scene file (JSON, see docs/scene-format or tools/support/io/scene.h) in the "
-                 "main table; repeatable")
+  app.add_option(
+         "--scene", o.scenes,
+         "also run a scene file (JSON, see docs/scene-format or tools/support/io/scene.h) in the "
+         "main table; repeatable")
       ->check(CLI::ExistingFile);
 #endif
   app.add_option("--csv", o.csv, "write every figure of every case as CSV to FILE");

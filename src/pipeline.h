@@ -24,6 +24,13 @@ struct StageKey {
   // The morph stage and the sets it morphs (SceneDesc::morph; none without targets).
   bool morph_positions = false;
   bool morph_normals = false;
+  // The transform writes T_c and w: the scene outputs a tangent or a bitangent (P_c is then
+  // computed too, position_needed).
+  bool tangent = false;
+  bool orthogonalize_tangent = false;
+  bool normalize_tangent = false;
+  bool bitangent = false;
+  bool tangent_stage = false;  // anything after the transform's T_c: the three above
   // The scene's precision, or kExact where no stage takes a root or a divide and the mode
   // would change nothing but the name (kDeterministic stays: it turns fusing off).
   kernels::PrecisionMode precision = kernels::PrecisionMode::kExact;
@@ -41,6 +48,7 @@ struct Pipeline {
   kernels::StageFn morph = nullptr;  // before the transform (SceneDesc::morph.targets > 0)
   bool morph_sparse = false;
   bool morph_renormalize = false;
+  kernels::StageFn tangent = nullptr;
   // The format stages of strided streams, by component count - 1 (always present).
   kernels::UnpackFn unpack[kernels::kMaxGroupComponents] = {};
   kernels::PackFn pack[kernels::kMaxGroupComponents] = {};

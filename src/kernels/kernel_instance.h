@@ -12,6 +12,7 @@
 #include "kernels/stage_format.h"
 #include "kernels/stage_morph.h"
 #include "kernels/stage_shading.h"
+#include "kernels/stage_tangent.h"
 #include "kernels/stage_transform.h"
 
 namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
@@ -22,7 +23,7 @@ constexpr bool fused(int fma) { return fma != 0 && Lane::kHasFma; }
 constexpr PrecisionMode distinctPrecision(int p) {
   const auto precision = static_cast<PrecisionMode>(p);
   return !Lane::kHasFma && precision == PrecisionMode::kExact ? PrecisionMode::kDeterministic
-                                                               : precision;
+                                                              : precision;
 }
 
 static_assert(kShadingPart == 6, "the part numbers below and in CMakeLists.txt");
@@ -72,6 +73,21 @@ constexpr void fillFormats(ShadingSlice& slice, std::integer_sequence<int, kC...
     slice.pack[kC] = &FormatStage<Lane, kC + 1>::pack),
    ...);
 }
+// The tangent stage's precisions, by the same rule: only its normalization takes a root.
+constexpr PrecisionMode tangentPrecision(int normalize, int p) {
+  const auto precision = distinctPrecision(p);
+  if (tangentTakesRoot(normalize != 0) || precision == PrecisionMode::kDeterministic) {
+    return precision;
+  }
+  return distinctPrecision(static_cast<int>(PrecisionMode::kExact));
+}
+template <int kOrthogonalize, int kNormalize, int... kP>
+constexpr void fillTangent(ShadingSlice& slice, std::integer_sequence<int, kP...>) {
+  ((slice.tangent[kOrthogonalize][kNormalize][kP] =
+        &TangentStage<Lane, kOrthogonalize != 0, kNormalize != 0,
+                      tangentPrecision(kNormalize, kP)>::run),
+   ...);
+}
 constexpr ShadingSlice makeShadingSlice() {
   ShadingSlice slice{};
   slice.width = Lane::kWidth;
@@ -80,6 +96,11 @@ constexpr ShadingSlice makeShadingSlice() {
   slice.bounds = &BoundsStage<Lane>::run;
   slice.morph[0] = &MorphStage<Lane, fused(0)>::run;
   slice.morph[1] = &MorphStage<Lane, fused(1)>::run;
+  const auto precisions = std::make_integer_sequence<int, kPrecisions>{};
+  fillTangent<0, 0>(slice, precisions);
+  fillTangent<0, 1>(slice, precisions);
+  fillTangent<1, 0>(slice, precisions);
+  fillTangent<1, 1>(slice, precisions);
   return slice;
 }
 
@@ -120,6 +141,11 @@ StageTable assembleTable() {
   table.bounds = shading.bounds;
   table.morph[0] = shading.morph[0];
   table.morph[1] = shading.morph[1];
+  for (int o = 0; o < 2; ++o) {
+    for (int n = 0; n < 2; ++n) {
+      for (int p = 0; p < kPrecisions; ++p) table.tangent[o][n][p] = shading.tangent[o][n][p];
+    }
+  }
   return table;
 }
 }  // namespace

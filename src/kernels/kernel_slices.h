@@ -23,8 +23,9 @@ struct ShadingSlice {
   StageFn fn[kTexGenStages][2][kPrecisions];
   UnpackFn unpack[kMaxGroupComponents];  // the format stages ride in the shading part
   PackFn pack[kMaxGroupComponents];
-  StageFn bounds;    // so does the bounds stage
-  StageFn morph[2];  // and the morph stage, [fma]
+  StageFn bounds;                      // so does the bounds stage
+  StageFn morph[2];                    // and the morph stage, [fma]
+  StageFn tangent[2][2][kPrecisions];  // and the tangent stage
 };
 
 template <int kInfluences>

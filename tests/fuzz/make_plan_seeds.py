@@ -11,15 +11,17 @@ import os
 import struct
 import sys
 
-OUT = {"position": 1, "clip": 2, "normal": 4, "texcoord": 8}
+OUT = {"position": 1, "clip": 2, "normal": 4, "texcoord": 8, "tangent": 16, "bitangent": 32}
+SIGN = {"flip": 0, "copy": 1}
 TEXGEN = {"none": 0, "pass": 1, "normal": 2, "position": 3, "reflection": 4, "sphere": 5}
 PRECISION = {"fast": 0, "refined": 1, "exact": 2, "deterministic": 3}
 ISA = {"auto": 0, "scalar": 1, "sse41": 2, "avx2": 3, "avx512": 4}
 RUN = {"whole": 0, "range": 1, "bad_range": 2, "convenience": 3, "split": 4, "other_plan": 5,
        "scalar_agreement": 6}
-# One placement byte per stream slot, in InputStreams then OutputStreams order (placeStreams).
-STREAMS = (3 + 3 + 2 + 8 + 8 + 8) + (3 + 4 + 3 + 4)  # in: position, normal, texcoord, u8, u16,
-# weight (8 influences each); out: position, clip, normal, texcoord
+# One placement byte per stream slot, in placeStreams' order: InputStreams' position, normal,
+# texcoord, u8, u16 and weight (8 influences each), OutputStreams' position, clip, normal and
+# texcoord, then the tangent streams (placed last): in 4, out 4 tangent, 3 bitangent.
+STREAMS = (3 + 3 + 2 + 8 + 8 + 8) + (3 + 4 + 3 + 4) + (4 + 4 + 3)
 
 
 def nice_matrix(scale, tx, ty, tz):
@@ -34,7 +36,8 @@ IDENTITY = bytes([0])
 def seed(influences=0, weights="explicit", index="u8", bones=0, bone_matrix=False,
          normalize=True, texgen="none", orthogonal=False, right=False, count=2, projected=False,
          divide=False, outputs=("position",), precision="refined", bounds=False, morph_targets=0,
-         morph_flags=0, morph_weights=b"", morph_streams=b"", isa="auto", frame_mode=0,
+         morph_flags=0, morph_weights=b"", morph_streams=b"", orthogonalize=False,
+         normalize_tangent=True, sign="flip", isa="auto", frame_mode=0,
          vertices=64, streams=None, run="whole", run_high=0, raw_fill=False, tail=b"",
          scene_bytes=None):
     b = bytearray()
@@ -65,6 +68,9 @@ def seed(influences=0, weights="explicit", index="u8", bones=0, bone_matrix=Fals
         b.append(morph_targets)
         if morph_targets:
             b.append(morph_flags)
+        b.append(1 if orthogonalize else 0)
+        b.append(1 if normalize_tangent else 0)
+        b.append(SIGN[sign])
         bones_in_frame = bones
     b.append(ISA[isa])
     b.append(frame_mode)
@@ -80,7 +86,8 @@ def seed(influences=0, weights="explicit", index="u8", bones=0, bone_matrix=Fals
     else:
         b.append(0)
         b += struct.pack("<H", vertices)
-    b += bytes(streams if streams is not None else [0] * STREAMS)
+    given = list(streams) if streams is not None else []
+    b += bytes(given + [0] * (STREAMS - len(given)))
     b.append(0)  # out.memory: cached
     b += morph_streams  # per target its streams, then the target count byte
     b.append(RUN[run] + 7 * run_high)
@@ -134,7 +141,7 @@ SEEDS = {
     "second_setframe_short": seed(influences=4, bones=6, frame_mode=240, vertices=24),
     "no_setframe": seed(influences=1, bones=2, frame_mode=224, vertices=24),
     "influences_out_of_range": seed(influences=250, bones=4, vertices=8),
-    "unknown_isa": seed(vertices=8)[:16] + bytes([250]) + seed(vertices=8)[17:],  # 16 scene bytes
+    "unknown_isa": seed(vertices=8)[:19] + bytes([250]) + seed(vertices=8)[20:],  # 19 scene bytes
     "bounds_clip_only_split": seed(influences=2, bones=5, bounds=True, outputs=("clip",),
                                    vertices=70, run="split", run_high=3),
     "bounds_sphere_range": seed(bounds=True, texgen="sphere", outputs=("position", "texcoord"),
@@ -163,6 +170,17 @@ SEEDS = {
     "morph_nan_weight": seed(
         outputs=("position",), morph_targets=1, morph_weights=bytes([255]) + struct.pack("<f", float("nan")),
         morph_streams=bytes([0] * 8 + [0]), vertices=30),
+    "tangent_frame_skin2_split": seed(
+        influences=2, bones=6, orthogonalize=True,
+        outputs=("position", "normal", "tangent", "bitangent"), vertices=70, run="split",
+        run_high=2),
+    "bitangent_only_copy_w_deterministic": seed(
+        influences=4, bones=10, sign="copy", precision="deterministic", outputs=("bitangent",),
+        vertices=150, run="scalar_agreement"),
+    "tangent_unnormalized_interleaved": seed(
+        normalize_tangent=False, outputs=("position", "tangent"), vertices=41,
+        streams=[3] * 3 + [0] * 43 + [3] * 4),
+    "orthogonalize_without_tangent_output": seed(orthogonalize=True, vertices=8),
     "raw_matrices_raw_fill": seed(influences=2, bones=3, texgen="sphere",
                                   outputs=("normal", "texcoord"), vertices=64, raw_fill=True,
                                   tail=struct.pack("<8f", float("nan"), float("inf"), 1e-40,

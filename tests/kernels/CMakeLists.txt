@@ -4,7 +4,7 @@
 vertexpipe_add_test(vertexpipe_kernel_tests
                     SOURCES kernel_test_util.cpp test_combinations.cpp test_bounds.cpp test_palettes.cpp
                             test_strided.cpp test_culling_bounds.cpp
-                            test_influence_ranges.cpp test_morph.cpp
+                            test_influence_ranges.cpp test_morph.cpp test_tangents.cpp
                     LIBS vertexpipe::vertexpipe vertexpipe::reference vertexpipe_meshdata
                     LABELS kernels)
 

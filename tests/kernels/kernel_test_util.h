@@ -65,6 +65,7 @@ struct TestMesh {
   std::vector<float> position[3], normal[3], texcoord[2], weight[kMaxInfluences];
   std::vector<uint8_t> index_u8[kMaxInfluences];
   std::vector<uint16_t> index_u16[kMaxInfluences];
+  std::vector<float> tangent[4];  // unit, perpendicular to the normal, w = +-1
   std::vector<glm::mat4> bones;
   glm::mat4 world{1.0f}, view{1.0f}, projection{1.0f}, texture{1.0f};
   size_t count = 0;
@@ -92,7 +93,7 @@ MorphData makeMorph(size_t count, uint32_t targets, MorphForm form, uint64_t see
 
 // Output storage in float, every stream the scene asks for, `count` elements each.
 struct Outputs {
-  std::vector<float> position[3], clip[4], normal[3], texcoord[4];
+  std::vector<float> position[3], clip[4], normal[3], texcoord[4], tangent[4], bitangent[3];
   size_t count = 0;  // the streams' size (the vectors hold at least one element)
   void allocate(const SceneDesc& scene, size_t count);
   OutputStreams streams();
