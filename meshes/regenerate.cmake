@@ -20,7 +20,8 @@ set(_meshes_generated
   "torus.ply|torus --rings 48 --sides 24"
   "sphere.obj|sphere --stacks 12 --slices 24"
   "tube.glb|tube"
-  "tube.x|tube")
+  "tube.x|tube"
+  "character.glb|tube --bones 8 --blend 3 --morph-weight 0.5")
 
 set(_differ "")
 foreach(_entry IN LISTS _meshes_generated)

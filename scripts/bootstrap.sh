@@ -7,7 +7,8 @@ packages=(
   cmake ninja-build g++ pkg-config
   libglm-dev                       # public matrix types, reference kernels
   libopenmesh-dev                  # mesh I/O (tools, tests, bench)
-  libassimp-dev                    # skinned meshes (glTF, FBX, Collada, .x)
+  libassimp-dev                    # skinned meshes (FBX, Collada, .x), in a child process
+  libtinygltf-dev                  # glTF 2.0 (header only: compiled into vertexpipe_io)
   libgtest-dev libgmock-dev        # tests
   libcli11-dev                     # command-line parsing (bench, tool)
   nlohmann-json3-dev               # scene files

@@ -83,23 +83,17 @@ vertexpipe_add_fuzzer(fuzz_plan SOURCES fuzz_plan.cpp LIBS vertexpipe::vertexpip
 
 if(TARGET vertexpipe_io)
   vertexpipe_add_fuzzer(fuzz_scene SOURCES fuzz_scene.cpp LIBS vertexpipe_io DICT scene.dict)
-  # One target per format: each gets its own corpus and dictionary, and a crash names its
-  # loader. The static formats go through OpenMesh, the rest through Assimp.
-  # Formats whose bounded run is off because a known input still crashes the library behind the
-  # loader (known_crashes/): none since checkGltf screens glTF line loops (the glb SEGV of session
-  # 2) and checkCollada screens Collada; the targets are built and replayed either way.
-  set(_vp_known_crash_formats)
-  foreach(format obj off ply stl om gltf glb dae x fbx)
-    set(extra)
-    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dict/${format}.dict)
-      list(APPEND extra DICT ${format}.dict)
-    endif()
-    if(format IN_LIST _vp_known_crash_formats)
-      list(APPEND extra NO_BOUNDED_RUN)
-    endif()
+  # glTF is read in process (tinygltf and vertexpipe's validation, both instrumented): one target
+  # per container. Every other format is read by OpenMesh or Assimp in a child process:
+  # fuzz_mesh_child loads each of them through that boundary (the first byte picks the format),
+  # and fuzz_answer fuzzes the parent's reader of the child's answer.
+  foreach(format gltf glb)
     vertexpipe_add_fuzzer(fuzz_mesh_${format} SOURCES fuzz_mesh.cpp LIBS vertexpipe_io
-                          DEFINITIONS VERTEXPIPE_FUZZ_FORMAT="${format}" ${extra})
+                          DEFINITIONS VERTEXPIPE_FUZZ_FORMAT="${format}" DICT ${format}.dict)
   endforeach()
+  vertexpipe_add_fuzzer(fuzz_mesh_child SOURCES fuzz_mesh.cpp LIBS vertexpipe_io
+                        DEFINITIONS VERTEXPIPE_FUZZ_FORMAT="child")
+  vertexpipe_add_fuzzer(fuzz_answer SOURCES fuzz_answer.cpp LIBS vertexpipe_io)
 else()
   message(STATUS "vertexpipe: no vertexpipe_io target, so no scene or mesh fuzz targets")
 endif()

@@ -1,6 +1,12 @@
 // SPDX-License-Identifier: MIT
-// Fuzz target: one mesh loader, from memory. VERTEXPIPE_FUZZ_FORMAT (a compile definition, e.g.
-// "obj") is the extension of the name the bytes are loaded under, which picks the format.
+// Fuzz target: the mesh loaders, from memory.
+//   fuzz_mesh_gltf, fuzz_mesh_glb (VERTEXPIPE_FUZZ_FORMAT "gltf" / "glb"): tinygltf and the glTF
+//     validation, in process: their code is instrumented, so coverage guides the fuzzer.
+//   fuzz_mesh_child (VERTEXPIPE_FUZZ_FORMAT "child"): the first byte picks one of the formats the
+//     child process reads (obj, off, ply, stl, om, dae, x, fbx), the rest is the file. OpenMesh
+//     and Assimp run in the forked child (uninstrumented libraries, and the child's coverage is
+//     not the fuzzer's): what this checks is that nothing they do reaches the parent, and that
+//     what comes back through the pipe holds.
 //
 // Beyond "no crash, no sanitizer report, no unbounded allocation", a load that succeeds must give
 // a mesh the rest of vertexpipe can use without further checks: streams of one length, triangle
@@ -52,7 +58,20 @@ void checkMesh(const meshdata::MeshData& mesh) {
   VERTEXPIPE_FUZZ_CHECK(
       std::all_of(mesh.triangles.begin(), mesh.triangles.end(), [n](uint32_t i) { return i < n; }),
       "triangle indices are vertices");
+  for (int c = 0; c < 4; ++c)
+    VERTEXPIPE_FUZZ_CHECK(
+        emptyOrSized(mesh.tangent[c], n) && mesh.tangent[c].size() == mesh.tangent[0].size(),
+        "tangents are absent or one per vertex");
+  VERTEXPIPE_FUZZ_CHECK(mesh.morph_weights.size() == mesh.morph_targets.size(),
+                        "one weight per morph target");
+  for (const meshdata::MeshData::MorphTarget& target : mesh.morph_targets)
+    for (int c = 0; c < 3; ++c)
+      VERTEXPIPE_FUZZ_CHECK(emptyOrSized(target.position[c], n) &&
+                                emptyOrSized(target.normal[c], n) &&
+                                emptyOrSized(target.tangent[c], n),
+                            "morph deltas are absent or one per vertex");
   VERTEXPIPE_FUZZ_CHECK(mesh.influences <= 4, "at most 4 influences");
+  VERTEXPIPE_FUZZ_CHECK(mesh.all_influences <= 8, "at most 8 influences kept");
   if (mesh.influences == 0) return;
   VERTEXPIPE_FUZZ_CHECK(mesh.bone_count >= 1 && mesh.bone_count <= 65536, "palette size");
   VERTEXPIPE_FUZZ_CHECK(mesh.palette.size() == mesh.bone_count, "one matrix per bone");
@@ -102,11 +121,23 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace vertexpipe;
   io::LoadOptions options;
   options.max_vertices = fuzz::kMaxVertices;
+  std::string name = "fuzz." VERTEXPIPE_FUZZ_FORMAT;
+  if (name == "fuzz.child") {
+    static const char* const kFormats[] = {"obj", "off", "ply", "stl", "om", "dae", "x", "fbx"};
+    if (size == 0) return 0;
+    name = std::string("fuzz.") + kFormats[data[0] % 8];
+    ++data;
+    --size;
+    // Well inside libFuzzer's -timeout and -rss_limit_mb: a child that hangs or allocates is
+    // stopped and reported, and the run goes on.
+    options.loader_cpu_seconds = 5.0;
+    options.loader_wall_seconds = 10.0;
+    options.loader_memory_bytes = size_t{512} << 20;
+  }
   io::LoadedMesh loaded;
-  const io::Result result =
-      io::loadMeshFromMemory(data, size, "fuzz." VERTEXPIPE_FUZZ_FORMAT, options, &loaded);
+  const io::Result result = io::loadMeshFromMemory(data, size, name, options, &loaded);
   if (!result) {
-    VERTEXPIPE_FUZZ_CHECK(result.error.rfind("fuzz." VERTEXPIPE_FUZZ_FORMAT, 0) == 0,
+    VERTEXPIPE_FUZZ_CHECK(result.error.rfind(name + ": ", 0) == 0,
                           "load errors start with the file name");
     return 0;
   }

@@ -8,7 +8,7 @@ set(_vp_io_work ${CMAKE_CURRENT_BINARY_DIR}/work)
 file(MAKE_DIRECTORY ${_vp_io_work})
 vertexpipe_add_test(io_tests
   SOURCES static_mesh_test.cpp skinned_mesh_test.cpp scene_test.cpp outputs_test.cpp
-          collada_check_test.cpp
+          gltf_test.cpp child_process_test.cpp
   LIBS vertexpipe_io vertexpipe_meshdata vertexpipe::reference vertexpipe::vertexpipe
   LABELS io)
 # Assimp 5.2 leaks inside its importers when they throw on the malformed files these tests feed

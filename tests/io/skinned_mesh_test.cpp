@@ -82,7 +82,8 @@ TEST_P(SkinnedFormats, TubePaletteFollowsTheAnimation) {
   // t = 0 (bind pose), on a key, between keys, and past the end (clamped to the last key).
   for (const double seconds : {0.0, 0.25, 0.6, 1.37, 5.0}) {
     const LoadedMesh loaded = loadAt(path, seconds);
-    EXPECT_EQ(loaded.loader, "assimp");
+    const std::string format = GetParam();
+    EXPECT_EQ(loaded.loader, format == "glb" || format == "gltf" ? "gltf" : "assimp");
     EXPECT_EQ(loaded.mesh.influences, 2u);
     EXPECT_EQ(loaded.mesh.bone_count, tube.bones);
     EXPECT_EQ(loaded.skinning.vertices_over_limit, 0u);
@@ -144,10 +145,9 @@ std::string triangleWithNormals(const float (&normals)[9]) {
          R"("nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0})";
 }
 
-// Assimp's loader used to normalise every normal: a file's normals are now kept as they are,
-// zero and unnormalised ones too, and computed (by Assimp) only when the file has none or when
-// asked.
-TEST(AssimpNormals, TheFileNormalsAreKeptAsTheyAre) {
+// A file's normals are kept as they are, zero and unnormalised ones too, and computed only when
+// the file has none or when asked (the glTF loader here; the Assimp one follows the same rule).
+TEST(GltfNormals, TheFileNormalsAreKeptAsTheyAre) {
   const std::string doc = triangleWithNormals({0, 0, 0, 0, 0, 2, 0, 0, 1});
   LoadedMesh kept;
   Result r = loadMeshFromMemory(doc.data(), doc.size(), "zero.gltf", {}, &kept);
@@ -180,7 +180,7 @@ TEST(AssimpNormals, TheFileNormalsAreKeptAsTheyAre) {
   EXPECT_TRUE(r.ok()) << r.error;
 }
 
-TEST(AssimpNormals, ComputedWhenTheFileHasNoneOrWhenAsked) {
+TEST(GltfNormals, ComputedWhenTheFileHasNoneOrWhenAsked) {
   const std::string dir = workDir();
   ASSERT_TRUE(writeTube(TubeOptions{}, dir + "/tube.glb").ok());
   const LoadedMesh file = loadAt(dir + "/tube.glb", 0.0);
@@ -194,7 +194,7 @@ TEST(AssimpNormals, ComputedWhenTheFileHasNoneOrWhenAsked) {
   EXPECT_FALSE(computed.normals_from_file);
   EXPECT_EQ(computed.computed_normals, computed.mesh.vertexCount());
   expectConsistent(computed.mesh);
-  // Assimp's smooth normals of the tube's side point out from its axis, as the file's do.
+  // The smooth normals of the tube's side point out from its axis, as the file's do.
   ASSERT_EQ(computed.mesh.vertexCount(), file.mesh.vertexCount());
   for (size_t i = 0; i < file.mesh.vertexCount(); ++i) {
     const double along = double(computed.mesh.normal[0][i]) * file.mesh.normal[0][i] +
@@ -238,9 +238,18 @@ TEST(Skinned, AnimationOutOfRangeIsAnError) {
   EXPECT_NE(r.error.find("animation 3 requested, the file has 1"), std::string::npos) << r.error;
 }
 
+// Limits short enough for a test to wait out a reader that hangs on a corrupt file.
+LoadOptions shortLimits() {
+  LoadOptions options;
+  options.loader_cpu_seconds = 2.0;
+  options.loader_wall_seconds = 5.0;
+  options.loader_memory_bytes = size_t{1} << 30;
+  return options;
+}
+
 void expectRejected(const std::string& path) {
   LoadedMesh loaded;
-  const Result r = loadMesh(path, LoadOptions{}, &loaded);
+  const Result r = loadMesh(path, shortLimits(), &loaded);
   ASSERT_FALSE(r.ok()) << path << " was accepted";
   EXPECT_EQ(r.error.rfind(path + ": ", 0), 0u) << r.error;
   EXPECT_GT(r.error.size(), path.size() + 4) << "no reason given";
@@ -258,94 +267,10 @@ TEST(SkinnedMalformed, GltfWithoutItsBuffer) {
   EXPECT_FALSE(loadMeshFromMemory(bytes.data(), bytes.size(), "again.gltf", {}, &loaded).ok());
 }
 
-// A one-triangle glTF document with its buffer in a data URI, with `edits` (each replaces the
-// first occurrence of a substring) applied.
-std::string triangleGltf(std::initializer_list<std::pair<std::string, std::string>> edits = {}) {
-  const float positions[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
-  const auto* bytes = reinterpret_cast<const unsigned char*>(positions);
-  static const char kAlphabet[] =
-      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string base64;
-  for (size_t i = 0; i < sizeof(positions); i += 3) {  // 36 bytes: no padding
-    const uint32_t v = (uint32_t{bytes[i]} << 16) | (uint32_t{bytes[i + 1]} << 8) | bytes[i + 2];
-    for (int k = 18; k >= 0; k -= 6) base64 += kAlphabet[(v >> k) & 63];
-  }
-  std::string doc =
-      R"({"asset":{"version":"2.0"},)"
-      R"("buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,)" +
-      base64 +
-      R"("}],"bufferViews":[{"buffer":0,"byteLength":36}],)"
-      R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}],)"
-      R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"mode":4}]}],)"
-      R"("nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0})";
-  for (const auto& [from, to] : edits) {
-    const size_t at = doc.find(from);
-    EXPECT_NE(at, std::string::npos) << from;
-    if (at != std::string::npos) doc.replace(at, from.size(), to);
-  }
-  return doc;
-}
-
-// A document Assimp 5.2 would dereference, index or allocate by unchecked is refused first,
-// with what is wrong.
-TEST(SkinnedMalformed, GltfStructureIsCheckedBeforeAssimp) {
-  const auto rejected = [](const std::string& doc, const std::string& problem) {
-    LoadedMesh loaded;
-    const Result r = loadMeshFromMemory(doc.data(), doc.size(), "doc.gltf", {}, &loaded);
-    ASSERT_FALSE(r.ok()) << problem;
-    EXPECT_EQ(r.error.rfind("doc.gltf: ", 0), 0u) << r.error;
-    EXPECT_NE(r.error.find(problem), std::string::npos) << r.error;
-  };
-  const std::string good = triangleGltf();
-  LoadedMesh loaded;
-  const Result r = loadMeshFromMemory(good.data(), good.size(), "doc.gltf", {}, &loaded);
-  ASSERT_TRUE(r.ok()) << r.error;
-  EXPECT_EQ(loaded.mesh.vertexCount(), 3u);
-
-  rejected(triangleGltf({{R"("count":3)", R"("count":4)"}}),
-           "accessors[0] (4 x 12 bytes from byte 0) is outside bufferView 0 of 36 bytes");
-  rejected(triangleGltf({{R"("byteLength":36,"uri")", R"("byteLength":40,"uri")"}}),
-           "buffers[0] byteLength 40 but its data holds 36 bytes");
-  rejected(triangleGltf({{R"("buffer":0,"byteLength":36)", R"("buffer":0,"byteLength":48)"}}),
-           "bufferViews[0] (bytes 0 + 48) is outside buffer 0 of 36 bytes");
-  rejected(triangleGltf({{"data:application/octet-stream;base64,", "triangle.bin#"}}),
-           "buffers[0] refers to the file 'triangle.bin#");
-  // Assimp makes count - 2 faces of a fan: 2^64 - 1 of them for two vertices.
-  rejected(triangleGltf({{R"("count":3)", R"("count":2)"}, {R"("mode":4)", R"("mode":6)"}}),
-           "2 vertices for primitive mode 6");
-  rejected(triangleGltf({{R"("count":3,)", R"("count":3,"count":3,)"}}),
-           "the key 'count' appears twice in one object");
-  rejected(triangleGltf({{R"("nodes":[{"mesh":0}])",
-                          R"("nodes":[{"mesh":0,"children":[1]},{"children":[0]}])"}}),
-           "node 0 is in a cycle of children");
-  rejected(triangleGltf({{R"("nodes":[{"mesh":0}])", R"("nodes":[{"mesh":0,"children":[0]}])"}}),
-           "node 0 is in a cycle of children");
-  rejected(triangleGltf({{R"("POSITION":0)", R"("POSITION":0,"NORMAL":0,"TEXCOORD_0":0)"}}),
-           "attributes.TEXCOORD_0: accessor 0 is VEC3 of component type 5126");
-  rejected(triangleGltf({{R"("version":"2.0")", R"("version":"1.0")"}}),
-           "glTF version '1.0' is not 2.x");
-  rejected(triangleGltf({{R"("nodes":[{"mesh":0}])",
-                          R"("nodes":[{"mesh":0,"name":")" + std::string(1200, 'n') + R"("}])"}}),
-           "a name longer than 1000 bytes");
-  rejected(
-      triangleGltf({{R"(,"scene":0)",
-                     R"(,"scene":0,"animations":[{"samplers":[{"input":0,"output":0}],)"
-                     R"("channels":[{"sampler":0,"target":{"node":0,"path":"rotation"}}]}])"}}),
-      "animations[0].samplers[0].input: accessor 0 is VEC3");
-  rejected(std::string(200, '[') + std::string(200, ']'), "JSON nested deeper than 64 levels");
-  // Index data is read out of the data URI: bytes 28..35 are the floats 1.0 and 0.0.
-  rejected(
-      triangleGltf({{R"("type":"VEC3"})", R"("type":"VEC3"},{"bufferView":0,"byteOffset":28,)"
-                                          R"("componentType":5125,"count":2,"type":"SCALAR"})"},
-                    {R"("mode":4)", R"("indices":1,"mode":2)"}}),
-      "meshes[0].primitives[0]: line loop index 1065353216 (element 0) is past the 3 "
-      "vertices");
-}
-
 // A triangle and an indexed line loop over its corners: one 48-byte buffer, the positions then
 // three uint32 indices (lineLoopBin), at `uri` (empty: the .glb's BIN chunk). The loader keeps
-// the triangle only; Assimp 5.2 crashes on an indexed line loop none of whose segments it can
-// keep, so a line loop's indices past the vertices are refused.
+// the triangle only, and checks the line loop's indices all the same (fuzz-found: Assimp 5.2
+// crashed on an indexed line loop none of whose segments it could keep).
 std::string lineLoopGltf(const std::string& uri) {
   std::string buffer = R"({"byteLength":48)";
   if (!uri.empty()) buffer += R"(,"uri":")" + uri + R"(")";
@@ -379,7 +304,7 @@ std::string lineLoopGlb(const std::vector<uint32_t>& loop) {
 TEST(SkinnedMalformed, LineLoopIndicesPastTheVerticesAreRefused) {
   const std::vector<uint32_t> in_range = {0, 1, 2}, past = {0, 3, 1};
   const std::string message =
-      "meshes[0].primitives[1]: line loop index 3 (element 1) is past the 3 vertices";
+      "meshes[0].primitives[1].indices: index 3 (element 1) is past the 3 vertices";
   // In the BIN chunk of a .glb.
   for (const auto& loop : {in_range, past}) {
     const std::string glb = lineLoopGlb(loop);
@@ -391,7 +316,7 @@ TEST(SkinnedMalformed, LineLoopIndicesPastTheVerticesAreRefused) {
       EXPECT_EQ(loaded.mesh.triangles.size(), 3u);
     } else {
       ASSERT_FALSE(r.ok());
-      EXPECT_EQ(r.error, "loop.glb: " + message + ", which Assimp 5.2 cannot close the loop over");
+      EXPECT_EQ(r.error, "loop.glb: " + message);
     }
   }
   // In a file next to the .gltf.
@@ -411,8 +336,11 @@ TEST(SkinnedMalformed, LineLoopIndicesPastTheVerticesAreRefused) {
   }
 }
 
-// The inputs that crashed Assimp under the fuzzers (tests/fuzz/regressions) are refused first.
-TEST(SkinnedMalformed, FuzzRegressionsAreRefusedWithTheirReason) {
+// The inputs that crashed Assimp or the old glTF pre-check under the fuzzers
+// (tests/fuzz/regressions). The glTF ones are read by tinygltf and the glTF validation, in
+// process: each is refused with its reason, or loads (a skin without inverseBindMatrices is valid
+// glTF: the identity). (Those of the child's formats: child_process_test.cpp.)
+TEST(SkinnedMalformed, FuzzRegressions) {
   const std::string dir = VERTEXPIPE_FUZZ_REGRESSIONS_DIR;
   const auto rejected = [](const std::string& path, const std::string& problem) {
     LoadedMesh loaded;
@@ -421,55 +349,31 @@ TEST(SkinnedMalformed, FuzzRegressionsAreRefusedWithTheirReason) {
     EXPECT_EQ(r.error.rfind(path + ": ", 0), 0u) << r.error;
     EXPECT_NE(r.error.find(problem), std::string::npos) << r.error;
   };
-  rejected(dir + "/fuzz_mesh_gltf/skin_without_inverse_bind_matrices_segv.gltf",
-           "skins[0] has no inverseBindMatrices, which Assimp 5.2 cannot do without");
-  rejected(dir + "/fuzz_mesh_gltf/number_beyond_double_range_throws_from_json_parser.gltf",
-           "the JSON does not parse");
-  rejected(dir + "/fuzz_mesh_glb/invalid_utf8_key_segv.glb", "the JSON does not parse (byte");
-  rejected(dir + "/fuzz_mesh_glb/number_beyond_double_range_throws_from_json_parser.glb",
-           "the JSON does not parse");
-  rejected(dir + "/fuzz_mesh_glb/total_length_below_header_size_read_past_the_file.glb",
-           "header gives a length of 0 bytes");
-  rejected(dir + "/fuzz_mesh_glb/json_chunk_length_4gb_allocation.glb",
-           "chunk 0 gives a length of 4160754344 bytes, 6136 remain");
-  // A mutation wrote text over the index data of the tube's primitive, made a line loop.
-  rejected(
-      dir + "/fuzz_mesh_glb/line_loop_indices_past_the_vertices_null_face_segv.glb",
-      "meshes[0].primitives[0]: line loop index 975336549 (element 0) is past the 12 vertices");
-  rejected(dir + "/fuzz_mesh_x/mesh_vertex_count_240_million_oom.x",
-           "line 12: 240000000 vertices in 3459 bytes of file");
-  rejected(dir + "/fuzz_mesh_x/declared_count_allocated_before_reading_oom.x",
-           "control character 0x00 in a text file");
-  rejected(dir + "/fuzz_mesh_fbx/two_clusters_bound_to_bones_of_one_name_double_free.fbx",
-           "binds two clusters to bones named 'bone0', which Assimp 5.2 frees twice");
-  // NaN key times: Assimp loads the file, the loader's key search stays inside the keys.
-  LoadedMesh nan_keys;
-  const Result r = loadMesh(dir + "/fuzz_mesh_glb/nan_animation_key_times_read_past_the_keys.glb",
-                            LoadOptions{}, &nan_keys);
-  ASSERT_TRUE(r.ok()) << r.error;
-  EXPECT_EQ(nan_keys.mesh.palette.size(), nan_keys.mesh.bone_count);
-}
-
-// The .x check follows Assimp's grammar: counts bounded by the file, indices by what they index.
-TEST(SkinnedMalformed, XCountsAndIndicesAreCheckedBeforeAssimp) {
-  std::vector<unsigned char> blob;
-  ASSERT_TRUE(tubeBlob(TubeOptions{}, "x", &blob).ok());
-  const std::string x(blob.begin(), blob.end());
-  const auto rejected = [](std::string text, const std::string& from, const std::string& to,
-                           const std::string& problem) {
-    const size_t at = text.find(from);
-    ASSERT_NE(at, std::string::npos) << from;
-    text.replace(at, from.size(), to);
+  for (const char* file :
+       {"fuzz_mesh_gltf/skin_without_inverse_bind_matrices_segv.gltf",
+        "fuzz_mesh_gltf/mutated_keys_skin_without_inverse_bind_matrices_segv.gltf"}) {
     LoadedMesh loaded;
-    const Result r = loadMeshFromMemory(text.data(), text.size(), "tube.x", {}, &loaded);
-    ASSERT_FALSE(r.ok()) << problem;
-    EXPECT_EQ(r.error.rfind("tube.x: ", 0), 0u) << r.error;
-    EXPECT_NE(r.error.find(problem), std::string::npos) << r.error;
-  };
-  rejected(x, "xof 0303txt ", "xof 0303bin ", "the 'bin ' flavour of .x is not supported");
-  rejected(x, "SkinWeights {\n\"bone0\";\n", "SkinWeights {\n\"bone0\";\n4000000000;\n",
-           "4000000000 skin weights in");
-  rejected(x, "MeshNormals {\n", "MeshNormals {\n900000000;\n", "900000000 normals in");
+    const Result r = loadMesh(dir + "/" + file, LoadOptions{}, &loaded);
+    if (r.ok()) {
+      expectConsistent(loaded.mesh);
+    } else {
+      EXPECT_EQ(r.error.rfind(dir + "/" + file + ": ", 0), 0u) << r.error;
+    }
+  }
+  rejected(dir + "/fuzz_mesh_gltf/number_beyond_double_range_throws_from_json_parser.gltf",
+           "glTF: ");
+  rejected(dir + "/fuzz_mesh_glb/invalid_utf8_key_segv.glb", "glTF: ");
+  rejected(dir + "/fuzz_mesh_glb/number_beyond_double_range_throws_from_json_parser.glb", "glTF: ");
+  rejected(dir + "/fuzz_mesh_glb/total_length_below_header_size_read_past_the_file.glb",
+           "glTF: Too short data size for glTF Binary");
+  rejected(dir + "/fuzz_mesh_glb/json_chunk_length_4gb_allocation.glb",
+           "glTF: Invalid glTF binary");
+  // A mutation wrote text over the tube's data and made its primitive a line loop: the first
+  // problem the validation meets is in the animation's key times.
+  rejected(dir + "/fuzz_mesh_glb/line_loop_indices_past_the_vertices_null_face_segv.glb",
+           "animations[0].samplers[0].input: key times do not increase at key 2");
+  rejected(dir + "/fuzz_mesh_glb/nan_animation_key_times_read_past_the_keys.glb",
+           "skins[0].inverseBindMatrices: accessor 6: element 0 is not finite");
 }
 
 class SkinnedTruncation : public ::testing::TestWithParam<const char*> {};
@@ -496,8 +400,8 @@ TEST_P(SkinnedTruncation, TruncatedAndGarbageFilesAreRejected) {
       corrupt[rng.below(static_cast<uint32_t>(corrupt.size()))] =
           static_cast<unsigned char>(rng.next());
     LoadedMesh loaded;
-    const Result r =
-        loadMeshFromMemory(corrupt.data(), corrupt.size(), "corrupt." + extension, {}, &loaded);
+    const Result r = loadMeshFromMemory(corrupt.data(), corrupt.size(), "corrupt." + extension,
+                                        shortLimits(), &loaded);
     if (r.ok()) {
       for (const uint32_t i : loaded.mesh.triangles) ASSERT_LT(i, loaded.mesh.vertexCount());
     } else {

@@ -39,11 +39,35 @@ void expectRejected(const std::string& path, const std::string& problem) {
   EXPECT_NE(r.error.find(problem), std::string::npos) << r.error;
 }
 
-void expectRejectedText(const std::string& dir, const std::string& file, const std::string& text,
-                        const std::string& problem) {
+// Limits short enough for a test to wait out a reader that hangs.
+LoadOptions shortLimits() {
+  LoadOptions options;
+  options.loader_cpu_seconds = 2.0;
+  options.loader_wall_seconds = 5.0;
+  options.loader_memory_bytes = size_t{1} << 30;
+  return options;
+}
+
+// A malformed file (`defect` says how) is read by OpenMesh in the child process, unscreened:
+// whatever OpenMesh makes of it, the load fails with a message naming the file, or gives a mesh
+// whose triangles stay inside it. Returns the error, empty if it loaded.
+std::string expectSafe(const std::string& path, const std::string& defect) {
+  LoadedMesh loaded;
+  const Result r = loadMesh(path, shortLimits(), &loaded);
+  if (r.ok()) {
+    for (const uint32_t i : loaded.mesh.triangles)
+      EXPECT_LT(i, loaded.mesh.vertexCount()) << path << " (" << defect << ")";
+    return {};
+  }
+  EXPECT_EQ(r.error.rfind(path + ": ", 0), 0u) << r.error;
+  return r.error;
+}
+
+void expectSafeText(const std::string& dir, const std::string& file, const std::string& text,
+                    const std::string& defect) {
   const std::string path = dir + "/" + file;
   writeText(path, text);
-  expectRejected(path, problem);
+  expectSafe(path, defect);
 }
 
 class StaticRoundTrip : public ::testing::TestWithParam<const char*> {};
@@ -289,61 +313,61 @@ TEST(StaticMesh, LoadsFromMemoryLikeFromAFile) {
 TEST(StaticMalformed, Obj) {
   const std::string dir = workDir();
   const std::string square = "v 0 0 0\nv 1 0 0\nv 1 1 0\n";
-  expectRejectedText(dir, "index.obj", square + "f 1 2 9\n",
-                     "line 4: face vertex index 9 out of range (3 defined)");
-  expectRejectedText(dir, "negative.obj", square + "f -1 -2 -4\n", "index -4 out of range");
-  expectRejectedText(dir, "zero.obj", square + "f 0 1 2\n", "index 0 out of range");
-  expectRejectedText(dir, "texcoord.obj", square + "vt 0 0\nf 1/1 2/2 3/1\n",
-                     "face texture coordinate index 2 out of range (1 defined)");
-  expectRejectedText(dir, "normal.obj", square + "f 1//1 2//1 3//1\n",
-                     "face normal index 1 out of range (0 defined)");
-  expectRejectedText(dir, "word.obj", square + "f 1 2 x\n", "'x' is not an integer");
-  expectRejectedText(dir, "coordinate.obj", "v 0 zero 0\n", "line 1: vertex coordinate 'zero'");
-  expectRejectedText(dir, "short.obj", "v 0 0\n", "fewer than 3 coordinates");
+  expectSafeText(dir, "index.obj", square + "f 1 2 9\n",
+                 "line 4: face vertex index 9 out of range (3 defined)");
+  expectSafeText(dir, "negative.obj", square + "f -1 -2 -4\n", "index -4 out of range");
+  expectSafeText(dir, "zero.obj", square + "f 0 1 2\n", "index 0 out of range");
+  expectSafeText(dir, "texcoord.obj", square + "vt 0 0\nf 1/1 2/2 3/1\n",
+                 "face texture coordinate index 2 out of range (1 defined)");
+  expectSafeText(dir, "normal.obj", square + "f 1//1 2//1 3//1\n",
+                 "face normal index 1 out of range (0 defined)");
+  expectSafeText(dir, "word.obj", square + "f 1 2 x\n", "'x' is not an integer");
+  expectSafeText(dir, "coordinate.obj", "v 0 zero 0\n", "line 1: vertex coordinate 'zero'");
+  expectSafeText(dir, "short.obj", "v 0 0\n", "fewer than 3 coordinates");
   // OpenMesh reads numbers with `istream >> float`: what that cannot read is refused up front.
   for (const char* number : {"nan", "inf", "1e39", "0x1p3", "1.5x"}) {
-    expectRejectedText(dir, "number.obj", "v " + std::string(number) + " 0 0\n" + square,
-                       "vertex coordinate '" + std::string(number) + "' is not a number");
+    expectSafeText(dir, "number.obj", "v " + std::string(number) + " 0 0\n" + square,
+                   "vertex coordinate '" + std::string(number) + "' is not a number");
   }
-  expectRejectedText(dir, "normal_nan.obj", square + "vn 0 nan 1\nf 1//1 2//1 3//1\n",
-                     "line 4: vn component 'nan' is not a number");
-  expectRejectedText(dir, "normal_short.obj", square + "vn 0 1\n",
-                     "normal with fewer than 3 components");
-  expectRejectedText(dir, "nofaces.obj", square, "no faces");
+  expectSafeText(dir, "normal_nan.obj", square + "vn 0 nan 1\nf 1//1 2//1 3//1\n",
+                 "line 4: vn component 'nan' is not a number");
+  expectSafeText(dir, "normal_short.obj", square + "vn 0 1\n",
+                 "normal with fewer than 3 components");
+  expectSafeText(dir, "nofaces.obj", square, "no faces");
   // A NUL splits words for the check but not for OpenMesh's `>>` (fuzz-found).
-  expectRejectedText(dir, "nul.obj", square + "f 1 2 \0-1/1 3\n"s,
-                     "line 4: control character 0x00 in a text file");
-  expectRejectedText(dir, "formfeed.obj", "\fv 0 0 0\n" + square + "f 1 2 3\n",
-                     "line 1: control character 0x0c");
-  expectRejectedText(dir, "empty.obj", "", "empty");
+  expectSafeText(dir, "nul.obj", square + "f 1 2 \0-1/1 3\n"s,
+                 "line 4: control character 0x00 in a text file");
+  expectSafeText(dir, "formfeed.obj", "\fv 0 0 0\n" + square + "f 1 2 3\n",
+                 "line 1: control character 0x0c");
+  expectSafeText(dir, "empty.obj", "", "empty");
 }
 
 TEST(StaticMalformed, Off) {
   const std::string dir = workDir();
   const std::string vertices = "0 0 0\n1 0 0\n1 1 0\n";
-  expectRejectedText(dir, "count.off", "OFF\n4 1 0\n" + vertices + "3 0 1 2\n",
-                     "line 6: vertex has 4 values, expected 3");  // the face read as vertex 3
-  expectRejectedText(dir, "short.off", "OFF\n3 1 0\n0 0\n1 0 0\n1 1 0\n3 0 1 2\n",
-                     "line 3: vertex has 2 values, expected 3");
-  expectRejectedText(dir, "truncated.off", "OFF\n3 2 0\n" + vertices + "3 0 1 2\n",
-                     "file ends after 1 of 2 faces");
-  expectRejectedText(dir, "index.off", "OFF\n3 1 0\n" + vertices + "3 0 1 3\n",
-                     "face index '3' out of range (3 vertices)");
-  expectRejectedText(dir, "keyword.off", "FOO\n3 1 0\n" + vertices + "3 0 1 2\n",
-                     "missing OFF keyword");
-  expectRejectedText(dir, "huge.off", "OFF\n4000000000 1 0\n", "more than the limit");
-  expectRejectedText(dir, "nan.off", "OFF\n3 1 0\n0 0 0\n1 nan 0\n1 1 0\n3 0 1 2\n",
-                     "line 4: 'nan' is not a number");
-  expectRejectedText(dir, "corners.off", "OFF\n3 1 0\n" + vertices + "5 0 1 2\n",
-                     "bad face vertex count");
-  expectRejectedText(dir, "colour.off", "OFF\n3 1 0\n" + vertices + "3 0 1 2 1 2 3 4 5\n",
-                     "line 6: bad face vertex count");  // more than a colour after the indices
-  expectRejectedText(dir, "prefix.off", "XOFF\n3 1 0\n" + vertices + "3 0 1 2\n",
-                     "unknown OFF keyword 'XOFF'");
-  expectRejectedText(dir, "w.off", "4OFF\n3 1 0\n0 0 0 0\n1 0 0 1\n1 1 0 1\n3 0 1 2\n",
-                     "line 3: homogeneous coordinate w = 0 gives no point");
-  expectRejectedText(dir, "nul.off", "OFF\n3 1 0\n" + vertices + "3 0\0 1 2\n"s,
-                     "line 6: control character 0x00 in a text file");
+  expectSafeText(dir, "count.off", "OFF\n4 1 0\n" + vertices + "3 0 1 2\n",
+                 "line 6: vertex has 4 values, expected 3");  // the face read as vertex 3
+  expectSafeText(dir, "short.off", "OFF\n3 1 0\n0 0\n1 0 0\n1 1 0\n3 0 1 2\n",
+                 "line 3: vertex has 2 values, expected 3");
+  expectSafeText(dir, "truncated.off", "OFF\n3 2 0\n" + vertices + "3 0 1 2\n",
+                 "file ends after 1 of 2 faces");
+  expectSafeText(dir, "index.off", "OFF\n3 1 0\n" + vertices + "3 0 1 3\n",
+                 "face index '3' out of range (3 vertices)");
+  expectSafeText(dir, "keyword.off", "FOO\n3 1 0\n" + vertices + "3 0 1 2\n",
+                 "missing OFF keyword");
+  expectSafeText(dir, "huge.off", "OFF\n4000000000 1 0\n", "more than the limit");
+  expectSafeText(dir, "nan.off", "OFF\n3 1 0\n0 0 0\n1 nan 0\n1 1 0\n3 0 1 2\n",
+                 "line 4: 'nan' is not a number");
+  expectSafeText(dir, "corners.off", "OFF\n3 1 0\n" + vertices + "5 0 1 2\n",
+                 "bad face vertex count");
+  expectSafeText(dir, "colour.off", "OFF\n3 1 0\n" + vertices + "3 0 1 2 1 2 3 4 5\n",
+                 "line 6: bad face vertex count");  // more than a colour after the indices
+  expectSafeText(dir, "prefix.off", "XOFF\n3 1 0\n" + vertices + "3 0 1 2\n",
+                 "unknown OFF keyword 'XOFF'");
+  expectSafeText(dir, "w.off", "4OFF\n3 1 0\n0 0 0 0\n1 0 0 1\n1 1 0 1\n3 0 1 2\n",
+                 "line 3: homogeneous coordinate w = 0 gives no point");
+  expectSafeText(dir, "nul.off", "OFF\n3 1 0\n" + vertices + "3 0\0 1 2\n"s,
+                 "line 6: control character 0x00 in a text file");
 }
 
 TEST(StaticMalformed, Ply) {
@@ -354,23 +378,22 @@ TEST(StaticMalformed, Ply) {
   const std::string vertices = "0 0 0\n1 0 0\n1 1 0\n";
   std::string too_many = header;
   too_many.replace(too_many.find("vertex 3"), 8, "vertex 30");
-  expectRejectedText(dir, "count.ply", too_many + vertices + "3 0 1 2\n",
-                     "file ends in vertex 4 of 30");  // the face is read as vertex 3
-  expectRejectedText(dir, "shortcount.ply", too_many + vertices, "file ends in vertex 3 of 30");
-  expectRejectedText(dir, "index.ply", header + vertices + "3 0 1 7\n",
-                     "face 0: vertex index 7 out of range (3 vertices)");
-  expectRejectedText(dir, "magic.ply", "plx\n", "missing 'ply' magic");
-  expectRejectedText(dir, "noend.ply", "ply\nformat ascii 1.0\nelement vertex 3\n",
-                     "no end_header");
+  expectSafeText(dir, "count.ply", too_many + vertices + "3 0 1 2\n",
+                 "file ends in vertex 4 of 30");  // the face is read as vertex 3
+  expectSafeText(dir, "shortcount.ply", too_many + vertices, "file ends in vertex 3 of 30");
+  expectSafeText(dir, "index.ply", header + vertices + "3 0 1 7\n",
+                 "face 0: vertex index 7 out of range (3 vertices)");
+  expectSafeText(dir, "magic.ply", "plx\n", "missing 'ply' magic");
+  expectSafeText(dir, "noend.ply", "ply\nformat ascii 1.0\nelement vertex 3\n", "no end_header");
   std::string version = header;
   version.replace(version.find("1.0"), 3, "1.O");
-  expectRejectedText(dir, "version.ply", version + vertices + "3 0 1 2\n",
-                     "line 2: unsupported PLY version '1.O'");
+  expectSafeText(dir, "version.ply", version + vertices + "3 0 1 2\n",
+                 "line 2: unsupported PLY version '1.O'");
   std::string infinite = header + vertices + "3 0 1 2\n";
   infinite.replace(infinite.find("1 1 0"), 1, "1e39");
-  expectRejectedText(dir, "infinite.ply", infinite, "vertex 2: '1e39' is not a number");
-  expectRejectedText(dir, "type.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty quad x\n",
-                     "bad property line");
+  expectSafeText(dir, "infinite.ply", infinite, "vertex 2: '1e39' is not a number");
+  expectSafeText(dir, "type.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty quad x\n",
+                 "bad property line");
 
   // What OpenMesh's PLYReader would read otherwise than declared shifts every later read.
   const auto with = [&header](const std::string& from, const std::string& to) {
@@ -378,36 +401,35 @@ TEST(StaticMalformed, Ply) {
     h.replace(h.find(from), from.size(), to);
     return h;
   };
-  expectRejectedText(dir, "vertexlist.ply",
-                     with("property float z\n", "property float z\nproperty list uchar int k\n") +
-                         vertices + "3 0 1 2\n",
-                     "line 7: property 'k' of element 'vertex': OpenMesh reads lists only as the "
-                     "face's vertex_indices or texcoord");
-  expectRejectedText(
-      dir, "intx.ply", with("float x", "uchar x") + vertices + "3 0 1 2\n",
-      "property 'x' of element 'vertex' is 'uchar', OpenMesh reads it only as float");
-  expectRejectedText(
+  expectSafeText(dir, "vertexlist.ply",
+                 with("property float z\n", "property float z\nproperty list uchar int k\n") +
+                     vertices + "3 0 1 2\n",
+                 "line 7: property 'k' of element 'vertex': OpenMesh reads lists only as the "
+                 "face's vertex_indices or texcoord");
+  expectSafeText(dir, "intx.ply", with("float x", "uchar x") + vertices + "3 0 1 2\n",
+                 "property 'x' of element 'vertex' is 'uchar', OpenMesh reads it only as float");
+  expectSafeText(
       dir, "before.ply",
       with("element face 1\n", "element face 1\nproperty uchar flags\n") + vertices + "1 3 0 1 2\n",
       "OpenMesh drops the face properties declared before the vertex indices");
-  expectRejectedText(dir, "half.ply",
-                     with("property float z\n", "property float z\nproperty uchar red\n") +
-                         "0 0 0 0.5\n1 0 0 1\n1 1 0 1\n3 0 1 2\n",
-                     "vertex 0: '0.5' does not fit property 'red'");
-  expectRejectedText(dir, "objinfo.ply",
-                     with("element vertex 3\n", "obj_info element vertex 9\nelement vertex 3\n") +
-                         vertices + "3 0 1 2\n",
-                     "line 3: obj_info holds the header keyword 'element'");
-  expectRejectedText(dir, "first.ply", "ply\ncomment x\n" + header.substr(4),
-                     "line 2: the format line must follow the 'ply' line");
-  expectRejectedText(dir, "elements.ply", with("element face 1", "element face 4294967296"),
-                     "line 7: bad element line");
-  expectRejectedText(
+  expectSafeText(dir, "half.ply",
+                 with("property float z\n", "property float z\nproperty uchar red\n") +
+                     "0 0 0 0.5\n1 0 0 1\n1 1 0 1\n3 0 1 2\n",
+                 "vertex 0: '0.5' does not fit property 'red'");
+  expectSafeText(dir, "objinfo.ply",
+                 with("element vertex 3\n", "obj_info element vertex 9\nelement vertex 3\n") +
+                     vertices + "3 0 1 2\n",
+                 "line 3: obj_info holds the header keyword 'element'");
+  expectSafeText(dir, "first.ply", "ply\ncomment x\n" + header.substr(4),
+                 "line 2: the format line must follow the 'ply' line");
+  expectSafeText(dir, "elements.ply", with("element face 1", "element face 4294967296"),
+                 "line 7: bad element line");
+  expectSafeText(
       dir, "empty.ply",
       with("element face 1\n", "element extra 5\nelement face 1\n") + vertices + "3 0 1 2\n",
       "element 'extra' has 5 items and no properties");
-  expectRejectedText(dir, "nul.ply", header + "0 0 0\0\n1 0 0\n1 1 0\n3 0 1 2\n"s,
-                     "line 10: control character 0x00 in a text file");
+  expectSafeText(dir, "nul.ply", header + "0 0 0\0\n1 0 0\n1 1 0\n3 0 1 2\n"s,
+                 "line 10: control character 0x00 in a text file");
 
   // Binary: truncated data, and an index past the vertices.
   std::string binary = header;
@@ -422,15 +444,15 @@ TEST(StaticMalformed, Ply) {
   LoadedMesh good;
   ASSERT_TRUE(loadMesh(dir + "/good.ply", {}, &good).ok());
   EXPECT_EQ(good.mesh.vertexCount(), 3u);
-  expectRejectedText(dir, "binindex.ply", binary + body + face_bad,
-                     "face 0: vertex index 9 out of range");
-  expectRejectedText(dir, "bintrunc.ply", binary + body.substr(0, 20), "file ends in vertex 1");
+  expectSafeText(dir, "binindex.ply", binary + body + face_bad,
+                 "face 0: vertex index 9 out of range");
+  expectSafeText(dir, "bintrunc.ply", binary + body.substr(0, 20), "file ends in vertex 1");
   // OpenMesh finds binary data 12 bytes after the word before end_header: a blank line or a
   // trailing space moves it, so the check refuses a header it would misplace.
   std::string spaced = binary;
   spaced.replace(spaced.find("end_header"), 10, "\nend_header ");
-  expectRejectedText(dir, "binoffset.ply", spaced + body + face_ok,
-                     "binary data starts at byte 171, OpenMesh would read it from byte 169");
+  expectSafeText(dir, "binoffset.ply", spaced + body + face_ok,
+                 "binary data starts at byte 171, OpenMesh would read it from byte 169");
 }
 
 TEST(StaticMalformed, Stl) {
@@ -439,13 +461,12 @@ TEST(StaticMalformed, Stl) {
   ASSERT_TRUE(writeStaticMesh(meshdata::makeTorus(1.0f, 0.4f, 8, 6), path).ok());
   std::vector<char> bytes = readBytes(path);
   writeBytes(dir + "/cut.stl", bytes.data(), bytes.size() - 7);
-  expectRejected(dir + "/cut.stl",
-                 "binary STL of 96 triangles needs 4884 bytes, the file has 4877");
-  expectRejectedText(dir, "open.stl",
-                     "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"
-                     "endloop\nendfacet\nendsolid\n",
-                     "facet 0 does not have 3 vertices");
-  expectRejectedText(dir, "garbage.stl", "this is not a mesh", "neither ASCII STL");
+  expectSafe(dir + "/cut.stl", "binary STL of 96 triangles needs 4884 bytes, the file has 4877");
+  expectSafeText(dir, "open.stl",
+                 "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"
+                 "endloop\nendfacet\nendsolid\n",
+                 "facet 0 does not have 3 vertices");
+  expectSafeText(dir, "garbage.stl", "this is not a mesh", "neither ASCII STL");
 }
 
 TEST(StaticMalformed, Om) {
@@ -454,63 +475,51 @@ TEST(StaticMalformed, Om) {
   ASSERT_TRUE(writeStaticMesh(meshdata::makeTorus(1.0f, 0.4f, 8, 6), path).ok());
   std::vector<char> bytes = readBytes(path);
   writeBytes(dir + "/cut.om", bytes.data(), 40);
-  expectRejected(dir + "/cut.om", "file too short");
-  expectRejectedText(dir, "magic.om", std::string(64, 'x'), "missing 'OM' magic");
+  expectSafe(dir + "/cut.om", "file too short");
+  expectSafeText(dir, "magic.om", std::string(64, 'x'), "missing 'OM' magic");
   // A fuzz-found file whose halfedge topology names face -106: OpenMesh indexes with it unchecked.
-  expectRejected(std::string(VERTEXPIPE_IO_DATA_DIR) + "/om_halfedge_handle_out_of_range.om",
-                 "chunk at byte 662: face handle -106 of element 35 out of range (24)");
+  expectSafe(std::string(VERTEXPIPE_IO_DATA_DIR) + "/om_halfedge_handle_out_of_range.om",
+             "chunk at byte 662: face handle -106 of element 35 out of range (24)");
   bytes[3] = 0x20;  // version 1.0
   writeBytes(dir + "/version.om", bytes.data(), bytes.size());
-  expectRejected(dir + "/version.om", "unsupported OM version 1.0");
+  expectSafe(dir + "/version.om", "unsupported OM version 1.0");
   bytes[3] = 0x43;  // version 2.3, newer than OpenMesh 9 writes
   writeBytes(dir + "/newer.om", bytes.data(), bytes.size());
-  expectRejected(dir + "/newer.om", "unsupported OM version 2.3");
+  expectSafe(dir + "/newer.om", "unsupported OM version 2.3");
 }
 
-// The inputs that crashed, hung or exhausted OpenMesh under the fuzzers (tests/fuzz/regressions,
-// which the replay tests run for crashes) are refused before OpenMesh sees them, with the reason.
-TEST(StaticMalformed, FuzzRegressionsAreRefusedWithTheirReason) {
-  const std::string dir = VERTEXPIPE_FUZZ_REGRESSIONS_DIR;
-  expectRejected(dir + "/fuzz_mesh_obj/nul_bytes_inside_face_word_texcoord_on_vertex_minus_one.obj",
-                 "line 24: control character 0x00 in a text file");
-  expectRejected(dir + "/fuzz_mesh_off/nul_bytes_in_face_line_oom.off",
-                 "line 8: control character 0x00 in a text file");
-  expectRejected(dir + "/fuzz_mesh_ply/nul_bytes_after_end_header_hang.ply",
-                 "line 9: control character 0x00 in a text file");
-  expectRejected(dir + "/fuzz_mesh_ply/format_version_not_a_number_hangs.ply",
-                 "line 2: unsupported PLY version");
-  expectRejected(dir + "/fuzz_mesh_om/vertex_position_chunk_of_wrong_dimension_asserts.om",
-                 "chunk at byte 500: vertex positions stored as 1 x integer code 1, which OpenMesh "
-                 "does not read");
-  expectRejected(dir + "/fuzz_mesh_om/halfedge_handle_out_of_range.om",
-                 "face handle -106 of element 35 out of range (24)");
-  // A face colour that OpenMesh's OFF reader took for the next face's vertex count is just a
-  // colour to vertexpipe's reader.
+// A face colour that OpenMesh's OFF reader took for the next face's vertex count (fuzz-found)
+// is just a colour to vertexpipe's reader.
+TEST(StaticMesh, OffFaceColoursAreNotCounts) {
   const LoadedMesh coloured =
-      loadOk(dir + "/fuzz_mesh_off/face_colour_read_as_next_vertex_count_oom.off");
+      loadOk(std::string(VERTEXPIPE_IO_DATA_DIR) +
+             "/third_party_crashes/face_colour_read_as_next_vertex_count_oom.off");
   EXPECT_EQ(coloured.mesh.triangles.size(), 12u);
 }
 
-// A fuzz-found .glb whose JSON chunk claims 4 GB: Assimp would allocate that before reading.
-TEST(AssimpMalformed, GlbChunkLongerThanTheFileIsRefusedBeforeAssimp) {
-  const std::string path = std::string(VERTEXPIPE_IO_DATA_DIR) + "/glb_chunk_length_4gb.glb";
-  expectRejected(path, "chunk 0 gives a length of 4160754344 bytes, 6136 remain");
+// A fuzz-found .glb whose JSON chunk claims 4 GB, and other broken containers: tinygltf refuses
+// each before it allocates or reads past the file.
+TEST(GltfMalformed, GlbContainerLengthsAreChecked) {
+  expectRejected(std::string(VERTEXPIPE_IO_DATA_DIR) + "/glb_chunk_length_4gb.glb",
+                 "glTF: Invalid glTF binary");
   const std::string dir = workDir();
   const std::string glb_header("glTF\2\0\0\0\x40\0\0\0", 12);
-  expectRejectedText(dir, "long.glb", glb_header, "length of 64 bytes, the file has 12");
-  expectRejectedText(dir, "version.glb", "glTF\1\0\0\0" + std::string(8, '\0'),
-                     "unsupported binary glTF version 1");
-  // Fuzz-found: a total length below the header's 12 bytes made the chunk walk read past the
-  // file.
+  writeText(dir + "/long.glb", glb_header);
+  expectRejected(dir + "/long.glb", "glTF: Too short data size for glTF Binary");
+  writeText(dir + "/version.glb", "glTF\1\0\0\0" + std::string(16, '\0'));
+  expectRejected(dir + "/version.glb", "glTF: ");
+  // Fuzz-found: a total length below the header's 12 bytes made the old check's chunk walk read
+  // past the file.
   expectRejected(std::string(VERTEXPIPE_FUZZ_REGRESSIONS_DIR) +
                      "/fuzz_mesh_glb/total_length_below_header_size_read_past_the_file.glb",
-                 "header gives a length of 0 bytes");
+                 "glTF: Too short data size for glTF Binary");
 }
 
 TEST(StaticMalformed, MissingFileAndUnknownExtension) {
   const std::string dir = workDir();
   expectRejected(dir + "/absent.obj", "cannot open");
-  expectRejectedText(dir, "noextension", "v 0 0 0\n", "no file extension");
+  writeText(dir + "/noextension", "v 0 0 0\n");
+  expectRejected(dir + "/noextension", "no file extension");
 }
 
 // Every prefix and some corruptions of valid files either load consistently or fail with the
@@ -527,7 +536,7 @@ TEST_P(StaticTruncation, PrefixesAndFlippedBytesNeverCrash) {
   size_t step = std::max<size_t>(1, bytes.size() / 97);
   for (size_t cut = 0; cut < bytes.size(); cut += step) {
     LoadedMesh loaded;
-    const Result r = loadMeshFromMemory(bytes.data(), cut, name, {}, &loaded);
+    const Result r = loadMeshFromMemory(bytes.data(), cut, name, shortLimits(), &loaded);
     if (r.ok()) {
       expectConsistent(loaded.mesh);
     } else {
@@ -540,7 +549,8 @@ TEST_P(StaticTruncation, PrefixesAndFlippedBytesNeverCrash) {
     for (int k = 0; k < 4; ++k)
       corrupt[rng.below(static_cast<uint32_t>(corrupt.size()))] = static_cast<char>(rng.next());
     LoadedMesh loaded;
-    const Result r = loadMeshFromMemory(corrupt.data(), corrupt.size(), name, {}, &loaded);
+    const Result r =
+        loadMeshFromMemory(corrupt.data(), corrupt.size(), name, shortLimits(), &loaded);
     if (r.ok()) {
       const meshdata::MeshData& m = loaded.mesh;
       for (const uint32_t i : m.triangles) ASSERT_LT(i, m.vertexCount());

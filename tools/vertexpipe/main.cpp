@@ -188,6 +188,10 @@ void registerGenerate(CLI::App& app) {
   tube->add_option("--sides", args->tube.sides, "Vertices around the tube");
   tube->add_option("--bend", args->tube.bend_degrees, "Largest bend of each joint, degrees");
   tube->add_option("--duration", args->tube.duration_seconds, "Animation length, seconds");
+  tube->add_option("--blend", args->tube.blend_bones,
+                   "Each bone's weight reaches this many bone lengths (3: up to 6 influences)");
+  tube->add_option("--morph-weight", args->tube.morph_weight,
+                   "Default weight of the 'bulge' morph target (glTF only)");
   tube->callback([args]() { check(io::writeTube(args->tube, args->out)); });
 }
 

@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: MIT
-// Skinned (and any other) meshes through Assimp: glTF 2.0, FBX, Collada, DirectX .x, ...
+// Skinned (and any other) meshes through Assimp: FBX, Collada, DirectX .x, ... Runs in the
+// child process only (child_process.cpp): Assimp's importers are not trusted with the tool.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <exception>
-#include <filesystem>
 #include <map>
 #include <set>
 #include <sstream>
@@ -23,8 +23,6 @@
 
 namespace vertexpipe::io {
 namespace {
-
-constexpr uint32_t kMaxInfluences = 4;
 
 // aiMatrix4x4 is row-major with column vectors (a4 is the x translation); GLM stores columns.
 glm::dmat4 toGlm(const aiMatrix4x4& m) { return glm::transpose(glm::dmat4(glm::make_mat4(&m.a1))); }
@@ -166,11 +164,6 @@ void collectInstances(const aiScene* scene, const aiNode* node, int depth,
     collectInstances(scene, node->mChildren[i], depth + 1, out);
 }
 
-struct Influence {
-  uint32_t bone;
-  float weight;
-};
-
 // Builds the palette: bones are identified by node name and offset matrix (the same joint
 // bound by two meshes shares one entry).
 class PaletteBuilder {
@@ -227,7 +220,7 @@ Result fromScene(const aiScene* scene, const std::string& name, const LoadOption
   m.name = name;
   Skinning& skin = loaded.skinning;
   PaletteBuilder palette;
-  std::vector<std::vector<Influence>> influences;
+  std::vector<std::vector<detail::Influence>> influences;
   for (const MeshInstance& inst : instances) {
     const aiMesh* mesh = inst.mesh;
     if ((mesh->mPrimitiveTypes & aiPrimitiveType_TRIANGLE) == 0) continue;
@@ -331,37 +324,7 @@ Result fromScene(const aiScene* scene, const std::string& name, const LoadOption
       return Result::failure(name + ": " + std::to_string(palette.size()) +
                              " bones, more than 65536");
     m.bone_count = static_cast<uint32_t>(palette.size());
-    // Keep the 4 largest of each vertex, renormalised; the widest vertex sets the count.
-    uint32_t widest = 1;
-    for (std::vector<Influence>& list : influences) {
-      skin.influence_histogram[std::min<size_t>(list.size(), 8)]++;
-      std::stable_sort(list.begin(), list.end(),
-                       [](const Influence& a, const Influence& b) { return a.weight > b.weight; });
-      if (list.size() > kMaxInfluences) {
-        ++skin.vertices_over_limit;
-        skin.largest_dropped_weight =
-            std::max(skin.largest_dropped_weight, list[kMaxInfluences].weight);
-        list.resize(kMaxInfluences);
-      }
-      widest = std::max(widest, static_cast<uint32_t>(list.size()));
-    }
-    m.influences = widest;
-    for (uint32_t j = 0; j < widest; ++j) {
-      m.index_u16[j].reserve(influences.size());
-      m.weight[j].reserve(influences.size());
-    }
-    for (const std::vector<Influence>& list : influences) {
-      double sum = 0.0;
-      for (const Influence& inf : list) sum += inf.weight;
-      for (uint32_t j = 0; j < widest; ++j) {
-        const bool present = j < list.size();
-        m.index_u16[j].push_back(present ? static_cast<uint16_t>(list[j].bone) : 0);
-        m.weight[j].push_back(present ? static_cast<float>(list[j].weight / sum) : 0.0f);
-      }
-    }
-    if (m.bone_count <= 256)
-      for (uint32_t j = 0; j < widest; ++j)
-        m.index_u8[j].assign(m.index_u16[j].begin(), m.index_u16[j].end());
+    detail::keepLargestInfluences(&influences, &loaded);
     for (size_t b = 0; b < palette.size(); ++b) {
       glm::dmat4 bind(1.0), now(1.0);
       rest.global(palette.names()[b], &bind);
@@ -389,31 +352,6 @@ namespace detail {
 Result loadWithAssimp(const char* data, size_t size, const std::string& path,
                       const std::string& name, const std::string& extension,
                       const LoadOptions& options, LoadedMesh* out) {
-  if (extension == "gltf" || extension == "glb") {
-    const std::string directory =
-        path.empty() ? std::string() : std::filesystem::path(path).parent_path().string();
-    if (std::string problem = checkGltf(data, size, extension == "glb", directory, path.empty());
-        !problem.empty())
-      return Result::failure(name + ": " + problem);
-  }
-  if (extension == "fbx") {
-    if (std::string problem = checkFbx(data, size); !problem.empty())
-      return Result::failure(name + ": " + problem);
-  }
-  if (extension == "x") {
-    if (std::string problem = checkX(data, size, options.max_vertices); !problem.empty())
-      return Result::failure(name + ": " + problem);
-  }
-  // .zae (a zip holding a .dae) goes to the same importer; the check refuses it as not text.
-  // So does a file of an extension no importer claims (or .xml) whose first bytes say
-  // "<collada": Assimp then picks its importer by content.
-  const bool has_own_check =
-      extension == "gltf" || extension == "glb" || extension == "fbx" || extension == "x";
-  if (extension == "dae" || extension == "zae" ||
-      (!has_own_check && mayBeReadAsCollada(data, size))) {
-    if (std::string problem = checkCollada(data, size); !problem.empty())
-      return Result::failure(name + ": " + problem);
-  }
   try {
     // Assimp logs nothing unless a logger is created (DefaultLogger stays the null logger).
     Assimp::Importer importer;

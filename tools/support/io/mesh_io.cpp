@@ -5,8 +5,10 @@
 #include <cctype>
 #include <fstream>
 #include <iterator>
+#include <utility>
 #include <vector>
 
+#include "child_process.h"
 #include "loaders.h"
 
 namespace vertexpipe::io {
@@ -26,9 +28,17 @@ Result load(const char* data, size_t size, const std::string& path, const std::s
   if (extension.empty())
     return Result::failure(name + ": no file extension, so the format is unknown");
   if (size == 0) return Result::failure(name + ": the file is empty");
-  if (isStaticFormat(extension))
-    return detail::loadWithOpenMesh(data, size, name, extension, options, out);
-  return detail::loadWithAssimp(data, size, path, name, extension, options, out);
+  if (extension == "gltf" || extension == "glb") {
+    LoadedMesh loaded;
+    if (Result r = detail::loadGltf(data, size, path, name, extension == "glb", options, &loaded);
+        !r)
+      return r;
+    if (std::string problem = detail::loadedMeshProblem(loaded, options); !problem.empty())
+      return Result::failure(name + ": " + problem);
+    *out = std::move(loaded);
+    return Result::success();
+  }
+  return detail::loadInChildProcess(data, size, path, name, extension, options, out);
 }
 
 }  // namespace
@@ -51,7 +61,7 @@ bool isStaticFormat(const std::string& extension) {
 Result loadMesh(const std::string& path, const LoadOptions& options, LoadedMesh* out) {
   std::vector<char> bytes;
   if (Result r = readFile(path, &bytes); !r) return r;
-  // Assimp opens glTF and the like itself so that external buffers next to the file resolve.
+  // glTF's external buffers and the files Assimp's formats refer to resolve next to the file.
   const bool by_path = !isStaticFormat(extensionOf(path));
   return load(bytes.data(), bytes.size(), by_path ? path : std::string(), path, options, out);
 }

@@ -1,39 +1,67 @@
 // SPDX-License-Identifier: MIT
 // Mesh loading into meshdata::MeshData (structure of arrays, one triangle list).
 //
-// Static meshes (OBJ, OFF, PLY, STL, OM) go through OpenMesh. Skinned meshes (glTF 2.0 .gltf/.glb,
-// FBX, Collada .dae, DirectX .x, and whatever else Assimp reads) go through Assimp:
-//   - every mesh of the file is merged into one MeshData; a mesh without bones that sits in a
-//     skinned file is attached rigidly to its node (one extra palette entry, weight 1), so the
-//     node's animation moves it too; a file without any bones is baked into object space with
-//     the node transforms and loaded with influences = 0;
-//   - per vertex the 4 largest influences are kept and renormalised to sum 1; the report says how
-//     many vertices had more and the largest weight dropped;
-//   - the palette is sampled at LoadOptions::time_seconds: position and scale keys interpolated
-//     linearly, rotation keys by slerp, times outside the keys clamped to the first or last key,
-//     composed through the node hierarchy. palette[b] = global(node of b, t) * offset[b]: it maps
-//     the mesh's bind-pose vertices into the file's root space.
+// Untrusted files cannot take the tool down, and no third-party parser is re-implemented to
+// screen them:
+//   - glTF 2.0 (.gltf, .glb) is read in process by tinygltf (Debian's 2.7.0, compiled here with
+//     no image decoding and no file access of its own: external buffers only from files in the
+//     glTF file's directory, none for a load from memory), and then every accessor, buffer view,
+//     buffer, index, joint, node, skin, sampler and count is checked against the glTF 2.0
+//     specification before a byte of a buffer is read; a problem is an error naming the file and
+//     the JSON path ("doc.gltf: meshes[0].primitives[0].attributes.POSITION: accessor 3 (48
+//     bytes from byte 0) reaches past bufferView 1 of 36 bytes"). tinygltf itself is fuzzed
+//     in process (docs/fuzzing.md).
+//   - Everything else (OBJ, PLY, STL, OM through OpenMesh 9, OFF through vertexpipe's own reader
+//     and OpenMesh's importer, and FBX, Collada .dae, DirectX .x and whatever else Assimp 5.2
+//     reads) is loaded in a child process (fork, no exec; the tool is single-threaded while it
+//     loads) with RLIMIT_CPU, RLIMIT_AS (in sanitizer builds, whose shadow memory defeats
+//     RLIMIT_AS, the parent watches the child's resident memory instead) and a wall-clock limit
+//     (LoadOptions::loader_*), its output closed. A crash, an abort, a hang, a CPU or memory
+//     storm becomes an error naming the file and what happened ("foo.dae: assimp (in its child
+//     process) was killed by signal 11 (Segmentation fault)"). The mesh comes back through a
+//     pipe in a versioned, length-prefixed format (child_process.h) that the parent reads as
+//     untrusted: every count bounded before anything is allocated, the sizes adding up exactly.
+//   - Every loaded mesh, whichever path it took, then passes the same checks (streams of one
+//     length, indices inside the mesh and the palette, finite values; loaders.h).
 //
-// Normals, in both loaders: a file's normals are kept as they are, zero and unnormalised ones
+// Skinned files (glTF through tinygltf; FBX, Collada, .x through Assimp):
+//   - every mesh (glTF: every primitive of every mesh node of the default scene) is merged into
+//     one MeshData; a mesh without a skin that sits in a skinned file is attached rigidly to its
+//     node (one extra palette entry, weight 1), so the node's animation moves it too; a file
+//     without any skin is baked into object space with the node transforms at the time asked
+//     and loaded with influences = 0;
+//   - influences: the file's, sorted by weight. The 4 largest, renormalised to sum 1, are the
+//     streams the library reads today (index_u16/index_u8/weight); more than 4 are reduced to
+//     those 4, and the report says how many vertices had more and the largest weight dropped.
+//     Up to 8 (glTF JOINTS_0/WEIGHTS_0 and JOINTS_1/WEIGHTS_1) are kept beside them, normalised,
+//     in MeshData::all_index/all_weight for the 8-influence stages of issue 15;
+//   - the palette is sampled at LoadOptions::time_seconds: translation and scale keys
+//     interpolated linearly, rotation keys by slerp along the shorter arc (glTF: STEP holds the
+//     key before, CUBICSPLINE is the specification's Hermite spline), times outside the keys
+//     clamped to the first or last key, composed through the node hierarchy.
+//     palette[b] = global(node of b, t) * offset[b]: it maps the mesh's bind-pose vertices into
+//     the file's root space (glTF: offset = the skin's inverse bind matrix, the identity without
+//     inverseBindMatrices).
+//   - glTF only: TANGENT (x, y, z, w) into MeshData::tangent, and morph targets (POSITION,
+//     NORMAL and TANGENT deltas, sparse accessors too) into MeshData::morph_targets as dense
+//     per-vertex deltas, with the weights at the loaded time (the node's or the mesh's default
+//     weights, or the animation's). The library does not read them yet.
+//
+// Normals, in every loader: a file's normals are kept as they are, zero and unnormalised ones
 // too (the library keeps a zero normal zero, and the scene's normalize decides about length;
-// a static Assimp file baked with its node transforms keeps each normal's length). They are
-// computed from the faces, by OpenMesh (the normalised sum of the adjacent faces' normals) or by
-// Assimp (smooth normals), only for the vertices the file gives none (an OBJ vertex that no
-// face corner names a normal for, every vertex of a file or Assimp mesh without normals), or for
-// every vertex with Normals::kRecompute. A vertex that then has none (in no face, or only in
+// a static file baked with its node transforms keeps each normal's length). They are computed
+// from the faces (the normalised sum of the adjacent faces' unit normals; Assimp's smooth normals
+// for its formats) only for the vertices the file gives none (an OBJ vertex that no face corner
+// names a normal for, every vertex of a file or glTF primitive without normals), or for every
+// vertex with Normals::kRecompute. A vertex that then has none (in no face, or only in
 // degenerate ones) fails the load, naming the vertex, and so does a non-finite normal in the
-// file. Texture coordinates are the file's; a vertex the file gives none gets (0, 0), and
-// LoadedMesh counts them. When OpenMesh separates a non-manifold face onto copies of its
-// vertices, the copies get the normals and texture coordinates of the vertices they copy.
+// file. Texture coordinates are the file's (glTF: TEXCOORD_0); a vertex the file gives none gets
+// (0, 0), and LoadedMesh counts them. When OpenMesh separates a non-manifold face onto copies of
+// its vertices, the copies get the normals and texture coordinates of the vertices they copy.
 //
 // Both entry points come in two forms: a path, and a byte buffer plus a name whose extension
 // picks the format (for fuzzing and for data already in memory). Malformed or unsupported input
-// returns a Result naming the file and the problem; nothing is printed (OpenMesh's and Assimp's
-// loggers are silenced). OBJ, PLY, STL, OM, glTF/.glb, text .x, FBX and Collada files are
-// checked before the library reads them (static_checks.cpp, collada_check.cpp: structure,
-// counts bounded by the file's size, indices by what they index), which refuses every crash,
-// hang and oversized allocation the fuzzers found in OpenMesh 9 and Assimp 5.2; OFF is parsed
-// here.
+// returns a Result naming the file and the problem; nothing is printed.
 #pragma once
 
 #include <cstddef>
@@ -60,6 +88,12 @@ struct LoadOptions {
   // Refuse files with more vertices than this (a garbage header must not allocate gigabytes).
   size_t max_vertices = size_t{1} << 24;
   Normals normals = Normals::kFile;
+  // Limits of the child process that runs OpenMesh and Assimp (see above). Memory is the
+  // address space the child may add (resident memory, watched by the parent, in sanitizer
+  // builds); the answer it sends is held to the same size.
+  double loader_cpu_seconds = 60.0;
+  double loader_wall_seconds = 120.0;
+  size_t loader_memory_bytes = size_t{4} << 30;
 };
 
 // What a skinned load found besides the streams, and the load report.
@@ -80,7 +114,7 @@ struct Skinning {
 struct LoadedMesh {
   meshdata::MeshData mesh;  // mesh.palette holds the frame at LoadOptions::time_seconds
   Skinning skinning;        // empty for static meshes
-  std::string loader;       // "openmesh" or "assimp"
+  std::string loader;       // "gltf", "openmesh", "assimp" or "builtin" (the scene's meshes)
   // Every vertex's normal is the file's; otherwise `computed_normals` of them were computed from
   // the faces (all of them for a file without normals, or with Normals::kRecompute). OFF is
   // parsed by vertexpipe (OpenMesh's stream reader ignores the header's ST/C/N/4 prefix), so

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
-// Static meshes through OpenMesh: OBJ, OFF, PLY, STL, OM.
+// Static meshes through OpenMesh: OBJ, OFF, PLY, STL, OM. Runs in the child process only
+// (child_process.cpp): OpenMesh's readers take counts and indices on trust.
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <numeric>
 #include <sstream>
@@ -51,9 +53,37 @@ class Importer : public OpenMesh::IO::ImporterT<OmMesh> {
   // (copy, the file's vertex it copies), in the order the copies were made.
   const std::vector<std::pair<int, int>>& copies() const { return copies_; }
 
+  // Which vertices the reader gave a normal or texture coordinates: OpenMesh's OBJ reader sets
+  // them only on the vertices some face corner names them for, and leaves the others as the
+  // property happened to hold.
+  using ImporterT::set_normal;
+  using ImporterT::set_texcoord;
+  void set_normal(OpenMesh::VertexHandle vh, const OpenMesh::Vec3f& normal) override {
+    mark(&named_normal_, vh);
+    ImporterT::set_normal(vh, normal);
+  }
+  void set_normal(OpenMesh::VertexHandle vh, const OpenMesh::Vec3d& normal) override {
+    mark(&named_normal_, vh);
+    ImporterT::set_normal(vh, normal);
+  }
+  void set_texcoord(OpenMesh::VertexHandle vh, const OpenMesh::Vec2f& texcoord) override {
+    mark(&named_texcoord_, vh);
+    ImporterT::set_texcoord(vh, texcoord);
+  }
+  const std::vector<bool>& namedNormal() const { return named_normal_; }
+  const std::vector<bool>& namedTexcoord() const { return named_texcoord_; }
+
  private:
+  static void mark(std::vector<bool>* named, OpenMesh::VertexHandle vh) {
+    if (vh.idx() < 0) return;
+    const auto i = static_cast<size_t>(vh.idx());
+    if (named->size() <= i) named->resize(i + 1, false);
+    (*named)[i] = true;
+  }
+
   OmMesh& mesh_;
   std::vector<std::pair<int, int>> copies_;
+  std::vector<bool> named_normal_, named_texcoord_;
 };
 
 bool isUnit(const OmMesh::Normal& n) {
@@ -61,14 +91,14 @@ bool isUnit(const OmMesh::Normal& n) {
   return std::fabs(length - 1.0) <= 1e-3;
 }
 
-std::string check(const std::string& extension, const char* data, size_t size, size_t max_vertices,
-                  bool* binary, detail::ObjCornerAttributes* obj_corners) {
-  *binary = false;
-  if (extension == "obj") return detail::checkObj(data, size, max_vertices, obj_corners);
-  if (extension == "ply") return detail::checkPly(data, size, max_vertices);
-  if (extension == "stl") return detail::checkStl(data, size, max_vertices, binary);
-  *binary = true;
-  return detail::checkOm(data, size, max_vertices);
+// Binary STL is an 80-byte header, a uint32 triangle count and 50 bytes per triangle; the size
+// decides, since binary headers often begin with "solid" too (OpenMesh decides so for a file,
+// and has to be told for a stream).
+bool isBinaryStl(const char* data, size_t size) {
+  if (size < 84) return false;
+  uint32_t triangles = 0;
+  std::memcpy(&triangles, data + 80, 4);  // little-endian by the format; so is x86
+  return size == 84 + uint64_t{50} * triangles;
 }
 
 // OFF through vertexpipe's own parser, into the mesh through OpenMesh's importer (which joins
@@ -121,18 +151,13 @@ Result loadWithOpenMesh(const char* data, size_t size, const std::string& name,
   OpenMesh::IO::Options read_options;
   read_options += OpenMesh::IO::Options::VertexNormal;
   read_options += OpenMesh::IO::Options::VertexTexCoord;
-  detail::ObjCornerAttributes obj_corners;
   if (extension == "off") {
     if (std::string problem = readOff(data, size, options.max_vertices, &importer, &read_options);
         !problem.empty())
       return Result::failure(name + ": " + problem);
   } else {
-    bool binary = false;
-    if (std::string problem =
-            check(extension, data, size, options.max_vertices, &binary, &obj_corners);
-        !problem.empty())
-      return Result::failure(name + ": " + problem);
-    if (binary) read_options += OpenMesh::IO::Options::Binary;
+    if (extension == "om" || (extension == "stl" && isBinaryStl(data, size)))
+      read_options += OpenMesh::IO::Options::Binary;
     try {
       std::istringstream stream(std::string(data, size), std::ios::binary);
       if (!OpenMesh::IO::IOManager().read(stream, "." + extension, importer, read_options))
@@ -141,6 +166,10 @@ Result loadWithOpenMesh(const char* data, size_t size, const std::string& name,
       return Result::failure(name + ": " + e.what());
     }
   }
+  if (mesh.n_vertices() > options.max_vertices)
+    return Result::failure(name + ": " + std::to_string(mesh.n_vertices()) +
+                           " vertices, more than the limit " +
+                           std::to_string(options.max_vertices));
   if (mesh.n_vertices() == 0 || mesh.n_faces() == 0)
     return Result::failure(name + ": no usable triangles (degenerate or non-manifold faces)");
   // A triangle mesh holds triangles, but an .om file's halfedge topology can give a face any
@@ -167,12 +196,12 @@ Result loadWithOpenMesh(const char* data, size_t size, const std::string& name,
   const auto gives = [&](bool in_file, const std::vector<bool>& obj_named, int v) {
     if (!in_file) return false;
     if (extension != "obj") return true;
-    return static_cast<size_t>(v) < obj_named.size() && obj_named[v];
+    return static_cast<size_t>(v) < obj_named.size() && obj_named[static_cast<size_t>(v)];
   };
   std::vector<char> has_normal(n), has_texcoord(n);
   for (size_t v = 0; v < n; ++v) {
-    has_normal[v] = gives(file_normals, obj_corners.named_normal, file_vertex[v]);
-    has_texcoord[v] = gives(file_texcoords, obj_corners.named_texcoord, file_vertex[v]);
+    has_normal[v] = gives(file_normals, importer.namedNormal(), file_vertex[v]);
+    has_texcoord[v] = gives(file_texcoords, importer.namedTexcoord(), file_vertex[v]);
   }
   for (const auto& [copy, original] : importer.copies()) {
     const OpenMesh::VertexHandle to(copy), from(original);

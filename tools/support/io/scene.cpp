@@ -598,10 +598,10 @@ Result loadSceneMesh(const SceneSpec& spec, const std::string& name, LoadedMesh*
   if (spec.mesh_path == "builtin:sphere")
     return builtinMesh(meshdata::makeSphere(), spec.mesh_path, options, out);
   if (spec.mesh_path == "builtin:tube") {
-    std::vector<unsigned char> blob;
-    if (Result r = tubeBlob(TubeOptions{}, "glb", &blob); !r)
+    if (Result r = tubeMesh(TubeOptions{}, options, out); !r)
       return Result::failure(name + ": " + r.error);
-    return loadMeshFromMemory(blob.data(), blob.size(), "builtin:tube.glb", options, out);
+    out->mesh.name = spec.mesh_path;
+    return Result::success();
   }
   return loadMesh(spec.mesh_path, options, out);
 }

@@ -34,6 +34,25 @@ struct MeshData {
   std::vector<uint32_t> triangles;
   std::vector<glm::mat4> palette;  // object-to-world bone matrices for the mesh's frame
 
+  // What the glTF loader reads for issue 15 that the library does not stream yet (the fields
+  // above are what it reads). Empty unless the file has them.
+  // Tangents: x, y, z and the bitangent sign w, per vertex.
+  std::vector<float> tangent[4];
+  // Up to 8 influences per vertex as the file gives them, largest first, normalised to sum 1;
+  // index_u16 and weight above hold the 4 largest renormalised, the only ones the library reads
+  // today. all_influences is the widest vertex's count (0 for a static mesh).
+  uint32_t all_influences = 0;  // 0..8
+  std::vector<uint16_t> all_index[8];
+  std::vector<float> all_weight[8];
+  // Morph targets: per target, dense per-vertex deltas of the position, normal and tangent
+  // (an array stays empty when the target does not move that attribute), and the weight of each
+  // target at the loaded time (the animation's, else the node's or the mesh's default weights).
+  struct MorphTarget {
+    std::vector<float> position[3], normal[3], tangent[3];
+  };
+  std::vector<MorphTarget> morph_targets;
+  std::vector<float> morph_weights;
+
   size_t vertexCount() const { return position[0].size(); }
   // Input streams for `scene`: only what the scene uses (the other streams stay empty), with
   // the index width of scene.index_type and, for implicit-last weights, influences - 1 weights.

@@ -1,0 +1,77 @@
+// SPDX-License-Identifier: MIT
+// The rules the loaders share (loaders.h): influences and computed normals.
+#include <algorithm>
+#include <cmath>
+
+#include "loaders.h"
+
+namespace vertexpipe::io::detail {
+
+void keepLargestInfluences(std::vector<std::vector<Influence>>* lists, LoadedMesh* loaded) {
+  // The library streams 4 influences today; the file's up to 8 are kept beside them (issue 15).
+  constexpr size_t kStreamed = 4, kKept = 8;
+  meshdata::MeshData& m = loaded->mesh;
+  Skinning& skin = loaded->skinning;
+  uint32_t widest = 1, widest_kept = 1;
+  for (std::vector<Influence>& list : *lists) {
+    skin.influence_histogram[std::min<size_t>(list.size(), 8)]++;
+    std::stable_sort(list.begin(), list.end(),
+                     [](const Influence& a, const Influence& b) { return a.weight > b.weight; });
+    if (list.size() > kStreamed) {
+      ++skin.vertices_over_limit;
+      skin.largest_dropped_weight = std::max(skin.largest_dropped_weight, list[kStreamed].weight);
+    }
+    if (list.size() > kKept) list.resize(kKept);
+    widest = std::max(widest, static_cast<uint32_t>(std::min(list.size(), kStreamed)));
+    widest_kept = std::max(widest_kept, static_cast<uint32_t>(list.size()));
+  }
+  m.influences = widest;
+  m.all_influences = widest_kept;
+  const size_t n = lists->size();
+  for (uint32_t j = 0; j < widest; ++j) {
+    m.index_u16[j].assign(n, 0);
+    m.weight[j].assign(n, 0.0f);
+  }
+  for (uint32_t j = 0; j < widest_kept; ++j) {
+    m.all_index[j].assign(n, 0);
+    m.all_weight[j].assign(n, 0.0f);
+  }
+  for (size_t i = 0; i < n; ++i) {
+    const std::vector<Influence>& list = (*lists)[i];
+    double streamed_sum = 0.0, kept_sum = 0.0;
+    for (size_t j = 0; j < list.size(); ++j) {
+      kept_sum += list[j].weight;
+      if (j < kStreamed) streamed_sum += list[j].weight;
+    }
+    for (size_t j = 0; j < list.size(); ++j) {
+      const auto bone = static_cast<uint16_t>(list[j].bone);
+      m.all_index[j][i] = bone;
+      m.all_weight[j][i] = static_cast<float>(list[j].weight / kept_sum);
+      if (j < kStreamed) {
+        m.index_u16[j][i] = bone;
+        m.weight[j][i] = static_cast<float>(list[j].weight / streamed_sum);
+      }
+    }
+  }
+  if (m.bone_count <= 256)
+    for (uint32_t j = 0; j < widest; ++j)
+      m.index_u8[j].assign(m.index_u16[j].begin(), m.index_u16[j].end());
+}
+
+std::vector<glm::dvec3> smoothNormals(const std::vector<double>& positions,
+                                      const std::vector<uint32_t>& triangles, size_t n) {
+  std::vector<glm::dvec3> sum(n, glm::dvec3(0.0));
+  const auto at = [&](uint32_t v) {
+    return glm::dvec3(positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]);
+  };
+  for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
+    const glm::dvec3 a = at(triangles[t]), b = at(triangles[t + 1]), c = at(triangles[t + 2]);
+    const glm::dvec3 face = glm::cross(b - a, c - a);
+    const double length = glm::length(face);
+    if (!(length > 0.0) || !std::isfinite(length)) continue;
+    for (int k = 0; k < 3; ++k) sum[triangles[t + k]] += face / length;
+  }
+  return sum;
+}
+
+}  // namespace vertexpipe::io::detail
