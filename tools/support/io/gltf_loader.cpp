@@ -507,7 +507,6 @@ class GltfReader {
   std::vector<NodeRest> rest_;
   std::vector<std::pair<size_t, glm::dmat4>> palette_;  // (node, offset) per bone
   std::vector<std::vector<glm::dmat4>> inverse_binds_;  // per skin
-  size_t morph_targets_ = 0;
   std::vector<bool> morph_weight_set_;
 };
 
