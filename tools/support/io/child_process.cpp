@@ -99,7 +99,9 @@ class Reader {
   void array(std::vector<T>* out, uint64_t count, const char* what) {
     if (count > (size_ - pos_) / sizeof(T)) throw Malformed{std::string(what) + " past the end"};
     out->resize(static_cast<size_t>(count));
-    std::memcpy(out->data(), data_ + pos_, static_cast<size_t>(count) * sizeof(T));
+    // memcpy from or to the null data() of an empty vector is undefined even for 0 bytes
+    // (fuzz_answer found a 0-corner answer).
+    if (count > 0) std::memcpy(out->data(), data_ + pos_, static_cast<size_t>(count) * sizeof(T));
     pos_ += static_cast<size_t>(count) * sizeof(T);
   }
   std::string string(const char* what) {
