@@ -8,7 +8,7 @@ find_package(Threads REQUIRED)
 # choice of meshes without running a benchmark.
 add_library(vertexpipe_bench_core STATIC
   cases.cpp workload.cpp sections.cpp naive.cpp pool.cpp timer.cpp machine.cpp report.cpp
-  rounds.cpp engine.cpp roofline.cpp roofline_scalar.cpp)
+  rounds.cpp engine.cpp influences.cpp roofline.cpp roofline_scalar.cpp)
 target_include_directories(vertexpipe_bench_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(vertexpipe_bench_core PUBLIC
   vertexpipe::vertexpipe vertexpipe_reference vertexpipe_meshdata vertexpipe_metrics

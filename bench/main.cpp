@@ -16,6 +16,7 @@
 
 #include "cases.h"
 #include "engine.h"
+#include "influences.h"
 #include "meshdata.h"
 #include "report.h"
 #include "sections.h"
@@ -356,6 +357,23 @@ void engineSection(Run& run) {
   }
 }
 
+// --- Eight influences against four, and meshes of varying counts ---------------------------
+
+void influencesSection(Run& run) {
+  InfluencesOptions influences;
+  influences.vertices = run.options.vertices;
+  influences.bones = run.options.bones;
+  for (Isa isa : run.isas) {
+    if (isa != Isa::kScalar) influences.isas.push_back(isa);
+  }
+  if (influences.isas.empty()) influences.isas = run.isas;
+  influences.budget = run.options.budget;
+  for (CaseResult& r : runInfluencesSection(run.context, influences)) {
+    run.results.push_back(std::move(r));
+    if (run.progress) run.progress->step("influences: " + run.results.back().spec.label);
+  }
+}
+
 // --- Command line --------------------------------------------------------------------------
 
 template <class T, class Parse>
@@ -388,7 +406,7 @@ int benchMain(int argc, char** argv) {
       ->check(CLI::Range(1u, 65536u));
   app.add_option("--influences", o.influences, "bone influences per vertex")
       ->capture_default_str()
-      ->check(CLI::Range(0u, 4u));
+      ->check(CLI::Range(0u, kMaxInfluences));
   app.add_option("--budget", o.budget, "seconds of timed samples per case (plus ~10% warm-up)")
       ->capture_default_str()
       ->check(CLI::Range(0.001, 60.0));
@@ -415,9 +433,11 @@ int benchMain(int argc, char** argv) {
                  "precision modes: fast,refined,exact,deterministic (default: all)")
       ->delimiter(',');
   app.add_option("--sections", o.sections,
-                 "tables to run: main,stages,sizes,threads,placement,engine (default: all)")
+                 "tables to run: main,stages,sizes,threads,placement,engine (default: all), and "
+                 "influences (8 against 4, varying counts; on request only)")
       ->delimiter(',')
-      ->check(CLI::IsMember({"main", "stages", "sizes", "threads", "placement", "engine"}));
+      ->check(CLI::IsMember(
+          {"main", "stages", "sizes", "threads", "placement", "engine", "influences"}));
   app.add_option("--threads", o.threads,
                  "thread table from 1 to T threads (default: every online CPU)")
       ->check(CLI::Range(size_t{1}, size_t{256}));
@@ -537,6 +557,7 @@ int benchMain(int argc, char** argv) {
   if (run.wants("threads")) total += thread_sizes.size() * run.options.threads;
   if (run.wants("placement")) total += o.placement_sizes.size() * 2 * run.isas.size() * 2;
   if (run.wants("engine")) total += o.engine_sizes.size() * 5;
+  if (run.wants("influences")) total += 12 * run.isas.size();
   run.progress = std::make_unique<Progress>(total);
 
   const double start = steadySeconds();
@@ -554,6 +575,7 @@ int benchMain(int argc, char** argv) {
   largest.reset();
   if (run.wants("placement")) placementTable(run);
   if (run.wants("engine")) engineSection(run);
+  if (run.wants("influences")) influencesSection(run);
   run.progress->finish();
 
   // Files, then the verdict.

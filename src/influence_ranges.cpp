@@ -39,15 +39,24 @@ Status sortByInfluenceCount(const SceneDesc& scene, const InputStreams& in, size
     return used;
   };
   // A counting sort: the counts, their ranges, then each vertex into its range in order.
-  InfluenceRanges r;
-  for (size_t v = 0; v < vertex_count; ++v) ++r.count[usedInfluences(v)];
+  size_t used_by[kMaxInfluences + 1] = {};
+  for (size_t v = 0; v < vertex_count; ++v) ++used_by[usedInfluences(v)];
   size_t next[kMaxInfluences + 1] = {};
-  for (uint32_t k = 1; k <= kMaxInfluences; ++k) {
-    r.first[k] = r.first[k - 1] + r.count[k - 1];
-    next[k] = r.first[k];
-  }
+  for (uint32_t k = 2; k <= kMaxInfluences; ++k) next[k] = next[k - 1] + used_by[k - 1];
   for (size_t v = 0; v < vertex_count; ++v) {
     order[next[usedInfluences(v)]++] = static_cast<uint32_t>(v);
+  }
+  // Each range starts at a multiple of kInfluenceRangeAlignment: the few vertices of fewer
+  // influences before it join the next range, whose plan gives them zero weights.
+  InfluenceRanges r;
+  size_t start = 0;
+  for (uint32_t k = 1; k <= kMaxInfluences; ++k) {
+    const size_t end = k == kMaxInfluences
+                           ? vertex_count
+                           : next[k] / kInfluenceRangeAlignment * kInfluenceRangeAlignment;
+    r.first[k] = start;
+    r.count[k] = end > start ? end - start : 0;
+    start += r.count[k];
   }
   *ranges = r;
   return Status{};

@@ -534,8 +534,12 @@ VERTEXPIPE_API Status scanSkinning(const SceneDesc& scene, const InputStreams& i
 // palette layout). docs/semantics.md, section 2, says why this and not a kernel that skips zero
 // weights.
 
-// Vertices [first[k], first[k] + count[k]) of the sorted mesh use k influences (k = 1..8; none
-// uses 0: a skinned vertex whose weights are all zero keeps one, and skins to zero).
+// Vertices [first[k], first[k] + count[k]) of the sorted mesh run with k influences (k = 1..8;
+// none with 0: a skinned vertex whose weights are all zero keeps one, and skins to zero). Every
+// range starts at a multiple of kInfluenceRangeAlignment vertices, so its streams start where
+// the mesh's are aligned: a range holds the vertices that use k influences and at most
+// kInfluenceRangeAlignment - 1 of fewer, from the end of the count before it.
+inline constexpr size_t kInfluenceRangeAlignment = 64;
 struct InfluenceRanges {
   size_t first[kMaxInfluences + 1] = {};
   size_t count[kMaxInfluences + 1] = {};
@@ -545,11 +549,11 @@ struct InfluenceRanges {
 // implicit last weight is never zero-trailing), the number a vertex uses is one past its last
 // nonzero weight (at least 1). Writes `order` (vertex_count entries): order[i] is the vertex of
 // `in` that goes to position i of the sorted mesh, vertices of fewer influences first, in their
-// original order within a count; and the ranges. The caller reorders its vertex streams by
-// `order` (and renumbers its triangles by its inverse), then runs range k with a plan of k
-// influences whose streams are the first k of each. Each vertex gets the bits the
-// `scene.influences` plan gives it whenever its dropped bones' records are finite (w = 0 adds
-// 0 * x, nothing, to every sum). The streams are checked as bind() checks them.
+// original order within a count; and the ranges (aligned as InfluenceRanges says). The caller
+// reorders its vertex streams by `order` (and renumbers its triangles by its inverse), then runs
+// range k with a plan of k influences whose streams are the first k of each. Each vertex gets the
+// bits the `scene.influences` plan gives it whenever its dropped bones' records are finite (w = 0
+// adds 0 * x, nothing, to every sum). The streams are checked as bind() checks them.
 VERTEXPIPE_API Status sortByInfluenceCount(const SceneDesc& scene, const InputStreams& in,
                                            size_t vertex_count, uint32_t* order,
                                            InfluenceRanges* ranges);

@@ -15,7 +15,7 @@
 namespace vertexpipe::kernel_test {
 namespace {
 
-constexpr size_t kVertices = 301;  // ranges of every length around the lane widths
+constexpr size_t kVertices = 1001;  // ranges of several alignment units, and a few empty
 constexpr uint32_t kBones = 40;
 constexpr uint64_t kSeed = 0x72616e676573;  // "ranges"
 
@@ -71,12 +71,23 @@ TEST_P(InfluenceRangesTest, RangesRunWithTheirOwnCountGiveTheEightInfluenceBits)
       EXPECT_EQ(ranges.count[0], 0u);
       for (uint32_t k = 1; k <= kMaxInfluences; ++k) {
         EXPECT_EQ(ranges.first[k], ranges.first[k - 1] + ranges.count[k - 1]);
+        EXPECT_EQ(ranges.first[k] % kInfluenceRangeAlignment, 0u);
         for (size_t i = ranges.first[k]; i < ranges.first[k] + ranges.count[k]; ++i) {
-          EXPECT_EQ(usedBy(order[i]), k) << "position " << i;
-          if (i > ranges.first[k]) {
+          EXPECT_LE(usedBy(order[i]), k) << "position " << i;
+          if (i > 0) {
+            EXPECT_LE(usedBy(order[i - 1]), usedBy(order[i])) << "sorted by count";
+          }
+          if (i > 0 && usedBy(order[i - 1]) == usedBy(order[i])) {
             EXPECT_LT(order[i - 1], order[i]) << "stable within a count";
           }
         }
+      }
+      // Every count but the last ends at most kInfluenceRangeAlignment - 1 vertices into the
+      // next range.
+      for (uint32_t k = 1; k < kMaxInfluences; ++k) {
+        size_t past = 0;
+        for (size_t i = ranges.first[k + 1]; i < kVertices && usedBy(order[i]) <= k; ++i) ++past;
+        EXPECT_LT(past, kInfluenceRangeAlignment) << "count " << k;
       }
       EXPECT_EQ(ranges.first[kMaxInfluences] + ranges.count[kMaxInfluences], kVertices);
 
@@ -158,13 +169,15 @@ TEST(InfluenceRanges, BadArgumentsAreErrors) {
   short_weight.weight[5].size = 9;
   expectRejected(scene, short_weight, order.data(), &ranges, ErrorCode::kShortStream,
                  "in.weight[5]");
-  // A vertex whose weights are all zero uses one influence (and skins to zero).
+  // Vertices whose weights are all zero use one influence (and skin to zero); ten vertices are
+  // fewer than kInfluenceRangeAlignment: the one range is the last, in the original order.
   std::vector<float> zeros(10, 0.0f);
   InputStreams all_zero = mesh.streams(scene);
   for (uint32_t j = 0; j < 6; ++j) all_zero.weight[j] = {zeros.data(), 10};
   ASSERT_TRUE(sortByInfluenceCount(scene, all_zero, 10, order.data(), &ranges));
-  EXPECT_EQ(ranges.count[1], 10u);
-  EXPECT_EQ(order[9], 9u);
+  EXPECT_EQ(ranges.first[kMaxInfluences], 0u);
+  EXPECT_EQ(ranges.count[kMaxInfluences], 10u);
+  for (uint32_t v = 0; v < 10; ++v) EXPECT_EQ(order[v], v);
 }
 
 }  // namespace
