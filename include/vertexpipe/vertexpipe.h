@@ -434,7 +434,7 @@ class VERTEXPIPE_API Plan {
   // mix of poses and disjoint output ranges. Saves the caller's MXCSR, sets the mode's FTZ/DAZ
   // (with round-to-nearest and every exception masked, so the caller's rounding mode or traps
   // never change a result) and restores it, sticky flags included, before returning. Uses up to
-  // about 44 KiB of stack (the blocks the stages pass between them, kept in L1): fibers of a job
+  // about 50 KiB of stack (the blocks the stages pass between them, kept in L1): fibers of a job
   // system that call run() need stacks of 64 KiB or more.
   Status run(const Pose& pose, const Binding& binding, size_t first, size_t count) const;
 
@@ -531,7 +531,7 @@ VERTEXPIPE_API Status scanSkinning(const SceneDesc& scene, const InputStreams& i
 // whole mesh when a few vertices need more than four). A plan runs one count, so such a mesh is
 // sorted once at load time into ranges of one count each, and each range runs with the plan of
 // its count: a vertex pays for the influences it uses, and the plans share one Pose (same
-// palette layout). docs/semantics.md, section 2, says why this and not a kernel that skips zero
+// palette layout). docs/semantics.md (decision 14) says why this and not a kernel that skips zero
 // weights.
 
 // Vertices [first[k], first[k] + count[k]) of the sorted mesh run with k influences (k = 1..8;
