@@ -531,9 +531,8 @@ class VERTEXPIPE_API Plan {
   // mix of poses and disjoint output ranges. Saves the caller's MXCSR, sets the mode's FTZ/DAZ
   // (with round-to-nearest and every exception masked, so the caller's rounding mode or traps
   // never change a result) and restores it, sticky flags included, before returning. Uses up to
-  // about 53 KiB of stack (the blocks the stages pass between them, kept in L1), about 71 KiB
-  // with morph targets: fibers of a job system that call run() need stacks of 64 KiB or more
-  // (96 KiB for scenes with morph targets).
+  // about 60 KiB of stack (the blocks the stages pass between them, kept in L1), more with morph
+  // targets: fibers of a job system that call run() need stacks of 96 KiB or more.
   Status run(const Pose& pose, const Binding& binding, size_t first, size_t count) const;
 
   // run() of a scene with bounds (SceneDesc::bounds != kNone): also writes the box of the range's
@@ -629,11 +628,15 @@ VERTEXPIPE_API Status scanSkinning(const SceneDesc& scene, const InputStreams& i
 // whole mesh when a few vertices need more than four). A plan runs one count, so such a mesh is
 // sorted once at load time into ranges of one count each, and each range runs with the plan of
 // its count: a vertex pays for the influences it uses, and the plans share one Pose (same
-// palette layout). docs/semantics.md, section 2, says why this and not a kernel that skips zero
+// palette layout). docs/semantics.md (decision 14) says why this and not a kernel that skips zero
 // weights.
 
-// Vertices [first[k], first[k] + count[k]) of the sorted mesh use k influences (k = 1..8; none
-// uses 0: a skinned vertex whose weights are all zero keeps one, and skins to zero).
+// Vertices [first[k], first[k] + count[k]) of the sorted mesh run with k influences (k = 1..8;
+// none with 0: a skinned vertex whose weights are all zero keeps one, and skins to zero). Every
+// range starts at a multiple of kInfluenceRangeAlignment vertices, so its streams start where
+// the mesh's are aligned: a range holds the vertices that use k influences and at most
+// kInfluenceRangeAlignment - 1 of fewer, from the end of the count before it.
+inline constexpr size_t kInfluenceRangeAlignment = 64;
 struct InfluenceRanges {
   size_t first[kMaxInfluences + 1] = {};
   size_t count[kMaxInfluences + 1] = {};
@@ -643,11 +646,11 @@ struct InfluenceRanges {
 // implicit last weight is never zero-trailing), the number a vertex uses is one past its last
 // nonzero weight (at least 1). Writes `order` (vertex_count entries): order[i] is the vertex of
 // `in` that goes to position i of the sorted mesh, vertices of fewer influences first, in their
-// original order within a count; and the ranges. The caller reorders its vertex streams by
-// `order` (and renumbers its triangles by its inverse), then runs range k with a plan of k
-// influences whose streams are the first k of each. Each vertex gets the bits the
-// `scene.influences` plan gives it whenever its dropped bones' records are finite (w = 0 adds
-// 0 * x, nothing, to every sum). The streams are checked as bind() checks them.
+// original order within a count; and the ranges (aligned as InfluenceRanges says). The caller
+// reorders its vertex streams by `order` (and renumbers its triangles by its inverse), then runs
+// range k with a plan of k influences whose streams are the first k of each. Each vertex gets the
+// bits the `scene.influences` plan gives it whenever its dropped bones' records are finite (w = 0
+// adds 0 * x, nothing, to every sum). The streams are checked as bind() checks them.
 VERTEXPIPE_API Status sortByInfluenceCount(const SceneDesc& scene, const InputStreams& in,
                                            size_t vertex_count, uint32_t* order,
                                            InfluenceRanges* ranges);

@@ -38,8 +38,6 @@ struct MeshData {
 
   // What the glTF loader reads for issue 15 that the library does not stream yet (the fields
   // above are what it reads). Empty unless the file has them.
-  // Tangents: x, y, z and the bitangent sign w, per vertex.
-  std::vector<float> tangent[4];
   // Up to 8 influences per vertex as the file gives them, largest first, normalised to sum 1;
   // index_u16 and weight above hold the 4 largest renormalised, the only ones the library reads
   // today. all_influences is the widest vertex's count (0 for a static mesh).
