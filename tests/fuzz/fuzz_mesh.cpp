@@ -70,8 +70,7 @@ void checkMesh(const meshdata::MeshData& mesh) {
                                 emptyOrSized(target.normal[c], n) &&
                                 emptyOrSized(target.tangent[c], n),
                             "morph deltas are absent or one per vertex");
-  VERTEXPIPE_FUZZ_CHECK(mesh.influences <= 4, "at most 4 influences");
-  VERTEXPIPE_FUZZ_CHECK(mesh.all_influences <= 8, "at most 8 influences kept");
+  VERTEXPIPE_FUZZ_CHECK(mesh.influences <= kMaxInfluences, "at most 8 influences");
   if (mesh.influences == 0) return;
   VERTEXPIPE_FUZZ_CHECK(mesh.bone_count >= 1 && mesh.bone_count <= 65536, "palette size");
   VERTEXPIPE_FUZZ_CHECK(mesh.palette.size() == mesh.bone_count, "one matrix per bone");

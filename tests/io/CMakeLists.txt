@@ -8,7 +8,7 @@ set(_vp_io_work ${CMAKE_CURRENT_BINARY_DIR}/work)
 file(MAKE_DIRECTORY ${_vp_io_work})
 vertexpipe_add_test(io_tests
   SOURCES static_mesh_test.cpp skinned_mesh_test.cpp scene_test.cpp outputs_test.cpp
-          gltf_test.cpp child_process_test.cpp
+          gltf_test.cpp child_process_test.cpp character_test.cpp
   LIBS vertexpipe_io vertexpipe_meshdata vertexpipe::reference vertexpipe::vertexpipe
   LABELS io)
 # Assimp 5.2 leaks inside its importers when they throw on the malformed files these tests feed
@@ -33,6 +33,11 @@ if(TARGET vertexpipe_tool)
              COMMAND $<TARGET_FILE:vertexpipe_tool> describe ${scene} --isa scalar)
     set_tests_properties(io_tool_run_${stem} io_tool_describe_${stem} PROPERTIES LABELS io)
   endforeach()
+  # Issue 15's character: the tangent and bitangent columns after the others.
+  add_test(NAME io_tool_character_columns COMMAND $<TARGET_FILE:vertexpipe_tool> run
+           ${PROJECT_SOURCE_DIR}/meshes/character.json --out /dev/stdout --format csv)
+  set_tests_properties(io_tool_character_columns PROPERTIES LABELS io PASS_REGULAR_EXPRESSION
+                       "^index,px,py,pz,cx,cy,cz,cw,nx,ny,nz,s,t,tx,ty,tz,tw,bx,by,bz\n0,")
   add_test(NAME io_tool_info_tube COMMAND $<TARGET_FILE:vertexpipe_tool> info
            ${PROJECT_SOURCE_DIR}/meshes/tube.glb)
   add_test(NAME io_tool_bad_scene COMMAND $<TARGET_FILE:vertexpipe_tool> run

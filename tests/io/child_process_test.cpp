@@ -166,7 +166,8 @@ TEST(ChildProcess, ThePipeReaderTakesNothingOnTrust) {
   ASSERT_TRUE(r.ok()) << r.error;
   EXPECT_EQ(back.mesh.position[1], tube.mesh.position[1]);
   EXPECT_EQ(back.mesh.triangles, tube.mesh.triangles);
-  EXPECT_EQ(back.mesh.all_weight[1], tube.mesh.all_weight[1]);
+  EXPECT_EQ(back.mesh.influences, tube.mesh.influences);
+  EXPECT_EQ(back.mesh.weight[1], tube.mesh.weight[1]);
   EXPECT_EQ(back.skinning.bone_names, tube.skinning.bone_names);
   EXPECT_EQ(back.mesh.index_u8[0], tube.mesh.index_u8[0]);
 

@@ -274,18 +274,18 @@ TEST(Gltf, TubeCarriesTangentsEightInfluencesAndAMorphTarget) {
   const meshdata::MeshData& b = built.mesh;
   ASSERT_EQ(m.vertexCount(), b.vertexCount());
   for (int c = 0; c < 4; ++c) EXPECT_EQ(m.tangent[c], b.tangent[c]) << c;
-  // More than 4 influences: the 4 largest stream, all of them (up to 8) are kept.
-  EXPECT_EQ(m.influences, 4u);
-  EXPECT_EQ(m.all_influences, 6u);
-  EXPECT_GT(loaded.skinning.vertices_over_limit, 0u);
+  // More than 4 influences: all of them (up to 8) stream.
+  EXPECT_EQ(m.influences, 6u);
+  EXPECT_EQ(loaded.skinning.vertices_over_limit, 0u);
   for (uint32_t j = 0; j < 6; ++j) {
-    EXPECT_EQ(m.all_index[j], b.all_index[j]) << j;
+    EXPECT_EQ(m.index_u16[j], b.index_u16[j]) << j;
+    EXPECT_EQ(m.index_u8[j], b.index_u8[j]) << j;
     for (size_t i = 0; i < m.vertexCount(); ++i)
-      ASSERT_NEAR(m.all_weight[j][i], b.all_weight[j][i], 1e-6f) << j << " " << i;
+      ASSERT_NEAR(m.weight[j][i], b.weight[j][i], 1e-6f) << j << " " << i;
   }
   for (size_t i = 0; i < m.vertexCount(); ++i) {
     double sum = 0.0;
-    for (uint32_t j = 0; j < 6; ++j) sum += m.all_weight[j][i];
+    for (uint32_t j = 0; j < 6; ++j) sum += m.weight[j][i];
     ASSERT_NEAR(sum, 1.0, 1e-5) << i;
   }
   ASSERT_EQ(m.morph_targets.size(), 1u);

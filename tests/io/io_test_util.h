@@ -56,7 +56,7 @@ inline void expectConsistent(const meshdata::MeshData& m) {
                                  double(m.normal[2][i]) * m.normal[2][i]);
     ASSERT_NEAR(len, 1.0, 1e-4) << "vertex " << i;
   }
-  ASSERT_LE(m.influences, 4u);
+  ASSERT_LE(m.influences, kMaxInfluences);
   if (m.influences == 0) return;
   ASSERT_EQ(m.palette.size(), m.bone_count);
   for (size_t i = 0; i < n; ++i) {

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include <glm/gtc/type_ptr.hpp>
 
@@ -117,15 +118,23 @@ TEST(SceneParse, ErrorsNameTheJsonPointer) {
               "/camera: eye and target coincide");
   expectError("{" + mesh + R"("colour": 3})",
               "/colour: unknown key (expected one of: mesh, time, animation, handedness, world, "
-              "camera, projection, skinning, normals, normalize, texgen, texture, outputs, "
-              "precision, isa)");
+              "camera, projection, skinning, normals, normalize, texgen, texture, tangents, "
+              "morph, outputs, precision, isa)");
   expectError("{" + mesh + R"("texgen": {"mode": "sphere", "viewer": "local"}})",
               "/texgen/mode: unknown value 'sphere' (expected one of: none, pass_through, "
               "camera_normal, camera_position, reflection, sphere_map)");
   expectError("{" + mesh + R"("texgen": {"mod": "none"}})",
               "/texgen/mod: unknown key (expected one of: mode, viewer)");
-  expectError("{" + mesh + R"("skinning": {"influences": 5}})",
-              "/skinning/influences: expected an integer in [0, 4], got 5");
+  expectError("{" + mesh + R"("skinning": {"influences": 9}})",
+              "/skinning/influences: expected an integer in [0, 8], got 9");
+  expectError("{" + mesh + R"("tangents": {"sign": "keep"}})",
+              "/tangents/sign: unknown value 'keep' (expected one of: flip, copy)");
+  expectError("{" + mesh + R"("tangents": {"orthogonalize": true}})",
+              "/tangents/orthogonalize: needs a 'tangent' or 'bitangent' output");
+  expectError("{" + mesh + R"("morph": {"weights": [0.5, "a"]}})",
+              "/morph/weights/1: expected a number");
+  expectError("{" + mesh + R"("morph": {"renormalise": true}})",
+              "/morph/renormalise: unknown key (expected one of: renormalize, weights)");
   expectError("{" + mesh + R"("skinning": {"influences": 1.5}})",
               "/skinning/influences: expected an integer");
   expectError("{" + mesh + R"("normalize": "yes"})", "/normalize: expected true or false");
@@ -159,8 +168,8 @@ TEST(SceneParse, ErrorsNameTheJsonPointer) {
   expectError(R"([1, 2])", "/: expected an object");
   expectError(R"({"a/b": 1, "mesh": "x.obj"})",
               "/a~1b: unknown key (expected one of: mesh, time, animation, handedness, world, "
-              "camera, projection, skinning, normals, normalize, texgen, texture, outputs, "
-              "precision, isa)");
+              "camera, projection, skinning, normals, normalize, texgen, texture, tangents, "
+              "morph, outputs, precision, isa)");
   SceneSpec spec;
   const Result r = parseScene("{\"mesh\": ", "bad.json", &spec);
   ASSERT_FALSE(r.ok());
@@ -380,7 +389,9 @@ TEST_P(SkinnedSceneAgainstReference, OutputsAgree) {
   const auto frame = reference::prepareFrame<double>(w.scene, w.frame());
   reference::OutputBuffers<double> expected;
   expected.allocate(w.scene, n);
-  reference::run<double>(w.scene, frame, w.mesh.streams(w.scene), 0, n, expected.arrays());
+  std::vector<MorphTarget> targets;  // the tube's morph target, at weight 0
+  reference::run<double>(w.scene, frame, w.mesh.streams(w.scene, &targets), 0, n,
+                         expected.arrays());
   double worst_position = 0, worst_normal = 0, worst_uv = 0;
   for (size_t i = 0; i < n; ++i) {
     for (int c = 0; c < 3; ++c) {

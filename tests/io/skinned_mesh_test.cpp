@@ -17,6 +17,7 @@
 #include <glm/ext/matrix_transform.hpp>
 
 #include "io_test_util.h"
+#include "loaders.h"
 #include "mesh_io.h"
 #include "tube.h"
 
@@ -203,28 +204,59 @@ TEST(GltfNormals, ComputedWhenTheFileHasNoneOrWhenAsked) {
   }
 }
 
-TEST(Skinned, KeepsTheFourLargestInfluencesAndReports) {
+TEST(Skinned, KeepsUpToEightInfluencesSorted) {
   TubeOptions wide;
   wide.bones = 8;
-  wide.blend_bones = 3.0f;  // up to 6 bones per vertex
+  wide.blend_bones = 3.0f;  // 3 to 6 bones per vertex
   const std::string path = workDir() + "/wide.dae";
   ASSERT_TRUE(writeTube(wide, path).ok());
   const LoadedMesh loaded = loadAt(path, 0.0);
   expectConsistent(loaded.mesh);
-  EXPECT_EQ(loaded.mesh.influences, 4u);
-  EXPECT_GT(loaded.skinning.vertices_over_limit, 0u);
-  // Tents 3 bones wide: at a bone's middle the 5th largest weight is 1/3 of the largest before
-  // normalisation, i.e. (1/3) / (1 + 2*(2/3) + 2*(1/3)) = 1/9.
-  EXPECT_GT(loaded.skinning.largest_dropped_weight, 0.1f);
-  EXPECT_LT(loaded.skinning.largest_dropped_weight, 0.2f);
-  size_t over = 0;
-  for (size_t k = 5; k < loaded.skinning.influence_histogram.size(); ++k)
-    over += loaded.skinning.influence_histogram[k];
-  EXPECT_EQ(over, loaded.skinning.vertices_over_limit);
-  // Kept weights are sorted, largest first.
+  EXPECT_EQ(loaded.mesh.influences, 6u);
+  EXPECT_EQ(loaded.skinning.vertices_over_limit, 0u);
+  EXPECT_GT(loaded.skinning.influence_histogram[6], 0u);
+  EXPECT_GT(loaded.skinning.influence_histogram[3], 0u);
+  // Sorted, largest first; a narrower vertex has zeros in the slots past its own count.
   const meshdata::MeshData& m = loaded.mesh;
-  for (size_t i = 0; i < m.vertexCount(); ++i)
-    for (uint32_t j = 1; j < m.influences; ++j) ASSERT_GE(m.weight[j - 1][i], m.weight[j][i]);
+  size_t padded = 0;
+  for (size_t i = 0; i < m.vertexCount(); ++i) {
+    double sum = 0.0;
+    for (uint32_t j = 0; j < m.influences; ++j) {
+      if (j > 0) {
+        ASSERT_GE(m.weight[j - 1][i], m.weight[j][i]);
+      }
+      sum += m.weight[j][i];
+    }
+    ASSERT_NEAR(sum, 1.0, 1e-6) << i;
+    padded += m.weight[m.influences - 1][i] == 0.0f;
+  }
+  EXPECT_GT(padded, 0u);
+}
+
+// More than 8 influences: the 8 largest, renormalised, and the report of what was dropped.
+TEST(Skinned, ReducesMoreThanEightInfluencesToTheEightLargest) {
+  LoadedMesh loaded;
+  loaded.mesh.bone_count = 16;
+  std::vector<std::vector<detail::Influence>> lists(2);
+  for (uint32_t b = 0; b < 10; ++b) lists[0].push_back({b, 0.01f * static_cast<float>(b + 1)});
+  lists[1] = {{3, 0.25f}, {5, 0.75f}};
+  detail::keepLargestInfluences(&lists, &loaded);
+  const meshdata::MeshData& m = loaded.mesh;
+  EXPECT_EQ(m.influences, 8u);
+  EXPECT_EQ(loaded.skinning.vertices_over_limit, 1u);
+  EXPECT_FLOAT_EQ(loaded.skinning.largest_dropped_weight, 0.02f);
+  EXPECT_EQ(loaded.skinning.influence_histogram[8], 1u);
+  EXPECT_EQ(loaded.skinning.influence_histogram[2], 1u);
+  // Vertex 0 keeps bones 9 down to 2 (weights 0.10 .. 0.03 of 0.52 in all).
+  for (uint32_t j = 0; j < 8; ++j) {
+    EXPECT_EQ(m.index_u16[j][0], 9 - j) << j;
+    EXPECT_EQ(m.index_u8[j][0], 9 - j) << j;
+    EXPECT_NEAR(m.weight[j][0], 0.01 * (10 - j) / 0.52, 1e-6) << j;
+  }
+  EXPECT_EQ(m.index_u16[0][1], 5u);
+  EXPECT_FLOAT_EQ(m.weight[0][1], 0.75f);
+  EXPECT_FLOAT_EQ(m.weight[1][1], 0.25f);
+  for (uint32_t j = 2; j < 8; ++j) EXPECT_EQ(m.weight[j][1], 0.0f) << j;
 }
 
 TEST(Skinned, AnimationOutOfRangeIsAnError) {

@@ -122,7 +122,7 @@ void printInfo(const std::string& path, const io::LoadedMesh& loaded) {
   std::printf("bones       %u\n", m.bone_count);
   for (size_t b = 0; b < skin.bone_names.size(); ++b)
     std::printf("  %3zu %s\n", b, skin.bone_names[b].c_str());
-  std::printf("influence histogram (bones per vertex, before the 4-bone limit)\n");
+  std::printf("influence histogram (bones per vertex, before the 8-bone limit)\n");
   for (size_t k = 0; k < skin.influence_histogram.size(); ++k)
     if (skin.influence_histogram[k] != 0)
       std::printf("  %zu%s %zu\n", k, k + 1 == skin.influence_histogram.size() ? "+" : " ",

@@ -2,6 +2,7 @@
 #include "render_scene.h"
 
 #include <cstdio>
+#include <vector>
 
 #include <glm/ext/matrix_transform.hpp>
 #include <glm/mat4x4.hpp>
@@ -26,7 +27,9 @@ bool runPlan(const meshdata::Workload& workload, const SceneDesc& scene, const P
   if (failed(plan.setFrame(workload.frame()), "Plan::setFrame", error)) return false;
   const size_t n = workload.mesh.vertexCount();
   out->allocate(scene, n);
-  if (failed(plan.run(workload.mesh.streams(scene), out->streams(), n), "Plan::run", error))
+  std::vector<MorphTarget> morph_targets;
+  if (failed(plan.run(workload.mesh.streams(scene, &morph_targets), out->streams(), n), "Plan::run",
+             error))
     return false;
   if (describe) *describe = plan.describe();
   return true;

@@ -357,7 +357,7 @@ Result loadWithAssimp(const char* data, size_t size, const std::string& path,
     Assimp::Importer importer;
     importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
                                 aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-    // The 4-influence limit is applied here, with a report, not by Assimp's LimitBoneWeights.
+    // The 8-influence limit is applied here, with a report, not by Assimp's LimitBoneWeights.
     // Normals are generated in a second step, so that the meshes whose normals are the file's
     // are known.
     const unsigned flags =

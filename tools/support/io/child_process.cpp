@@ -45,7 +45,7 @@ namespace {
 
 constexpr uint32_t kMagic = 0x5750'5056;     // the bytes "VPPW"
 constexpr uint32_t kEndMagic = 0x3144'4e45;  // the bytes "END1"
-constexpr uint32_t kVersion = 1;
+constexpr uint32_t kVersion = 2;
 constexpr uint32_t kMaxString = 65536;
 
 ChildFault g_fault = ChildFault::kNone;
@@ -143,15 +143,10 @@ void encodeLoaded(const LoadedMesh& loaded, Writer* w) {
   w->put(static_cast<uint64_t>(m.triangles.size()));
   w->array(m.triangles);
   w->put(m.influences);
-  w->put(m.all_influences);
   w->put(m.bone_count);
   for (uint32_t j = 0; j < m.influences; ++j) {
     w->array(m.index_u16[j]);
     w->array(m.weight[j]);
-  }
-  for (uint32_t j = 0; j < m.all_influences; ++j) {
-    w->array(m.all_index[j]);
-    w->array(m.all_weight[j]);
   }
   for (const glm::mat4& p : m.palette) w->matrix(p);
   const Skinning& s = loaded.skinning;
@@ -191,19 +186,14 @@ void decodeLoaded(Reader* r, const LoadOptions& options, LoadedMesh* out) {
   for (auto& a : m.texcoord) r->array(&a, n, "texture coordinates");
   r->array(&m.triangles, r->get<uint64_t>("the corner count"), "triangles");
   m.influences = r->get<uint32_t>("the influence count");
-  m.all_influences = r->get<uint32_t>("the influence count");
   m.bone_count = r->get<uint32_t>("the bone count");
-  if (m.influences > 4 || m.all_influences > 8 || m.bone_count > 65536 ||
+  if (m.influences > kMaxInfluences || m.bone_count > 65536 ||
       (m.influences == 0) != (m.bone_count == 0))
-    throw Malformed{std::to_string(m.influences) + " and " + std::to_string(m.all_influences) +
-                    " influences, " + std::to_string(m.bone_count) + " bones"};
+    throw Malformed{std::to_string(m.influences) + " influences, " + std::to_string(m.bone_count) +
+                    " bones"};
   for (uint32_t j = 0; j < m.influences; ++j) {
     r->array(&m.index_u16[j], n, "bone indices");
     r->array(&m.weight[j], n, "weights");
-  }
-  for (uint32_t j = 0; j < m.all_influences; ++j) {
-    r->array(&m.all_index[j], n, "bone indices");
-    r->array(&m.all_weight[j], n, "weights");
   }
   if (m.bone_count > r->remaining() / 64) throw Malformed{"the palette past the end"};
   for (uint32_t b = 0; b < m.bone_count; ++b) m.palette.push_back(r->matrix("the palette"));

@@ -16,16 +16,17 @@ Result loadInChildProcess(const char* data, size_t size, const std::string& path
                           const std::string& name, const std::string& extension,
                           const LoadOptions& options, LoadedMesh* out);
 
-// The pipe format, version 1, in host byte order (parent and child are one binary):
+// The pipe format, version 2 (1 carried 4 streamed influences and up to 8 kept ones apart), in
+// host byte order (parent and child are one binary):
 //   u32 magic "VPMW", u32 version, u64 body length, body, u32 magic "END1".
 //   body: u8 outcome (0 loaded, 1 failed); failed: string message; loaded:
 //     string loader, u8 normals_from_file, u8 texcoords_from_file, u64 computed_normals,
 //     u64 missing_texcoords, u64 n, f32 position[3][n], normal[3][n], texcoord[2][n],
-//     u64 triangle corner count c, u32 corners[c], u32 influences, u32 all_influences,
-//     u32 bone_count, per influence u16 index[n] + f32 weight[n] (the 4 streamed, then the up
-//     to 8 kept), f32 palette[bone_count][16], per bone string name + f32 offset[16] +
-//     f32 bind_pose[16], string animation_name, f64 animation_seconds, u64 animation_count,
-//     u64 histogram[9], u64 vertices_over_limit, f32 largest_dropped_weight, u64 rigid_meshes.
+//     u64 triangle corner count c, u32 corners[c], u32 influences (0..8), u32 bone_count,
+//     per influence u16 index[n] + f32 weight[n], f32 palette[bone_count][16], per bone
+//     string name + f32 offset[16] + f32 bind_pose[16], string animation_name, f64
+//     animation_seconds, u64 animation_count, u64 histogram[9], u64 vertices_over_limit, f32
+//     largest_dropped_weight, u64 rigid_meshes.
 //   A string is a u32 length (at most 65536) and its bytes.
 // Tangents and morph targets are not carried: only the glTF loader reads them, in process.
 std::string encodeAnswer(const Result& result, const LoadedMesh& loaded);

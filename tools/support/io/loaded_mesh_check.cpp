@@ -62,11 +62,10 @@ std::string loadedMeshProblem(const LoadedMesh& loaded, const LoadOptions& optio
   if (m.morph_weights.size() != m.morph_targets.size())
     return "a morph weight count unlike the target count";
 
-  if (m.influences > 4) return std::to_string(m.influences) + " influences, more than 4";
-  if (m.all_influences > 8) return std::to_string(m.all_influences) + " influences, more than 8";
+  if (m.influences > kMaxInfluences)
+    return std::to_string(m.influences) + " influences, more than 8";
   if (m.influences == 0) {
-    if (m.bone_count != 0 || !m.palette.empty() || m.all_influences != 0)
-      return "bones without influences";
+    if (m.bone_count != 0 || !m.palette.empty()) return "bones without influences";
     return {};
   }
   if (m.bone_count == 0 || m.bone_count > 65536)
@@ -95,9 +94,7 @@ std::string loadedMeshProblem(const LoadedMesh& loaded, const LoadOptions& optio
     return {};
   };
   if (std::string p = weights_problem(m.influences, m.index_u16, m.weight); !p.empty()) return p;
-  if (std::string p = weights_problem(m.all_influences, m.all_index, m.all_weight); !p.empty())
-    return p;
-  for (uint32_t j = 0; j < 4; ++j) {
+  for (uint32_t j = 0; j < kMaxInfluences; ++j) {
     if (m.index_u8[j].empty()) continue;
     if (m.bone_count > 256 || j >= m.influences || m.index_u8[j].size() != n)
       return "8-bit bone indices that do not match the 16-bit ones";

@@ -8,49 +8,34 @@
 namespace vertexpipe::io::detail {
 
 void keepLargestInfluences(std::vector<std::vector<Influence>>* lists, LoadedMesh* loaded) {
-  // The library streams 4 influences today; the file's up to 8 are kept beside them (issue 15).
-  constexpr size_t kStreamed = 4, kKept = 8;
   meshdata::MeshData& m = loaded->mesh;
   Skinning& skin = loaded->skinning;
-  uint32_t widest = 1, widest_kept = 1;
+  uint32_t widest = 1;
   for (std::vector<Influence>& list : *lists) {
     skin.influence_histogram[std::min<size_t>(list.size(), 8)]++;
     std::stable_sort(list.begin(), list.end(),
                      [](const Influence& a, const Influence& b) { return a.weight > b.weight; });
-    if (list.size() > kStreamed) {
+    if (list.size() > kMaxInfluences) {
       ++skin.vertices_over_limit;
-      skin.largest_dropped_weight = std::max(skin.largest_dropped_weight, list[kStreamed].weight);
+      skin.largest_dropped_weight =
+          std::max(skin.largest_dropped_weight, list[kMaxInfluences].weight);
+      list.resize(kMaxInfluences);
     }
-    if (list.size() > kKept) list.resize(kKept);
-    widest = std::max(widest, static_cast<uint32_t>(std::min(list.size(), kStreamed)));
-    widest_kept = std::max(widest_kept, static_cast<uint32_t>(list.size()));
+    widest = std::max(widest, static_cast<uint32_t>(list.size()));
   }
   m.influences = widest;
-  m.all_influences = widest_kept;
   const size_t n = lists->size();
   for (uint32_t j = 0; j < widest; ++j) {
     m.index_u16[j].assign(n, 0);
     m.weight[j].assign(n, 0.0f);
   }
-  for (uint32_t j = 0; j < widest_kept; ++j) {
-    m.all_index[j].assign(n, 0);
-    m.all_weight[j].assign(n, 0.0f);
-  }
   for (size_t i = 0; i < n; ++i) {
     const std::vector<Influence>& list = (*lists)[i];
-    double streamed_sum = 0.0, kept_sum = 0.0;
+    double sum = 0.0;
+    for (const Influence& influence : list) sum += influence.weight;
     for (size_t j = 0; j < list.size(); ++j) {
-      kept_sum += list[j].weight;
-      if (j < kStreamed) streamed_sum += list[j].weight;
-    }
-    for (size_t j = 0; j < list.size(); ++j) {
-      const auto bone = static_cast<uint16_t>(list[j].bone);
-      m.all_index[j][i] = bone;
-      m.all_weight[j][i] = static_cast<float>(list[j].weight / kept_sum);
-      if (j < kStreamed) {
-        m.index_u16[j][i] = bone;
-        m.weight[j][i] = static_cast<float>(list[j].weight / streamed_sum);
-      }
+      m.index_u16[j][i] = static_cast<uint16_t>(list[j].bone);
+      m.weight[j][i] = static_cast<float>(list[j].weight / sum);
     }
   }
   if (m.bone_count <= 256)

@@ -51,9 +51,10 @@ struct Influence {
   float weight;
 };
 // The influence rule of every skinned loader (mesh_io.h): per vertex the influences sorted by
-// weight, largest first; the 8 largest, normalised, into all_index/all_weight; the 4 largest,
-// renormalised, into index_u16/index_u8/weight; the histogram and the over-limit report into
-// loaded->skinning. loaded->mesh.bone_count must be set.
+// weight, largest first; the 8 largest (kMaxInfluences), renormalised to sum 1, into
+// index_u16/index_u8/weight, influences = the widest vertex's count, narrower vertices padded
+// with weight 0 (bone 0); the histogram and the over-8 report into loaded->skinning.
+// loaded->mesh.bone_count must be set.
 void keepLargestInfluences(std::vector<std::vector<Influence>>* lists, LoadedMesh* loaded);
 
 // Per vertex of `n` (positions x y z per vertex), the sum of the unit normals of its

@@ -30,11 +30,13 @@
 //     node (one extra palette entry, weight 1), so the node's animation moves it too; a file
 //     without any skin is baked into object space with the node transforms at the time asked
 //     and loaded with influences = 0;
-//   - influences: the file's, sorted by weight. The 4 largest, renormalised to sum 1, are the
-//     streams the library reads today (index_u16/index_u8/weight); more than 4 are reduced to
-//     those 4, and the report says how many vertices had more and the largest weight dropped.
-//     Up to 8 (glTF JOINTS_0/WEIGHTS_0 and JOINTS_1/WEIGHTS_1) are kept beside them, normalised,
-//     in MeshData::all_index/all_weight for the 8-influence stages of issue 15;
+//   - influences: the file's, sorted by weight, largest first. The 8 largest (kMaxInfluences;
+//     glTF: JOINTS_0/WEIGHTS_0 and JOINTS_1/WEIGHTS_1), renormalised to sum 1, are the streams
+//     (index_u16/index_u8/weight); more than 8 are reduced to those 8, and the report says how
+//     many vertices had more and the largest weight dropped. MeshData::influences is the widest
+//     vertex's count; a vertex with fewer has weight 0 (and bone 0) in the remaining slots, which
+//     the skinning sum adds as zero (docs/semantics.md decision 17: one plan of the widest count
+//     is correct for every vertex);
 //   - the palette is sampled at LoadOptions::time_seconds: translation and scale keys
 //     interpolated linearly, rotation keys by slerp along the shorter arc (glTF: STEP holds the
 //     key before, CUBICSPLINE is the specification's Hermite spline), times outside the keys
@@ -45,7 +47,9 @@
 //   - glTF only: TANGENT (x, y, z, w) into MeshData::tangent, and morph targets (POSITION,
 //     NORMAL and TANGENT deltas, sparse accessors too) into MeshData::morph_targets as dense
 //     per-vertex deltas, with the weights at the loaded time (the node's or the mesh's default
-//     weights, or the animation's). The library does not read them yet.
+//     weights, or the animation's). The scenes stream the tangents and the position and normal
+//     deltas (scene.h); the tangent deltas are kept but not streamed (the library does not
+//     morph tangents).
 //
 // Normals, in every loader: a file's normals are kept as they are, zero and unnormalised ones
 // too (the library keeps a zero normal zero, and the scene's normalize decides about length;
@@ -104,9 +108,9 @@ struct Skinning {
   std::string animation_name;           // the sampled animation, empty if none
   double animation_seconds = 0.0;       // its duration
   size_t animation_count = 0;
-  // Influence histogram before the 4-largest limit: vertices with 0, 1, ..., 8 or more bones.
+  // Influence histogram before the 8-largest limit: vertices with 0, 1, ..., 8 or more bones.
   std::vector<size_t> influence_histogram = std::vector<size_t>(9, 0);
-  size_t vertices_over_limit = 0;       // vertices that had more than 4 influences
+  size_t vertices_over_limit = 0;       // vertices that had more than 8 influences
   float largest_dropped_weight = 0.0f;  // before renormalisation
   size_t rigid_meshes = 0;              // boneless meshes attached to their node as a bone
 };

@@ -21,6 +21,8 @@ std::vector<Column> columns(const SceneDesc& scene, const meshdata::OutputData& 
   static const char* const kClip[] = {"cx", "cy", "cz", "cw"};
   static const char* const kNormal[] = {"nx", "ny", "nz"};
   static const char* const kTexcoord[] = {"s", "t", "r", "q"};
+  static const char* const kTangent[] = {"tx", "ty", "tz", "tw"};
+  static const char* const kBitangent[] = {"bx", "by", "bz"};
   std::vector<Column> list;
   const auto add = [&](uint32_t bit, const char* const* names, const std::vector<float>* values,
                        size_t count) {
@@ -31,6 +33,8 @@ std::vector<Column> columns(const SceneDesc& scene, const meshdata::OutputData& 
   add(kOutputClip, kClip, outputs.clip, 4);
   add(kOutputNormal, kNormal, outputs.normal, 3);
   add(kOutputTexcoord, kTexcoord, outputs.texcoord, std::min<size_t>(scene.texcoord_count, 4));
+  add(kOutputTangent, kTangent, outputs.tangent, 4);
+  add(kOutputBitangent, kBitangent, outputs.bitangent, 3);
   return list;
 }
 

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
 // Writes a run's per-vertex outputs: CSV (a header row `index`, then px,py,pz camera-space
-// position, cx,cy,cz,cw clip, nx,ny,nz normal, s,t,r,q texcoord, only the columns the scene
-// asked for, values with 9 significant digits so floats round-trip) or binary little-endian PLY
-// with the same names as float vertex properties. The outputs are those of
-// meshdata::OutputData::allocate(scene, n).
+// position, cx,cy,cz,cw clip, nx,ny,nz normal, s,t,r,q texcoord, tx,ty,tz,tw tangent and its
+// handedness, bx,by,bz bitangent, only the columns the scene asked for, values with 9
+// significant digits so floats round-trip) or binary little-endian PLY with the same names as
+// float vertex properties. The outputs are those of meshdata::OutputData::allocate(scene, n).
 #pragma once
 
 #include <ostream>

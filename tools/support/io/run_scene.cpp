@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "run_scene.h"
 
+#include <vector>
+
 namespace vertexpipe::io {
 
 std::string describeStatus(const Status& status) {
@@ -19,7 +21,8 @@ Result runScene(const LoadedScene& scene, Plan* plan, meshdata::OutputData* outp
     return Result::failure(scene.source + ": frame: " + describeStatus(s));
   const size_t n = w.mesh.vertexCount();
   outputs->allocate(w.scene, n);
-  if (Status s = plan->run(w.mesh.streams(w.scene), outputs->streams(), n); !s)
+  std::vector<MorphTarget> morph_targets;
+  if (Status s = plan->run(w.mesh.streams(w.scene, &morph_targets), outputs->streams(), n); !s)
     return Result::failure(scene.source + ": run: " + describeStatus(s));
   return Result::success();
 }

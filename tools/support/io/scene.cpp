@@ -386,7 +386,7 @@ void parseSkinning(const json& j, const std::string& p, SceneSpec* spec) {
   expectObject(j, p, {"influences", "weights", "index_type", "normal_matrix"});
   SceneDesc& s = spec->scene;
   if (const json* v = member(j, "influences")) {
-    s.influences = integer(*v, child(p, "influences"), 0, 4);
+    s.influences = integer(*v, child(p, "influences"), 0, kMaxInfluences);
     spec->influences_from_mesh = false;
   }
   if (const json* v = member(j, "weights")) {
@@ -496,12 +496,38 @@ void parseTexture(const json& j, const std::string& p, SceneSpec* spec) {
   if (sphere != nullptr) spec->texture = parseSphereMap(*sphere, child(p, "sphere_map"), s);
 }
 
+void parseTangents(const json& j, const std::string& p, SceneDesc* s) {
+  expectObject(j, p, {"orthogonalize", "normalize", "sign"});
+  if (const json* v = member(j, "orthogonalize"))
+    s->orthogonalize_tangent = boolean(*v, child(p, "orthogonalize"));
+  if (const json* v = member(j, "normalize"))
+    s->normalize_tangent = boolean(*v, child(p, "normalize"));
+  if (const json* v = member(j, "sign")) {
+    static const Choice<TangentSign> kSigns[] = {{"flip", TangentSign::kFlipWhenMirrored},
+                                                 {"copy", TangentSign::kCopy}};
+    s->tangent_sign = choice(*v, child(p, "sign"), kSigns);
+  }
+}
+
+void parseMorph(const json& j, const std::string& p, SceneSpec* spec) {
+  expectObject(j, p, {"renormalize", "weights"});
+  if (const json* v = member(j, "renormalize"))
+    spec->morph_renormalize = boolean(*v, child(p, "renormalize"));
+  if (const json* v = member(j, "weights")) {
+    const std::string wp = child(p, "weights");
+    if (!v->is_array() || v->size() > kMaxMorphTargets)
+      fail(wp, "expected an array of at most " + std::to_string(kMaxMorphTargets) + " numbers");
+    spec->morph_weights_given = true;
+    for (size_t i = 0; i < v->size(); ++i)
+      spec->morph_weights.push_back(static_cast<float>(number((*v)[i], child(wp, i))));
+  }
+}
+
 uint32_t parseOutputs(const json& j, const std::string& p) {
   if (!j.is_array() || j.empty()) fail(p, "expected a non-empty array of output names");
-  static const Choice<uint32_t> kOutputs[] = {{"position", kOutputPosition},
-                                              {"clip", kOutputClip},
-                                              {"normal", kOutputNormal},
-                                              {"texcoord", kOutputTexcoord}};
+  static const Choice<uint32_t> kOutputs[] = {
+      {"position", kOutputPosition}, {"clip", kOutputClip},       {"normal", kOutputNormal},
+      {"texcoord", kOutputTexcoord}, {"tangent", kOutputTangent}, {"bitangent", kOutputBitangent}};
   uint32_t outputs = 0;
   for (size_t i = 0; i < j.size(); ++i) {
     const uint32_t bit = choice(j[i], child(p, i), kOutputs);
@@ -512,10 +538,10 @@ uint32_t parseOutputs(const json& j, const std::string& p) {
 }
 
 void parseDocument(const json& root, const std::string& name, SceneSpec* spec) {
-  expectObject(
-      root, "",
-      {"mesh", "time", "animation", "handedness", "world", "camera", "projection", "skinning",
-       "normals", "normalize", "texgen", "texture", "outputs", "precision", "isa"});
+  expectObject(root, "",
+               {"mesh", "time", "animation", "handedness", "world", "camera", "projection",
+                "skinning", "normals", "normalize", "texgen", "texture", "tangents", "morph",
+                "outputs", "precision", "isa"});
   SceneDesc& s = spec->scene;
   const json* mesh = member(root, "mesh");
   if (mesh == nullptr) fail("/mesh", "missing (a path relative to the scene, or builtin:NAME)");
@@ -553,7 +579,11 @@ void parseDocument(const json& root, const std::string& name, SceneSpec* spec) {
   if (const json* v = member(root, "normalize")) s.normalize = boolean(*v, "/normalize");
   if (const json* v = member(root, "texgen")) parseTexgen(*v, "/texgen", &s);
   if (const json* v = member(root, "texture")) parseTexture(*v, "/texture", spec);
+  if (const json* v = member(root, "tangents")) parseTangents(*v, "/tangents", &s);
+  if (const json* v = member(root, "morph")) parseMorph(*v, "/morph", spec);
   if (const json* v = member(root, "outputs")) s.outputs = parseOutputs(*v, "/outputs");
+  if (s.orthogonalize_tangent && (s.outputs & (kOutputTangent | kOutputBitangent)) == 0)
+    fail("/tangents/orthogonalize", "needs a 'tangent' or 'bitangent' output");
   if ((s.outputs & kOutputTexcoord) != 0 && s.texgen == TexGen::kNone)
     fail("/outputs", "'texcoord' needs a texgen mode other than none");
   if (const json* v = member(root, "precision")) {
@@ -606,6 +636,69 @@ Result loadSceneMesh(const SceneSpec& spec, const std::string& name, LoadedMesh*
   return loadMesh(spec.mesh_path, options, out);
 }
 
+// The morph stage of the mesh's targets: position deltas where a target has them and the scene
+// uses positions, normal deltas where a target has them and the scene computes normals (the
+// library refuses deltas a scene would not use; requiredStreams() is empty for a scene it
+// refuses). Targets that move neither leave the stage out, as do meshes without targets.
+Result completeMorph(const SceneSpec& spec, const std::string& name, const meshdata::MeshData& mesh,
+                     SceneDesc* scene) {
+  bool positions = false, normals = false;
+  for (const meshdata::MeshData::MorphTarget& t : mesh.morph_targets) {
+    positions = positions || !t.position[0].empty();
+    normals = normals || !t.normal[0].empty();
+  }
+  const auto used = [&](bool position) {
+    SceneDesc probe = *scene;
+    probe.morph.targets = static_cast<uint32_t>(mesh.morph_targets.size());
+    probe.morph.positions = position;
+    probe.morph.normals = !position;
+    const StreamSet::Inputs in = requiredStreams(probe).in;
+    return position ? in.morph_position[0] : in.morph_normal[0];
+  };
+  MorphDesc& morph = scene->morph;
+  morph = MorphDesc{};
+  if (!mesh.morph_targets.empty()) {
+    morph.positions = positions && used(true);
+    morph.normals = normals && used(false);
+    if (morph.positions || morph.normals)
+      morph.targets = static_cast<uint32_t>(mesh.morph_targets.size());
+    else
+      morph.positions = false;
+  }
+  if (spec.morph_renormalize && !morph.normals)
+    return Result::failure(name + ": /morph/renormalize: renormalizes morphed normals, and " +
+                           (mesh.morph_targets.empty()
+                                ? spec.mesh_path + " has no morph targets"
+                                : std::string("no morph target of ") + spec.mesh_path +
+                                      " moves a normal the scene computes"));
+  morph.renormalize = spec.morph_renormalize;
+  return Result::success();
+}
+
+// A target without the deltas the scene streams moves nothing there: zeros, so every target
+// has the same streams (MorphTarget).
+void fillMissingDeltas(const MorphDesc& morph, meshdata::MeshData* mesh) {
+  const size_t n = mesh->vertexCount();
+  for (meshdata::MeshData::MorphTarget& t : mesh->morph_targets) {
+    for (int c = 0; c < 3; ++c) {
+      if (morph.positions && t.position[c].empty()) t.position[c].assign(n, 0.0f);
+      if (morph.normals && t.normal[c].empty()) t.normal[c].assign(n, 0.0f);
+    }
+  }
+}
+
+// The scene's `count` influences of a mesh that has more: the `count` largest (the loaders sort
+// them), renormalised to sum 1 as the loaders do for the 8 largest.
+void keepLargest(uint32_t count, meshdata::MeshData* mesh) {
+  for (size_t i = 0; i < mesh->vertexCount(); ++i) {
+    double sum = 0.0;
+    for (uint32_t j = 0; j < count; ++j) sum += mesh->weight[j][i];
+    if (!(sum > 0.0)) continue;
+    for (uint32_t j = 0; j < count; ++j)
+      mesh->weight[j][i] = static_cast<float>(mesh->weight[j][i] / sum);
+  }
+}
+
 }  // namespace
 
 Result parseScene(const std::string& document, const std::string& name, SceneSpec* out) {
@@ -646,6 +739,19 @@ Result buildScene(const SceneSpec& spec, const std::string& name, LoadedScene* o
                                 : " gives " + std::to_string(loaded.missing_texcoords) +
                                       " of its " + std::to_string(n) + " vertices none"));
   }
+  const bool tangents_asked = (scene.outputs & (kOutputTangent | kOutputBitangent)) != 0;
+  if (tangents_asked && mesh.tangent[0].empty())
+    return Result::failure(name + ": /outputs: '" +
+                           ((scene.outputs & kOutputTangent) != 0 ? "tangent" : "bitangent") +
+                           "' needs the mesh's tangents, and " + spec.mesh_path + " has none");
+  if (mesh.morph_targets.size() > kMaxMorphTargets)
+    return Result::failure(
+        name + ": " + spec.mesh_path + " has " + std::to_string(mesh.morph_targets.size()) +
+        " morph targets, more than the library's " + std::to_string(kMaxMorphTargets));
+  if (spec.morph_weights_given && spec.morph_weights.size() != mesh.morph_targets.size())
+    return Result::failure(name + ": /morph/weights: " + std::to_string(spec.morph_weights.size()) +
+                           " weights, " + spec.mesh_path + " has " +
+                           std::to_string(mesh.morph_targets.size()) + " morph targets");
   if (spec.influences_from_mesh) {
     scene.influences = mesh.influences;
   } else if (scene.influences > mesh.influences) {
@@ -663,6 +769,7 @@ Result buildScene(const SceneSpec& spec, const std::string& name, LoadedScene* o
   if (scene.influences < 2 && scene.weight_mode == WeightMode::kImplicitLast &&
       scene.influences != 0)
     scene.weight_mode = WeightMode::kExplicit;  // one implicit weight is 1: the same thing
+  if (Result r = completeMorph(spec, name, mesh, &scene); !r) return r;
 
   LoadedScene result;
   result.source = name;
@@ -677,6 +784,12 @@ Result buildScene(const SceneSpec& spec, const std::string& name, LoadedScene* o
   w.view = spec.view;
   w.projection = spec.projection;
   w.texture = spec.texture;
+  if (scene.influences > 0 && scene.influences < w.mesh.influences)
+    keepLargest(scene.influences, &w.mesh);
+  if (scene.morph.targets > 0) {
+    w.morph_weights = spec.morph_weights_given ? spec.morph_weights : w.mesh.morph_weights;
+    fillMissingDeltas(scene.morph, &w.mesh);
+  }
   // Skinned: the world matrix places the skeleton's root space, so it goes into every bone.
   if (scene.influences > 0) {
     for (glm::mat4& bone : w.mesh.palette) bone = spec.world * bone;

@@ -23,7 +23,10 @@
 //                  "far": 100}      // left-handed: depth 0..1 (D3D); right-handed: -1..1 (GL)
 //              or {"type": "orthographic", "left","right","bottom","top","near","far"}
 //              or {"matrix": [16 floats]}
-//   "skinning": {"influences": 0..4 (default: the mesh's), "weights": "explicit" |
+//   "skinning": {"influences": 0..8 (default: the mesh's: its widest vertex's count, the
+//                narrower vertices weighted 0 in the slots past theirs, which one plan of the
+//                widest count adds as zero; fewer than the mesh's: each vertex's that many
+//                largest, renormalised to sum 1), "weights": "explicit" |
 //                "implicit_last", "index_type": "u8" | "u16" (default: u8 when it fits),
 //                "normal_matrix": "inverse_transpose" | "bone_matrix"},
 //   "normals": "file",              // "file" (default): the mesh file's normals as they are,
@@ -41,7 +44,25 @@
 //                   "trim": 0.99 or {"texels": 256, "margin": 1},
 //                   "ellipse": [x, y], "atlas": {"columns": a, "rows": b, "column": i, "row": j}},
 //               "count": 2..4, "projected": false, "divide_per_vertex": false},
-//   "outputs": ["position", "clip", "normal", "texcoord"],   // default ["position"]
+//   "tangents": {"orthogonalize": false, "normalize": true, "sign": "flip" | "copy"},
+//                                   // SceneDesc::orthogonalize_tangent, normalize_tangent,
+//                                   // tangent_sign (flip: kFlipWhenMirrored, the default;
+//                                   // copy: kCopy); orthogonalize needs a tangent or bitangent
+//                                   // output
+//   "morph": {"renormalize": false, "weights": [w0, w1, ..]},
+//                                   // the mesh's morph targets (glTF) always run, dense, with
+//                                   // the position deltas if the targets have them and the
+//                                   // scene uses positions, the normal deltas if they have them
+//                                   // and the scene computes normals (tangent deltas are not
+//                                   // streamed: the library morphs no tangent); weights: one
+//                                   // per target, instead of the mesh's at "time"; renormalize:
+//                                   // SceneDesc::morph.renormalize, an error unless normals are
+//                                   // morphed. More than 64 targets (kMaxMorphTargets) is an
+//                                   // error naming the mesh file.
+//   "outputs": ["position", "clip", "normal", "texcoord", "tangent", "bitangent"],
+//                                   // default ["position"]; tangent and bitangent need a mesh
+//                                   // with tangents (glTF TANGENT), an error naming /outputs
+//                                   // otherwise
 //   "precision": "fast" | "refined" | "exact" | "deterministic",  // default "refined"
 //   "isa": "auto" | "scalar" | "sse4.1" | "avx2" | "avx512"       // default "auto"
 // }
@@ -53,6 +74,7 @@
 
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include <glm/mat4x4.hpp>
 
@@ -79,7 +101,10 @@ struct SceneSpec {
   bool influences_from_mesh = true;  // "skinning/influences" absent: use the mesh's
   bool index_type_from_mesh = true;  // "skinning/index_type" absent: u8 when bones fit
   Normals normals = Normals::kFile;  // "normals": the file's, or recomputed from the faces
-  SceneDesc scene;                   // influences/bone_count/index_type completed by buildScene()
+  bool morph_renormalize = false;    // "morph/renormalize"
+  bool morph_weights_given = false;  // "morph/weights" present: these, not the mesh's
+  std::vector<float> morph_weights;
+  SceneDesc scene;  // influences/bone_count/index_type completed by buildScene()
   // The ISA. The tool is a harness: with "auto" it lets VERTEXPIPE_ISA choose (the library's
   // default is not to).
   PlanOptions options = harnessOptions();
@@ -100,7 +125,9 @@ struct LoadedScene {
 // Parses JSON text; `name` is used in messages and its directory resolves the mesh path.
 Result parseScene(const std::string& text, const std::string& name, SceneSpec* out);
 // Loads the spec's mesh and completes the scene. Fails if the scene asks for more influences
-// than the mesh has, or for texgen pass_through on a mesh without texture coordinates.
+// than the mesh has, for texgen pass_through on a mesh without texture coordinates, for a
+// tangent or bitangent output on a mesh without tangents, for morph weights unlike the mesh's
+// target count, or if the mesh has more than kMaxMorphTargets targets.
 Result buildScene(const SceneSpec& spec, const std::string& name, LoadedScene* out);
 // Reads the file, then parseScene() and buildScene().
 Result loadScene(const std::string& path, LoadedScene* out);

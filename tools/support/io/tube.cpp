@@ -109,9 +109,9 @@ aiMesh* buildMesh(const TubeOptions& o, const LoadedMesh& bind) {
     bone->mOffsetMatrix = toAssimp(bind.skinning.offsets[b]);
     std::vector<aiVertexWeight> weights;
     for (unsigned i = 0; i < n; ++i)
-      for (uint32_t j = 0; j < m.all_influences; ++j)
-        if (m.all_index[j][i] == b && m.all_weight[j][i] > 0.0f)
-          weights.emplace_back(i, m.all_weight[j][i]);
+      for (uint32_t j = 0; j < m.influences; ++j)
+        if (m.index_u16[j][i] == b && m.weight[j][i] > 0.0f)
+          weights.emplace_back(i, m.weight[j][i]);
     bone->mNumWeights = static_cast<unsigned>(weights.size());
     bone->mWeights = new aiVertexWeight[weights.size()];
     std::copy(weights.begin(), weights.end(), bone->mWeights);
@@ -376,13 +376,13 @@ tinygltf::Model tubeModel(const TubeOptions& o, const LoadedMesh& bind) {
   primitive.attributes["TEXCOORD_0"] = g.floats(m.texcoord, 2, TINYGLTF_TYPE_VEC2, false, true);
   // JOINTS_0/WEIGHTS_0, and JOINTS_1/WEIGHTS_1 when a vertex has more than 4 influences.
   const size_t n = m.vertexCount();
-  for (uint32_t set = 0; set * 4 < m.all_influences; ++set) {
+  for (uint32_t set = 0; set * 4 < m.influences; ++set) {
     std::vector<uint16_t> joints(4 * n, 0);
     std::vector<float> weights(4 * n, 0.0f);
     for (size_t i = 0; i < n; ++i)
-      for (uint32_t k = 0; k < 4 && 4 * set + k < m.all_influences; ++k) {
-        joints[4 * i + k] = m.all_index[4 * set + k][i];
-        weights[4 * i + k] = m.all_weight[4 * set + k][i];
+      for (uint32_t k = 0; k < 4 && 4 * set + k < m.influences; ++k) {
+        joints[4 * i + k] = m.index_u16[4 * set + k][i];
+        weights[4 * i + k] = m.weight[4 * set + k][i];
       }
     primitive.attributes["JOINTS_" + std::to_string(set)] =
         g.accessor(joints.data(), joints.size() * 2, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,

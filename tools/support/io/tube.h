@@ -21,8 +21,8 @@ struct TubeOptions {
   float radius = 0.25f;
   float bone_length = 1.0f;
   // Each bone's weight is a tent around its middle, `blend_bones` bone lengths to either side:
-  // 1 gives at most 2 influences per vertex, 3 up to 6 (tests the 4-influence limit and, in
-  // glTF, JOINTS_1/WEIGHTS_1); at most 4 (8 influences).
+  // 1 gives at most 2 influences per vertex, 3 up to 6 (more than 4: in glTF,
+  // JOINTS_1/WEIGHTS_1); at most 4 (8 influences, the library's limit).
   float blend_bones = 1.0f;
   float bend_degrees = 30.0f;     // each joint's bend at the animation's extremes
   double duration_seconds = 2.0;  // one full swing: 0 -> +bend -> -bend -> 0
@@ -42,7 +42,7 @@ double tubeBendRadians(const TubeOptions& options, double key_seconds);
 Result tubeMesh(const TubeOptions& options, const LoadOptions& load, LoadedMesh* out);
 
 // The extension picks the format: glb, gltf (+ <stem>.bin), dae, x or fbx. Anything else is an
-// error. Only glTF carries the tangents, the morph target and more than 4 influences.
+// error. Only glTF carries the tangents and the morph target.
 Result writeTube(const TubeOptions& options, const std::string& path);
 // The same file in memory (all but gltf).
 Result tubeBlob(const TubeOptions& options, const std::string& extension,

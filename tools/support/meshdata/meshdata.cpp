@@ -60,8 +60,25 @@ uint32_t Rng::below(uint32_t n) {
   return static_cast<uint32_t>(((next() >> 32) * static_cast<uint64_t>(n)) >> 32);
 }
 
-InputStreams MeshData::streams(const SceneDesc& scene) const {
-  return inputStreamsOf(*this, scene, vertexCount());
+InputStreams MeshData::streams(const SceneDesc& scene,
+                               std::vector<vertexpipe::MorphTarget>* morph_storage) const {
+  InputStreams in = inputStreamsOf(*this, scene, vertexCount());
+  const uint32_t targets = scene.morph.targets;
+  if (targets == 0 || morph_storage == nullptr) return in;
+  const StreamSet::Inputs need = requiredStreams(scene).in;
+  morph_storage->assign(std::min<size_t>(targets, morph_targets.size()), {});
+  for (size_t k = 0; k < morph_storage->size(); ++k) {
+    vertexpipe::MorphTarget& to = (*morph_storage)[k];
+    const MorphTarget& from = morph_targets[k];
+    for (int c = 0; c < 3; ++c) {
+      if (need.morph_position[c])
+        to.position[c] = {from.position[c].data(), from.position[c].size()};
+      if (need.morph_normal[c]) to.normal[c] = {from.normal[c].data(), from.normal[c].size()};
+    }
+  }
+  in.morph_targets = morph_storage->data();
+  in.morph_target_count = morph_storage->size();
+  return in;
 }
 
 MeshData makeTorus(float major, float minor, uint32_t rings, uint32_t sides) {
@@ -179,6 +196,10 @@ FrameConstants Workload::frame() const {
   f.view = view;
   f.projection = projection;
   f.texture = texture;
+  if (scene.morph.targets > 0) {
+    f.morph_weights = morph_weights.data();
+    f.morph_weight_count = morph_weights.size();
+  }
   return f;
 }
 

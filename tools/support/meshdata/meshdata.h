@@ -36,16 +36,9 @@ struct MeshData {
   std::vector<uint32_t> triangles;
   std::vector<glm::mat4> palette;  // object-to-world bone matrices for the mesh's frame
 
-  // What the glTF loader reads for issue 15 that the library does not stream yet (the fields
-  // above are what it reads). Empty unless the file has them.
-  // Up to 8 influences per vertex as the file gives them, largest first, normalised to sum 1;
-  // index_u16 and weight above hold the 4 largest renormalised, the only ones the library reads
-  // today. all_influences is the widest vertex's count (0 for a static mesh).
-  uint32_t all_influences = 0;  // 0..8
-  std::vector<uint16_t> all_index[8];
-  std::vector<float> all_weight[8];
-  // Morph targets: per target, dense per-vertex deltas of the position, normal and tangent
-  // (an array stays empty when the target does not move that attribute), and the weight of each
+  // Morph targets (glTF only): per target, dense per-vertex deltas of the position, normal and
+  // tangent (an array stays empty when the target does not move that attribute; the library
+  // morphs positions and normals, so the tangent deltas are not streamed), and the weight of each
   // target at the loaded time (the animation's, else the node's or the mesh's default weights).
   struct MorphTarget {
     std::vector<float> position[3], normal[3], tangent[3];
@@ -56,7 +49,11 @@ struct MeshData {
   size_t vertexCount() const { return position[0].size(); }
   // Input streams for `scene`: only what the scene uses (the other streams stay empty), with
   // the index width of scene.index_type and, for implicit-last weights, influences - 1 weights.
-  InputStreams streams(const SceneDesc& scene) const;
+  // With scene.morph.targets > 0 the first that many morph targets are streamed (dense form;
+  // the deltas scene.morph asks for, which every one of them must have): `morph_storage` holds
+  // the vertexpipe::MorphTarget array in.morph_targets points to, and must outlive the streams.
+  InputStreams streams(const SceneDesc& scene,
+                       std::vector<vertexpipe::MorphTarget>* morph_storage = nullptr) const;
 };
 
 // The input streams `scene` needs (requiredStreams()) from per-component arrays (members
@@ -159,7 +156,9 @@ struct Workload {
   MeshData mesh;
   SceneDesc scene;
   glm::mat4 world{1.0f}, view{1.0f}, projection{1.0f}, texture{1.0f};
-  FrameConstants frame() const;  // points into mesh.palette: valid while the workload lives
+  std::vector<float> morph_weights;  // one per scene.morph.targets (FrameConstants::morph_weights)
+  // Points into mesh.palette and morph_weights: valid while the workload lives.
+  FrameConstants frame() const;
 };
 
 // The default scene: the article's reflective torus, left-handed (Direct3D), tilted towards a
