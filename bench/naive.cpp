@@ -79,7 +79,7 @@ bool NaiveLoop::supports(const SceneDesc& scene, const meshdata::MeshData& mesh)
   const bool skin_ok = scene.influences == 0 ||
                        (scene.weight_mode == WeightMode::kExplicit && scene.bone_count <= 256 &&
                         scene.normal_matrix == NormalMatrixMode::kInverseTranspose &&
-                        scene.influences <= mesh.influences);
+                        scene.influences <= 4 && scene.influences <= mesh.influences);
   const bool texcoord_ok =
       (scene.outputs & kOutputTexcoord) == 0 ||
       (scene.texcoord_count == 2 && !scene.projected && scene.texgen != TexGen::kNone);
