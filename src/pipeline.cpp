@@ -73,6 +73,7 @@ StageKey stageKey(const SceneDesc& scene) {
   if (scene.morph.targets > 0) {
     key.morph_positions = scene.morph.positions;
     key.morph_normals = scene.morph.normals;
+    key.morph_tangents = scene.morph.tangents;
   }
   return key;
 }
@@ -94,7 +95,7 @@ Pipeline makePipeline(const kernels::StageTable& table, const StageKey& key,
     p.shading = table.shading[static_cast<int>(key.texgen)][key.normalize ? 1 : 0][precision];
   }
   if (key.bounds) p.bounds = table.bounds;
-  if (key.morph_positions || key.morph_normals) {
+  if (key.morph_positions || key.morph_normals || key.morph_tangents) {
     p.morph = table.morph[fma];
     p.morph_sparse = scene.morph.form == MorphForm::kSparse;
     p.morph_renormalize = scene.morph.renormalize;
@@ -145,7 +146,7 @@ struct MorphRun {
   kernels::MorphTargetArgs targets[kernels::kMaxMorphTargets];
   size_t entries[kernels::kMaxMorphTargets];  // sparse: each target's index count
   kernels::MorphArgs args;
-  bool positions = false, normals = false;
+  bool positions = false, normals = false, tangents = false;
 };
 
 // Whether the run morphs: a morph stage and a target of non-zero weight, or the renormalization
@@ -160,6 +161,7 @@ void beginMorph(const Pipeline& p, const kernels::FrameData& frame, const InputS
                 size_t first, MorphRun* run) {
   run->positions = p.key.morph_positions;
   run->normals = p.key.morph_normals;
+  run->tangents = p.key.morph_tangents;
   for (uint32_t j = 0; j < frame.morph_count; ++j) {
     const MorphTarget& target = in.morph_targets[frame.morph_target[j]];
     kernels::MorphTargetArgs& t = run->targets[j];
@@ -167,6 +169,7 @@ void beginMorph(const Pipeline& p, const kernels::FrameData& frame, const InputS
     for (int c = 0; c < 3; ++c) {
       if (run->positions) t.delta[c] = target.position[c].data;
       if (run->normals) t.delta[3 + c] = target.normal[c].data;
+      if (run->tangents) t.delta[6 + c] = target.tangent[c].data;
     }
     t.weight = frame.morph_weight[j];
     if (p.morph_sparse) {
@@ -197,6 +200,7 @@ void morphBlock(MorphRun* run, size_t first, size_t count, kernels::BlockArgs* a
   };
   if (run->positions) redirect(args->position, 0);
   if (run->normals) redirect(args->normal, 1);
+  if (run->tangents) redirect(args->tangent, 2);  // x, y, z; w is read from the caller's stream
   m.first_vertex = first;
   if (m.sparse) {
     for (uint32_t j = 0; j < m.target_count; ++j) {
@@ -785,7 +789,7 @@ void runBlocksWith(const Pipeline& p, const kernels::FrameData& frame, const Bin
   }
 }
 
-// A frame of its own for the morph state (about 18 KiB), so that a run without morph targets
+// A frame of its own for the morph state (about 25 KiB), so that a run without morph targets
 // does not have it on its stack.
 [[gnu::noinline]] void runMorphed(const Pipeline& p, const kernels::FrameData& frame,
                                   const Binding& binding, size_t first, size_t count, float* box) {

@@ -24,6 +24,7 @@ struct StageKey {
   // The morph stage and the sets it morphs (SceneDesc::morph; none without targets).
   bool morph_positions = false;
   bool morph_normals = false;
+  bool morph_tangents = false;
   // The transform writes T_c and w: the scene outputs a tangent or a bitangent (P_c is then
   // computed too, position_needed).
   bool tangent = false;
@@ -60,7 +61,7 @@ Pipeline makePipeline(const kernels::StageTable& table, const StageKey& key,
                       const SceneDesc& scene);
 
 // Vertices per block when a shading stage follows the transform, or a morph stage precedes it:
-// the intermediate arrays (P_c and N_c, 12 KiB; the morphed P and N, 12 KiB) stay in L1
+// the intermediate arrays (P_c and N_c, 12 KiB; the morphed P, N and T, 18 KiB) stay in L1
 // between the two.
 inline constexpr size_t kBlockVertices = 512;
 

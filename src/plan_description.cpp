@@ -52,11 +52,11 @@ void describePlan(const SceneDesc& s, Isa isa, const StageKey& k, char* buffer, 
     line.append(" (%s requested; no stage needs a root)", precisionName(s.precision));
   }
   line.append(":");
-  if (k.morph_positions || k.morph_normals) {
-    line.append(" morph(%u %s,%s%s%s)", s.morph.targets,
+  if (k.morph_positions || k.morph_normals || k.morph_tangents) {
+    line.append(" morph(%u %s,%s%s%s%s)", s.morph.targets,
                 s.morph.form == MorphForm::kSparse ? "sparse" : "dense",
                 k.morph_positions ? "P" : "", k.morph_normals ? "N" : "",
-                s.morph.renormalize ? "+renormalize" : "");
+                k.morph_tangents ? "T" : "", s.morph.renormalize ? "+renormalize" : "");
   }
   if (s.influences == 0) {
     line.append(" no-skin(world)");

@@ -26,10 +26,12 @@ Status validateMorph(const SceneDesc& s) {
   }
   if (m.targets == 0) {
     // Deltas or a renormalization without targets is a half-finished setup, not a request.
-    if (m.normals || m.renormalize || m.form != MorphForm::kDense) {
-      return fail(ErrorCode::kInvalidScene,
-                  m.normals ? "scene.morph.normals"
-                            : (m.renormalize ? "scene.morph.renormalize" : "scene.morph.form"),
+    if (m.normals || m.tangents || m.renormalize || m.form != MorphForm::kDense) {
+      const char* field = m.normals       ? "scene.morph.normals"
+                          : m.tangents    ? "scene.morph.tangents"
+                          : m.renormalize ? "scene.morph.renormalize"
+                                          : "scene.morph.form";
+      return fail(ErrorCode::kInvalidScene, field,
                   "set without morph targets (morph.targets is 0)");
     }
     return kOkStatus;
@@ -46,13 +48,18 @@ Status validateMorph(const SceneDesc& s) {
                 "normal deltas for a scene that computes no normal (no normal output or texgen "
                 "reading it)");
   }
-  if (m.renormalize && !m.normals) {
-    return fail(ErrorCode::kInvalidScene, "scene.morph.renormalize",
-                "renormalization of normals the targets do not morph (morph.normals is false)");
+  if (m.tangents && !key.tangent) {
+    return fail(ErrorCode::kInvalidScene, "scene.morph.tangents",
+                "tangent deltas for a scene without tangents (no tangent or bitangent output)");
   }
-  if (!m.positions && !m.normals) {
+  if (m.renormalize && !m.normals && !m.tangents) {
+    return fail(ErrorCode::kInvalidScene, "scene.morph.renormalize",
+                "renormalization without normal or tangent deltas (morph.normals and "
+                "morph.tangents are false)");
+  }
+  if (!m.positions && !m.normals && !m.tangents) {
     return fail(ErrorCode::kInvalidScene, "scene.morph.positions",
-                "morph targets with neither position nor normal deltas");
+                "morph targets with no position, normal or tangent deltas");
   }
   return kOkStatus;
 }

@@ -208,6 +208,9 @@ constexpr const char* kMorphPositionName[3] = {"in.morph_targets[k].position[0]"
 constexpr const char* kMorphNormalName[3] = {"in.morph_targets[k].normal[0]",
                                              "in.morph_targets[k].normal[1]",
                                              "in.morph_targets[k].normal[2]"};
+constexpr const char* kMorphTangentName[3] = {"in.morph_targets[k].tangent[0]",
+                                              "in.morph_targets[k].tangent[1]",
+                                              "in.morph_targets[k].tangent[2]"};
 
 // One morph stream of `elements` packed elements: present exactly when needed, long enough,
 // packed, and within the address space. `may_be_empty`: a sparse target's stream, which may be
@@ -286,6 +289,11 @@ Status checkMorph(const SceneDesc& scene, const InputStreams& in, size_t vertex_
           !s) {
         return s;
       }
+      if (Status s = checkMorphStream(t.tangent[c], need.morph_tangent[c], elements, sparse,
+                                      kMorphTangentName[c], k);
+          !s) {
+        return s;
+      }
     }
     if (sparse) {
       // Strictly increasing and in range: the kernels find each block's entries by search and
@@ -321,9 +329,13 @@ Status checkMorph(const SceneDesc& scene, const InputStreams& in, size_t vertex_
     static constexpr const char* kOverlapNormal[3] = {"overlaps in.morph_targets[k].normal[0]",
                                                       "overlaps in.morph_targets[k].normal[1]",
                                                       "overlaps in.morph_targets[k].normal[2]"};
+    static constexpr const char* kOverlapTangent[3] = {"overlaps in.morph_targets[k].tangent[0]",
+                                                       "overlaps in.morph_targets[k].tangent[1]",
+                                                       "overlaps in.morph_targets[k].tangent[2]"};
     for (int c = 0; c < 3; ++c) {
       if (Status s = overlapsOutput(t.position[c], kOverlapPosition[c]); !s) return s;
       if (Status s = overlapsOutput(t.normal[c], kOverlapNormal[c]); !s) return s;
+      if (Status s = overlapsOutput(t.tangent[c], kOverlapTangent[c]); !s) return s;
     }
   }
   return kOkStatus;

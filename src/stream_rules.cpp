@@ -27,6 +27,7 @@ StreamSet requiredStreams(const SceneDesc& scene) {
   for (int c = 0; c < 3; ++c) {
     in.morph_position[c] = morph.targets > 0 && morph.positions;
     in.morph_normal[c] = morph.targets > 0 && morph.normals;
+    in.morph_tangent[c] = morph.targets > 0 && morph.tangents;
   }
   const bool tangents = (scene.outputs & (kOutputTangent | kOutputBitangent)) != 0;
   for (int c = 0; c < 4; ++c) in.tangent[c] = tangents;
@@ -74,6 +75,9 @@ size_t streamNames(const StreamSet& streams, const char** names, size_t capacity
   static const char* const kMorphNormal[] = {"in.morph_targets[k].normal[0]",
                                              "in.morph_targets[k].normal[1]",
                                              "in.morph_targets[k].normal[2]"};
+  static const char* const kMorphTangent[] = {"in.morph_targets[k].tangent[0]",
+                                              "in.morph_targets[k].tangent[1]",
+                                              "in.morph_targets[k].tangent[2]"};
   static const char* const kInTangent[] = {"in.tangent[0]", "in.tangent[1]", "in.tangent[2]",
                                            "in.tangent[3]"};
   static const char* const kOutPosition[] = {"out.position[0]", "out.position[1]",
@@ -96,6 +100,7 @@ size_t streamNames(const StreamSet& streams, const char** names, size_t capacity
   visit(&streams.in.morph_index, kMorphIndex, 1);
   visit(streams.in.morph_position, kMorphPosition, 3);
   visit(streams.in.morph_normal, kMorphNormal, 3);
+  visit(streams.in.morph_tangent, kMorphTangent, 3);
   visit(streams.in.tangent, kInTangent, 4);
   visit(streams.out.position, kOutPosition, 3);
   visit(streams.out.clip, kOutClip, 4);

@@ -115,8 +115,8 @@ glm::dmat3 normalMatrix(const glm::dmat3& model_view, NormalMatrixMode mode);
 
 // --- Morph targets ----------------------------------------------------------------------------
 
-// The attribute sets a morph target moves.
-enum class MorphAttribute { kPosition, kNormal };
+// The attribute sets a morph target moves (kTangent: the tangent's x, y, z; w is not morphed).
+enum class MorphAttribute { kPosition, kNormal, kTangent };
 
 // The delta target `k` adds to `attribute` of `vertex`: its element for the vertex (dense), the
 // element of the vertex's entry in its index list (sparse), or zero for a vertex a sparse

@@ -3,7 +3,7 @@
 // vertexpipe: fused SIMD vertex processing on structure-of-arrays buffers.
 //
 // One pass over a mesh does, for each vertex and only as far as the scene asks:
-//   0. morph targets (glTF blend shapes): position and normal deltas weighted per frame,
+//   0. morph targets (glTF blend shapes): position, normal and tangent deltas weighted per frame,
 //   1. linear-blend skinning with 0..8 bone influences (Direct3D vertex blending semantics),
 //   2. the normal transform (inverse transpose) and optional normalization,
 //   3. a generated texture coordinate (camera-space normal, camera-space position, reflection
@@ -137,18 +137,21 @@ struct Stream {
 inline constexpr uint32_t kMaxMorphTargets = 64;
 
 // One morph target (a glTF mesh.primitives[].targets[] entry): the deltas it adds, weighted by
-// FrameConstants::morph_weights, to the object-space position and normal before skinning.
+// FrameConstants::morph_weights, to the object-space position, normal and tangent before
+// skinning.
 // Dense (MorphForm::kDense): delta streams of vertex_count elements, element i moving vertex i;
 // `index` empty. Sparse (MorphForm::kSparse): `index` lists the vertices the target moves,
 // strictly increasing and below vertex_count (bind() checks every index: kInvalidIndex), and
 // element e of each delta stream moves vertex index[e] (the streams hold index.size elements
 // or more). Delta streams must be packed (stride 0 or 4 bytes; glTF's sparse values are).
 // Which deltas are present follows SceneDesc::morph: position when `positions`, normal when
-// `normals`; the others stay empty.
+// `normals`, tangent when `tangents`; the others stay empty.
 struct MorphTarget {
   Stream<const uint32_t> index;     // sparse only: the vertices this target moves
   Stream<const float> position[3];  // dP x, y, z
   Stream<const float> normal[3];    // dN x, y, z
+  // dT x, y, z (glTF's TANGENT deltas are vec3: the handedness w is never morphed)
+  Stream<const float> tangent[3];
 };
 
 // Inputs. Which ones must be present depends on the scene (see SceneDesc); a stream the
@@ -214,10 +217,12 @@ struct StreamSet {
     bool bone_index_u16[kMaxInfluences] = {};
     bool weight[kMaxInfluences] = {};
     // The streams every one of the scene's morph targets needs (InputStreams::morph_targets;
-    // names "in.morph_targets[k].index", ".position[c]", ".normal[c]", k the target).
+    // names "in.morph_targets[k].index", ".position[c]", ".normal[c]", ".tangent[c]", k the
+    // target).
     bool morph_index = false;
     bool morph_position[3] = {};
     bool morph_normal[3] = {};
+    bool morph_tangent[3] = {};
     bool tangent[4] = {};
   } in;
   struct Outputs {
@@ -320,8 +325,9 @@ enum class MorphForm : uint8_t {
 };
 
 // Morph targets (glTF blend shapes), applied before skinning as glTF orders them:
-// P' = P + sum_k w_k dP_k and N' = N + sum_k w_k dN_k, k ascending, then P' and N' go through
-// the skinning (or the world matrix). docs/semantics.md section 2a.
+// P' = P + sum_k w_k dP_k, N' = N + sum_k w_k dN_k and T'.xyz = T.xyz + sum_k w_k dT_k (w
+// untouched), k ascending, then P', N' and T' go through the skinning (or the world matrix).
+// docs/semantics.md section 2a.
 struct MorphDesc {
   uint32_t targets = 0;                // 0..kMaxMorphTargets; 0: no morph stage (costs nothing)
   MorphForm form = MorphForm::kDense;  // every target of the scene the same
@@ -329,10 +335,14 @@ struct MorphDesc {
   // The targets carry normal deltas. Only for a scene that computes N_c (a normal output, a
   // reflection or a camera-normal texgen); without, the normal is not morphed.
   bool normals = false;
-  // Normalize N' after the morph, before the transform (exact normalization in every precision
-  // mode; zero stays zero). Needs a scene that computes N_c. It changes the output only where
-  // the normal is not normalized afterwards (SceneDesc::normalize off), or where the input
-  // normals are not unit: the transform is linear, so a positive scale of N' never turns N_c.
+  // The targets carry tangent deltas (xyz). Only for a scene with tangents (a tangent or a
+  // bitangent output).
+  bool tangents = false;
+  // Normalize the directions the targets morph, N' and T'.xyz, after the morph and before the
+  // transform (exact normalization in every precision mode; zero stays zero). Needs normal or
+  // tangent deltas. It changes the output only where that direction is not normalized
+  // afterwards (SceneDesc::normalize, normalize_tangent off), or where the input is not unit:
+  // the transform is linear, so a positive scale of N' or T' never turns N_c or T_c.
   bool renormalize = false;
 };
 

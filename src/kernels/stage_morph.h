@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: MIT
 // The morph stage: glTF morph targets before skinning. For each component set the scene morphs
-// (position, normal), it writes P' = P + sum_k w_k dP_k (and N' likewise) of a block into block
-// arrays (MorphArgs::morphed) that the transform stage then reads in place of the caller's
-// inputs, and, if asked, normalizes N'. Only the targets of non-zero weight reach the stage
-// (Plan::prepare() compacts them), in ascending target order, which is the order of the sum.
+// (position, normal, tangent x, y, z), it writes P' = P + sum_k w_k dP_k (and N', T' likewise)
+// of a block into block arrays (MorphArgs::morphed) that the transform stage then reads in place
+// of the caller's inputs, and, if asked, normalizes N' and T'. Only the targets of non-zero weight
+// reach the stage (Plan::prepare() compacts them), in ascending target order, which is the order of
+// the sum.
 //
 // Dense targets: one pass over the block, lane group by lane group, each component's sum kept
 // in a register across the targets (one load and one multiply-add per target and component,
@@ -97,14 +98,16 @@ struct MorphStage {
         dense(m, set, block.count);
       }
     }
-    if (m.renormalize) {
-      float* const* n = m.morphed + 3;
+    if (!m.renormalize) return;
+    for (int set : {kMorphNormalSet, kMorphTangentSet}) {
+      float* const* d = m.morphed + 3 * set;
+      if (d[0] == nullptr) continue;
       for (size_t i = 0; i < block.count; i += kWidth) {
-        F x = L::load(n[0] + i), y = L::load(n[1] + i), z = L::load(n[2] + i);
+        F x = L::load(d[0] + i), y = L::load(d[1] + i), z = L::load(d[2] + i);
         Normalize::normalize(x, y, z);
-        L::store(n[0] + i, x);
-        L::store(n[1] + i, y);
-        L::store(n[2] + i, z);
+        L::store(d[0] + i, x);
+        L::store(d[1] + i, y);
+        L::store(d[2] + i, z);
       }
     }
   }

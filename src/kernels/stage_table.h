@@ -91,10 +91,11 @@ constexpr int recordStride(NormalSource source) {
   return source == NormalSource::kNormalMatrix ? 32 : 16;
 }
 
-// Morph targets (stage_morph.h). Component sets of three floats, in this order: position, normal
-// (a tangent set would be one more).
+// Morph targets (stage_morph.h). Component sets of three floats, in this order: position, normal,
+// tangent (x, y, z: its w is not morphed).
 inline constexpr int kMaxMorphTargets = 64;  // vertexpipe::kMaxMorphTargets
-inline constexpr int kMorphSets = 2;
+inline constexpr int kMorphSets = 3;
+inline constexpr int kMorphNormalSet = 1, kMorphTangentSet = 2;
 inline constexpr int kMorphComponents = 3 * kMorphSets;
 
 // Prepared by Plan::setFrame() (or Plan::prepare()); read-only while the stages run.
@@ -122,7 +123,8 @@ struct MorphTargetArgs {
 };
 
 // What the morph stage of a block reads and writes. `morphed` are block arrays, and the
-// transform reads them through BlockArgs::position and normal in place of the caller's inputs.
+// transform reads them through BlockArgs::position, normal and tangent (x, y, z) in place of the
+// caller's inputs.
 struct MorphArgs {
   const float* base[kMorphComponents] = {};  // the block's inputs (null for a set not morphed)
   float* morphed[kMorphComponents] = {};     // their morphed copies, elements [0, count)
@@ -130,7 +132,7 @@ struct MorphArgs {
   uint32_t target_count = 0;
   size_t first_vertex = 0;   // the stream index of the block's element 0
   bool sparse = false;       // scatter each target's entries instead of a dense pass
-  bool renormalize = false;  // normalize the morphed normal (set 1)
+  bool renormalize = false;  // normalize the morphed normal and tangent (the sets morphed)
 };
 
 // Run-time flags of a call (bit set): each is a branch taken the same way for a whole call.

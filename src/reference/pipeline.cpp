@@ -62,6 +62,7 @@ void run(const SceneDesc& scene, const Frame<T>& frame, const InputStreams& in, 
   const bool bounds = scene.bounds == BoundsSpace::kCamera && out.bounds != nullptr;
   const bool morphed_positions = scene.morph.targets > 0 && scene.morph.positions;
   const bool morphed_normals = scene.morph.targets > 0 && scene.morph.normals;
+  const bool morphed_tangents = scene.morph.targets > 0 && scene.morph.tangents;
   if (bounds) *out.bounds = Box<T>{};
   for (size_t v = first; v < first + count; ++v) {
     const Influences<T> influences = readInfluences<T>(scene, in, v, frame.skin.size());
@@ -88,7 +89,12 @@ void run(const SceneDesc& scene, const Frame<T>& frame, const InputStreams& in, 
     if (scene.outputs & kOutputNormal) writeComponents(out.normal, v, n_c);
     if (tangents) {
       const Mat3<T> blended = blendedLinear(frame, influences);
-      Vec3<T> t_c = blended * readVec3<T>(in.tangent, v);
+      Vec3<T> t = readVec3<T>(in.tangent, v);
+      if (morphed_tangents) {
+        t = morphAttribute(scene, frame, in, MorphAttribute::kTangent, v, t);
+        if (scene.morph.renormalize) t = normalizeOrZero(t);
+      }
+      Vec3<T> t_c = blended * t;
       const T w = tangentSign(T(in.tangent[3][v]), blended, scene.tangent_sign);
       if (scene.orthogonalize_tangent) t_c = orthogonalizeTangent(t_c, n_c);
       if (scene.normalize_tangent) t_c = normalizeOrZero(t_c);

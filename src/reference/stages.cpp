@@ -81,8 +81,9 @@ template <class T>
 Vec3<T> morphDelta(const SceneDesc& scene, const InputStreams& in, size_t k,
                    MorphAttribute attribute, size_t vertex) {
   const MorphTarget& target = in.morph_targets[k];
-  const Stream<const float>* delta =
-      attribute == MorphAttribute::kPosition ? target.position : target.normal;
+  const Stream<const float>* delta = attribute == MorphAttribute::kPosition ? target.position
+                                     : attribute == MorphAttribute::kNormal ? target.normal
+                                                                            : target.tangent;
   size_t element = vertex;
   if (scene.morph.form == MorphForm::kSparse) {
     const uint32_t* begin = target.index.data;

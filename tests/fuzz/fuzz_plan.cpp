@@ -201,6 +201,7 @@ SceneDesc takeScene(FuzzInput& input) {
     scene.morph.positions = (flags & 2) == 0;
     scene.morph.normals = (flags & 4) != 0;
     scene.morph.renormalize = (flags & 8) != 0;
+    scene.morph.tangents = (flags & 16) != 0;
   }
   scene.orthogonalize_tangent = input.flag();
   scene.normalize_tangent = input.flag();
@@ -540,6 +541,7 @@ class Case {
       }
       for (int c = 0; c < 3; ++c) placer.place(&t.position[c], need.morph_position[c]);
       for (int c = 0; c < 3; ++c) placer.place(&t.normal[c], need.morph_normal[c]);
+      for (int c = 0; c < 3; ++c) placer.place(&t.tangent[c], need.morph_tangent[c]);
     }
     in_.morph_targets = morph_targets_.data();
     in_.morph_target_count = input_.byte() < 250 ? targets : targets + 1;
@@ -588,6 +590,7 @@ class Case {
         for (int c = 0; c < 3; ++c) {
           allow(t.position[c], element);
           allow(t.normal[c], element);
+          allow(t.tangent[c], element);
         }
       };
       if (!sparse) {
@@ -626,7 +629,7 @@ class Case {
       };
       mark(t.index, t.index.size);
       for (int c = 0; c < 3; ++c) {
-        for (const Stream<const float>* d : {&t.position[c], &t.normal[c]}) {
+        for (const Stream<const float>* d : {&t.position[c], &t.normal[c], &t.tangent[c]}) {
           VERTEXPIPE_FUZZ_CHECK(d->data == nullptr ? d->size == 0 : d->size >= entries,
                                 "accepted morph deltas are empty or long enough");
           mark(*d, std::min(d->size, entries));

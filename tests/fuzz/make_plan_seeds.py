@@ -148,28 +148,38 @@ SEEDS = {
                                  vertices=45, run="range",
                                  tail=struct.pack("<II", 3, 40) + bytes(range(5, 250, 3))),
     "unknown_bounds": seed(vertices=8)[:14] + bytes([250]) + seed(vertices=8)[15:],
-    # Morph targets (flags: 1 sparse, 2 no positions, 4 normals, 8 renormalize). Per target one
-    # mode byte (sparse, even: a valid list of every (1 + mode / 2 % 4)-th vertex; otherwise
-    # the index is placed like any stream, one more byte), then six delta placements.
+    # Morph targets (flags: 1 sparse, 2 no positions, 4 normals, 8 renormalize, 16 tangents). Per
+    # target one mode byte (sparse, even: a valid list of every (1 + mode / 2 % 4)-th vertex;
+    # otherwise the index is placed like any stream, one more byte), then nine delta placements
+    # (position, normal, tangent).
     "morph_dense_pn_split": seed(
         influences=2, bones=4, outputs=("position", "normal"), morph_targets=3, morph_flags=4,
-        morph_weights=bytes([125, 100, 60]), morph_streams=bytes([0] * 24 + [0]), vertices=70,
+        morph_weights=bytes([125, 100, 60]), morph_streams=bytes([0] * 33 + [0]), vertices=70,
         run="split", run_high=2),
     "morph_sparse_renormalize_deterministic": seed(
         influences=4, bones=8, texgen="reflection", outputs=("position", "normal", "texcoord"),
         precision="deterministic", morph_targets=2, morph_flags=1 | 4 | 8,
-        morph_weights=bytes([150, 75]), morph_streams=bytes([2] + [0] * 6 + [4] + [0] * 6 + [0]),
+        morph_weights=bytes([150, 75]), morph_streams=bytes([2] + [0] * 9 + [4] + [0] * 9 + [0]),
         vertices=53, run="scalar_agreement"),
     "morph_sparse_range": seed(
         outputs=("position",), morph_targets=4, morph_flags=1, morph_weights=bytes([110, 90, 100, 140]),
-        morph_streams=bytes(([0] + [0] * 6) * 4 + [0]), vertices=90, run="range",
+        morph_streams=bytes(([0] + [0] * 9) * 4 + [0]), vertices=90, run="range",
         tail=struct.pack("<II", 17, 60) + bytes(range(5, 250, 3))),
     "morph_unsorted_indices": seed(
         outputs=("position",), morph_targets=1, morph_flags=1, morph_weights=bytes([120]),
-        morph_streams=bytes([1] + [0] * 7 + [0]), vertices=30),
+        morph_streams=bytes([1] + [0] * 10 + [0]), vertices=30),
     "morph_nan_weight": seed(
         outputs=("position",), morph_targets=1, morph_weights=bytes([255]) + struct.pack("<f", float("nan")),
-        morph_streams=bytes([0] * 8 + [0]), vertices=30),
+        morph_streams=bytes([0] * 11 + [0]), vertices=30),
+    "morph_dense_pnt_tangent_frame_split": seed(
+        influences=2, bones=4, outputs=("position", "normal", "tangent", "bitangent"),
+        morph_targets=2, morph_flags=4 | 16, morph_weights=bytes([125, 60]),
+        morph_streams=bytes([0] * 22 + [0]), vertices=70, run="split", run_high=2),
+    "morph_sparse_tangent_renormalize_deterministic": seed(
+        influences=1, bones=3, normalize_tangent=False, precision="deterministic",
+        outputs=("position", "tangent"), morph_targets=2, morph_flags=1 | 8 | 16,
+        morph_weights=bytes([150, 75]), morph_streams=bytes([2] + [0] * 9 + [6] + [0] * 9 + [0]),
+        vertices=53, run="scalar_agreement"),
     "tangent_frame_skin2_split": seed(
         influences=2, bones=6, orthogonalize=True,
         outputs=("position", "normal", "tangent", "bitangent"), vertices=70, run="split",

@@ -197,6 +197,9 @@ TestMesh makeMesh(size_t count, uint32_t bone_count, bool right_handed, uint64_t
 
 MorphData makeMorph(size_t count, uint32_t targets, MorphForm form, uint64_t seed) {
   meshdata::Rng rng(seed);
+  // The tangent deltas from a generator of their own, so that the position and normal deltas
+  // stay those of the seed whatever else is drawn.
+  meshdata::Rng tangent_rng(seed ^ 0x74616e67656e74);  // "tangent"
   MorphData morph;
   morph.targets.resize(targets);
   constexpr float kWeights[] = {0.5f, 0.0f, -0.25f, 1.5f, 0.75f, 0.0f, 1.0f, 0.3f};
@@ -210,6 +213,7 @@ MorphData makeMorph(size_t count, uint32_t targets, MorphForm form, uint64_t see
       for (int c = 0; c < 3; ++c) {
         t.position[c].push_back(rng.uniform(-0.3f, 0.3f));
         t.normal[c].push_back(rng.uniform(-0.2f, 0.2f));
+        t.tangent[c].push_back(tangent_rng.uniform(-0.1f, 0.1f));
       }
     }
     morph.weights.push_back(kWeights[k % 8]);
@@ -227,6 +231,7 @@ void MorphData::attach(const SceneDesc& scene, InputStreams* in, FrameConstants*
     for (int c = 0; c < 3; ++c) {
       if (need.morph_position[c]) s.position[c] = {t.position[c].data(), t.position[c].size()};
       if (need.morph_normal[c]) s.normal[c] = {t.normal[c].data(), t.normal[c].size()};
+      if (need.morph_tangent[c]) s.tangent[c] = {t.tangent[c].data(), t.tangent[c].size()};
     }
   }
   in->morph_targets = streams.data();

@@ -75,13 +75,14 @@ struct TestMesh {
 };
 TestMesh makeMesh(size_t count, uint32_t bone_count, bool right_handed, uint64_t seed);
 
-// Morph targets for `count` vertices: position and normal deltas of every target (dense: one
-// per vertex; sparse: about a third of the vertices, random), and one weight per target (0,
-// negative and above 1 among them). attach() points a scene's inputs and frame at them.
+// Morph targets for `count` vertices: position, normal and tangent deltas of every target
+// (dense: one per vertex; sparse: about a third of the vertices, random), and one weight per
+// target (0, negative and above 1 among them). attach() points a scene's inputs and frame at
+// the deltas the scene uses.
 struct MorphData {
   struct Target {
     std::vector<uint32_t> index;
-    std::vector<float> position[3], normal[3];
+    std::vector<float> position[3], normal[3], tangent[3];
   };
   std::vector<Target> targets;
   std::vector<MorphTarget> streams;

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// The morph stage on every ISA this CPU runs: dense and sparse targets, position and normal
-// deltas, the renormalization, with and without skinning, in every precision mode, against the
-// double reference; deterministic mode bit for bit against the scalar lane and the float
+// The morph stage on every ISA this CPU runs: dense and sparse targets, position, normal and
+// tangent deltas, the renormalization, with and without skinning, in every precision mode, against
+// the double reference; deterministic mode bit for bit against the scalar lane and the float
 // reference; sparse and dense storage of the same target giving the same bits; zero weights
 // costing nothing (their deltas are never read); ranges, strided inputs and guard pages.
 #include <sys/mman.h>
@@ -27,14 +27,18 @@ constexpr uint32_t kBones = 24;
 constexpr uint32_t kTargets = 6;
 constexpr uint64_t kSeed = 0x6d6f727068;  // "morph"
 
-enum class Sets { kPositions, kNormals, kBoth };
+// The delta sets the targets carry: kBoth is P and N, kAll P, N and T; kTangents T alone.
+enum class Sets { kPositions, kNormals, kBoth, kTangents, kAll };
+
+bool hasNormals(Sets s) { return s == Sets::kNormals || s == Sets::kBoth || s == Sets::kAll; }
+bool hasTangents(Sets s) { return s == Sets::kTangents || s == Sets::kAll; }
 
 struct MorphCase {
   uint32_t influences;
   MorphForm form;
   Sets sets;
   bool renormalize;
-  bool normalize;  // SceneDesc::normalize (N_c after the transform)
+  bool normalize;  // SceneDesc::normalize and normalize_tangent (after the transform)
   Precision precision;
 };
 
@@ -43,12 +47,15 @@ SceneDesc morphScene(const MorphCase& c) {
   scene.influences = c.influences;
   scene.bone_count = c.influences > 0 ? kBones : 0;
   scene.outputs = kOutputPosition | kOutputNormal | kOutputClip;
+  if (hasTangents(c.sets)) scene.outputs |= kOutputTangent | kOutputBitangent;
   scene.normalize = c.normalize;
+  scene.normalize_tangent = c.normalize;
   scene.precision = c.precision;
   scene.morph.targets = kTargets;
   scene.morph.form = c.form;
-  scene.morph.positions = c.sets != Sets::kNormals;
-  scene.morph.normals = c.sets != Sets::kPositions;
+  scene.morph.positions = c.sets != Sets::kNormals && c.sets != Sets::kTangents;
+  scene.morph.normals = hasNormals(c.sets);
+  scene.morph.tangents = hasTangents(c.sets);
   scene.morph.renormalize = c.renormalize;
   return scene;
 }
@@ -57,7 +64,8 @@ std::vector<MorphCase> allCases() {
   std::vector<MorphCase> cases;
   for (uint32_t k : {0u, 4u}) {
     for (MorphForm form : {MorphForm::kDense, MorphForm::kSparse}) {
-      for (Sets sets : {Sets::kPositions, Sets::kNormals, Sets::kBoth}) {
+      for (Sets sets :
+           {Sets::kPositions, Sets::kNormals, Sets::kBoth, Sets::kTangents, Sets::kAll}) {
         for (int renormalize = 0; renormalize < (sets == Sets::kPositions ? 1 : 2); ++renormalize) {
           for (int normalize = 0; normalize < 2; ++normalize) {
             for (Precision p : kAllPrecisions) {
@@ -112,6 +120,8 @@ bool sameBits(const Outputs& a, const Outputs& b) {
   for (int i = 0; i < 3; ++i) identical &= same(a.position[i], b.position[i]);
   for (int i = 0; i < 4; ++i) identical &= same(a.clip[i], b.clip[i]);
   for (int i = 0; i < 3; ++i) identical &= same(a.normal[i], b.normal[i]);
+  for (int i = 0; i < 4; ++i) identical &= same(a.tangent[i], b.tangent[i]);
+  for (int i = 0; i < 3; ++i) identical &= same(a.bitangent[i], b.bitangent[i]);
   return identical;
 }
 
@@ -133,12 +143,14 @@ TEST_P(Morph, EveryCaseMatchesTheReference) {
     EXPECT_LE(e.position, tolerance.position) << what;
     EXPECT_LE(e.clip, tolerance.clip) << what;
     EXPECT_LE(e.normal, tolerance.normal) << what;
+    EXPECT_LE(e.tangent, tolerance.tangent) << what;
+    EXPECT_LE(e.bitangent, tolerance.bitangent) << what;
   }
 }
 
 // The morph moves the outputs (so the comparison above is not blind to a skipped stage).
 TEST_P(Morph, TargetsMoveTheOutputs) {
-  MorphCase c{4, MorphForm::kSparse, Sets::kBoth, false, false, Precision::kExact};
+  MorphCase c{4, MorphForm::kSparse, Sets::kAll, false, false, Precision::kExact};
   for (MorphForm form : {MorphForm::kDense, MorphForm::kSparse}) {
     c.form = form;
     const SceneDesc scene = morphScene(c);
@@ -153,7 +165,11 @@ TEST_P(Morph, TargetsMoveTheOutputs) {
     size_t moved = 0;
     for (size_t i = 0; i < kVertices; ++i) {
       moved += morphed.position[0][i] != unmorphed.position[0][i] &&
-               morphed.normal[0][i] != unmorphed.normal[0][i];
+               morphed.normal[0][i] != unmorphed.normal[0][i] &&
+               morphed.tangent[0][i] != unmorphed.tangent[0][i];
+      // glTF morphs the tangent's xyz only: w (the sign rule on the input's w, which looks at
+      // the bones and not at T) is the same with and without the morph.
+      EXPECT_EQ(morphed.tangent[3][i], unmorphed.tangent[3][i]) << isaName(isa()) << " " << i;
     }
     // Dense targets move every vertex; sparse ones (a third of the vertices each, six
     // targets, four of non-zero weight) most.
@@ -210,7 +226,7 @@ TEST_P(Morph, DeterministicIsBitIdenticalToTheScalarLaneAndTheFloatReference) {
 TEST_P(Morph, SparseAndDenseStorageGiveTheSameBits) {
   for (Precision p : kAllPrecisions) {
     for (uint32_t influences : {0u, 4u}) {
-      MorphCase c{influences, MorphForm::kSparse, Sets::kBoth, false, true, p};
+      MorphCase c{influences, MorphForm::kSparse, Sets::kAll, false, true, p};
       const SceneDesc sparse_scene = morphScene(c);
       c.form = MorphForm::kDense;
       const SceneDesc dense_scene = morphScene(c);
@@ -222,9 +238,11 @@ TEST_P(Morph, SparseAndDenseStorageGiveTheSameBits) {
         for (int c3 = 0; c3 < 3; ++c3) {
           to.position[c3].assign(kVertices, 0.0f);
           to.normal[c3].assign(kVertices, 0.0f);
+          to.tangent[c3].assign(kVertices, 0.0f);
           for (size_t e = 0; e < from.index.size(); ++e) {
             to.position[c3][from.index[e]] = from.position[c3][e];
             to.normal[c3][from.index[e]] = from.normal[c3][e];
+            to.tangent[c3][from.index[e]] = from.tangent[c3][e];
           }
         }
       }
@@ -247,7 +265,7 @@ TEST_P(Morph, ZeroWeightsCostNothingAndAreNeverRead) {
   void* unreadable = mmap(nullptr, bytes, PROT_NONE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
   ASSERT_NE(unreadable, MAP_FAILED);
   for (MorphForm form : {MorphForm::kDense, MorphForm::kSparse}) {
-    MorphCase c{4, form, Sets::kBoth, false, true, Precision::kRefined};
+    MorphCase c{4, form, Sets::kAll, false, true, Precision::kRefined};
     const SceneDesc scene = morphScene(c);
     SceneDesc plain = scene;
     plain.morph = MorphDesc{};
@@ -258,7 +276,8 @@ TEST_P(Morph, ZeroWeightsCostNothingAndAreNeverRead) {
     const auto* nothing = static_cast<const float*>(unreadable);
     for (MorphTarget& t : setup.morph.streams) {
       const size_t size = form == MorphForm::kDense ? kVertices : t.index.size;
-      for (int c3 = 0; c3 < 3; ++c3) t.position[c3] = t.normal[c3] = {nothing, size};
+      for (int c3 = 0; c3 < 3; ++c3)
+        t.position[c3] = t.normal[c3] = t.tangent[c3] = {nothing, size};
     }
     Outputs morphed, unmorphed;
     runMorph(scene, isa(), setup, &morphed);
@@ -272,10 +291,10 @@ TEST_P(Morph, ZeroWeightsCostNothingAndAreNeverRead) {
 }
 
 // Any split of the mesh into ranges (sparse entries found from any first vertex) gives the
-// bits of one run; so do strided position and normal inputs.
+// bits of one run; so do strided position, normal and tangent inputs.
 TEST_P(Morph, RangesAndStridedInputsGiveTheBitsOfOneRun) {
   for (MorphForm form : {MorphForm::kDense, MorphForm::kSparse}) {
-    MorphCase c{4, form, Sets::kBoth, true, true, Precision::kExact};
+    MorphCase c{4, form, Sets::kAll, true, true, Precision::kExact};
     const SceneDesc scene = morphScene(c);
     const MorphSetup setup(scene, kVertices, kSeed);
     Outputs whole;
@@ -298,16 +317,21 @@ TEST_P(Morph, RangesAndStridedInputsGiveTheBitsOfOneRun) {
     EXPECT_TRUE(sameBits(whole, pieces))
         << isaName(isa()) << " ranges, form " << static_cast<int>(form);
 
-    // Position and normal interleaved in one vertex of 8 floats.
-    std::vector<float> vertices(kVertices * 8);
+    // Position, normal and tangent interleaved in one vertex of 12 floats.
+    constexpr size_t kFloats = 12;
+    std::vector<float> vertices(kVertices * kFloats);
     InputStreams in = setup.in;
-    for (int c3 = 0; c3 < 3; ++c3) {
+    for (int c4 = 0; c4 < 4; ++c4) {
       for (size_t v = 0; v < kVertices; ++v) {
-        vertices[v * 8 + c3] = setup.mesh.position[c3][v];
-        vertices[v * 8 + 4 + c3] = setup.mesh.normal[c3][v];
+        if (c4 < 3) vertices[v * kFloats + c4] = setup.mesh.position[c4][v];
+        if (c4 < 3) vertices[v * kFloats + 4 + c4] = setup.mesh.normal[c4][v];
+        vertices[v * kFloats + 8 + c4] = setup.mesh.tangent[c4][v];
       }
-      in.position[c3] = {vertices.data() + c3, kVertices, 8 * sizeof(float)};
-      in.normal[c3] = {vertices.data() + 4 + c3, kVertices, 8 * sizeof(float)};
+      if (c4 < 3) {
+        in.position[c4] = {vertices.data() + c4, kVertices, kFloats * sizeof(float)};
+        in.normal[c4] = {vertices.data() + 4 + c4, kVertices, kFloats * sizeof(float)};
+      }
+      in.tangent[c4] = {vertices.data() + 8 + c4, kVertices, kFloats * sizeof(float)};
     }
     Outputs strided;
     strided.allocate(scene, kVertices);
@@ -327,7 +351,7 @@ TEST_P(Morph, GuardPagesAroundEveryMorphStream) {
                        : isa() == Isa::kSse41 ? 4
                                               : 1;
   for (MorphForm form : {MorphForm::kDense, MorphForm::kSparse}) {
-    MorphCase c{2, form, Sets::kBoth, true, true, Precision::kExact};
+    MorphCase c{2, form, Sets::kAll, true, true, Precision::kExact};
     const SceneDesc scene = morphScene(c);
     for (size_t count = 0; count <= 3 * width + 1; ++count) {
       MorphSetup setup(scene, count, kSeed + count);
@@ -346,6 +370,7 @@ TEST_P(Morph, GuardPagesAroundEveryMorphStream) {
         for (int c3 = 0; c3 < 3; ++c3) {
           guard(t.position[c3]);
           guard(t.normal[c3]);
+          guard(t.tangent[c3]);
         }
       }
       Outputs out;
@@ -356,6 +381,7 @@ TEST_P(Morph, GuardPagesAroundEveryMorphStream) {
       const OutputTolerance e = measureErrors(scene, setup.in, setup.frame, count, out);
       EXPECT_LE(e.position, tolerance.position) << isaName(isa()) << " count " << count;
       EXPECT_LE(e.normal, tolerance.normal) << isaName(isa()) << " count " << count;
+      EXPECT_LE(e.tangent, tolerance.tangent) << isaName(isa()) << " count " << count;
     }
   }
 }

@@ -34,6 +34,14 @@ SceneDesc morphScene(MorphForm form) {
   return s;
 }
 
+// The same with tangents, the targets carrying tangent deltas too.
+SceneDesc tangentScene(MorphForm form) {
+  SceneDesc s = morphScene(form);
+  s.outputs |= kOutputTangent;
+  s.morph.tangents = true;
+  return s;
+}
+
 void expectScene(const SceneDesc& scene, ErrorCode code, const std::string& field) {
   Plan plan;
   const Status s = Plan::create(scene, scalarOptions(), &plan);
@@ -86,8 +94,31 @@ TEST(MorphValidity, SceneFields) {
     s.morph.renormalize = true;
     expectScene(s, ErrorCode::kInvalidScene, "scene.morph.renormalize");
     s.morph.renormalize = false;
+    s.morph.tangents = true;
+    expectScene(s, ErrorCode::kInvalidScene, "scene.morph.tangents");
+    s.morph.tangents = false;
     s.morph.form = MorphForm::kSparse;
     expectScene(s, ErrorCode::kInvalidScene, "scene.morph.form");
+  }
+  {
+    SceneDesc s = tangentScene(MorphForm::kSparse);
+    expectScene(s, ErrorCode::kOk, "");
+    s.outputs = kOutputPosition | kOutputNormal | kOutputBitangent;  // the bitangent reads T
+    expectScene(s, ErrorCode::kOk, "");
+    s.outputs = kOutputPosition | kOutputNormal;  // no tangent computed
+    expectScene(s, ErrorCode::kInvalidScene, "scene.morph.tangents");
+  }
+  {
+    // Tangent deltas alone, renormalized: the renormalization needs normal or tangent deltas.
+    SceneDesc s = tangentScene(MorphForm::kDense);
+    s.morph.positions = false;
+    s.morph.normals = false;
+    s.morph.renormalize = true;
+    expectScene(s, ErrorCode::kOk, "");
+    s.morph.tangents = false;
+    expectScene(s, ErrorCode::kInvalidScene, "scene.morph.renormalize");
+    s.morph.renormalize = false;
+    expectScene(s, ErrorCode::kInvalidScene, "scene.morph.positions");
   }
 }
 
@@ -96,22 +127,26 @@ TEST(MorphValidity, RequiredStreamsAndTheirNames) {
   EXPECT_FALSE(dense.in.morph_index);
   const StreamSet sparse = requiredStreams(morphScene(MorphForm::kSparse));
   EXPECT_TRUE(sparse.in.morph_index);
+  const StreamSet tangents = requiredStreams(tangentScene(MorphForm::kSparse));
   for (int c = 0; c < 3; ++c) {
     EXPECT_TRUE(dense.in.morph_position[c] && dense.in.morph_normal[c]);
+    EXPECT_FALSE(dense.in.morph_tangent[c]);
+    EXPECT_TRUE(tangents.in.morph_tangent[c]);
   }
   const StreamSet none = requiredStreams(SceneDesc{});
-  EXPECT_FALSE(none.in.morph_index || none.in.morph_position[0] || none.in.morph_normal[0]);
+  EXPECT_FALSE(none.in.morph_index || none.in.morph_position[0] || none.in.morph_normal[0] ||
+               none.in.morph_tangent[0]);
   const char* names[64];
-  const size_t n = streamNames(sparse, names, 64);
+  const size_t n = streamNames(tangents, names, 64);
   std::vector<std::string> listed(names, names + n);
   for (const char* want : {"in.morph_targets[k].index", "in.morph_targets[k].position[2]",
-                           "in.morph_targets[k].normal[0]"}) {
+                           "in.morph_targets[k].normal[0]", "in.morph_targets[k].tangent[1]"}) {
     EXPECT_NE(std::find(listed.begin(), listed.end(), want), listed.end()) << want;
   }
 }
 
 // A mesh's streams and three targets' deltas (sparse: every other vertex, so the indices are
-// strictly increasing).
+// strictly increasing); tangent deltas where the scene morphs tangents.
 struct MorphBuffers {
   explicit MorphBuffers(const SceneDesc& s) : scene(s), mesh(s, kVertices) {
     const bool sparse = s.morph.form == MorphForm::kSparse;
@@ -121,10 +156,12 @@ struct MorphBuffers {
     for (uint32_t k = 0; k < kTargets; ++k) {
       const size_t entries = sparse ? kVertices / 2 : kVertices;
       for (size_t e = 0; e < entries; ++e) indices[k].push_back(static_cast<uint32_t>(2 * e));
-      deltas[k].assign(6 * entries, 0.01f * static_cast<float>(k + 1));
+      deltas[k].assign(9 * entries, 0.01f * static_cast<float>(k + 1));
       for (int c = 0; c < 3; ++c) {
         targets[k].position[c] = {deltas[k].data() + c * entries, entries};
         targets[k].normal[c] = {deltas[k].data() + (3 + c) * entries, entries};
+        if (s.morph.tangents)
+          targets[k].tangent[c] = {deltas[k].data() + (6 + c) * entries, entries};
       }
       if (sparse) targets[k].index = {indices[k].data(), entries};
     }
@@ -209,6 +246,31 @@ TEST(MorphValidity, TargetStreams) {
       expectStatus(m.bind(m.in()), ErrorCode::kUnexpectedStream, "in.morph_targets[k].normal[0]",
                    0);
     }
+    {
+      MorphBuffers m(tangentScene(form));
+      EXPECT_TRUE(m.bind(m.in()).ok());
+      m.targets[2].tangent[2].data = nullptr;
+      expectStatus(m.bind(m.in()), ErrorCode::kNullStream, "in.morph_targets[k].tangent[2]", 2);
+    }
+    {
+      MorphBuffers m(tangentScene(form));
+      m.targets[0].tangent[1].size -= 1;
+      expectStatus(m.bind(m.in()), ErrorCode::kShortStream, "in.morph_targets[k].tangent[1]", 0);
+    }
+    {
+      MorphBuffers m(tangentScene(form));
+      m.targets[1].tangent[0].stride = 12;
+      expectStatus(m.bind(m.in()), ErrorCode::kInvalidStride, "in.morph_targets[k].tangent[0]", 1);
+    }
+    {
+      // Tangent deltas for targets of a scene with tangents that it does not morph.
+      SceneDesc s = tangentScene(form);
+      s.morph.tangents = false;
+      MorphBuffers m(s);
+      m.targets[1].tangent[0] = m.targets[1].normal[0];
+      expectStatus(m.bind(m.in()), ErrorCode::kUnexpectedStream, "in.morph_targets[k].tangent[0]",
+                   1);
+    }
     if (!sparse) {
       MorphBuffers m(morphScene(form));
       m.targets[1].index = {m.indices[1].data(), m.indices[1].size()};
@@ -250,6 +312,14 @@ TEST(MorphValidity, OutputsMayNotOverlapTargets) {
   Binding binding;
   expectStatus(plan.bind(b.in(), out, kVertices, &binding), ErrorCode::kAliasing, "out.normal[1]",
                1);
+  // The tangent output written over target 2's tangent deltas.
+  MorphBuffers t(tangentScene(MorphForm::kSparse));
+  ASSERT_TRUE(Plan::create(t.scene, scalarOptions(), &plan).ok());
+  out = t.mesh.out();
+  out.tangent[3] = {const_cast<float*>(t.targets[2].tangent[1].data), kVertices};
+  const Status s = plan.bind(t.in(), out, kVertices, &binding);
+  EXPECT_EQ(s.code, ErrorCode::kAliasing) << s.field << ": " << s.message;
+  EXPECT_STREQ(s.message, "overlaps in.morph_targets[k].tangent[1]");
 }
 
 TEST(MorphValidity, Weights) {

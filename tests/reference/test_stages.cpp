@@ -726,5 +726,55 @@ TEST(MorphStages, RenormalizesAfterTheSum) {
   checkMorph<double>();
 }
 
+// Tangent deltas, worked by hand: one vertex, T = (1, 0, 0) with w = -1, one target of weight
+// 0.5 with dT = (0, 2, 0): T' = (1, 1, 0), before the world matrix scale(2, 1, 1), so T_c =
+// (2, 1, 0) (normalize_tangent off); renormalized, T' = (1, 1, 0) / sqrt2 and T_c = (sqrt2,
+// 1 / sqrt2, 0). The handedness is not morphed: w stays -1 (det > 0).
+template <class T>
+void checkTangentMorph() {
+  const float zero[1] = {0}, one[1] = {1}, minus_one[1] = {-1}, two[1] = {2};
+  SceneDesc scene;
+  scene.outputs = kOutputPosition | kOutputTangent;
+  scene.normalize_tangent = false;
+  scene.morph.targets = 1;
+  scene.morph.positions = false;
+  scene.morph.tangents = true;
+  MorphTarget target;
+  target.tangent[0] = {zero, 1};
+  target.tangent[1] = {two, 1};
+  target.tangent[2] = {zero, 1};
+  InputStreams in;
+  for (int c = 0; c < 3; ++c) in.position[c] = {zero, 1};
+  in.tangent[0] = {one, 1};
+  in.tangent[1] = in.tangent[2] = {zero, 1};
+  in.tangent[3] = {minus_one, 1};
+  in.morph_targets = &target;
+  in.morph_target_count = 1;
+  const float weight = 0.5f;
+  FrameConstants frame;
+  frame.world = glm::scale(glm::mat4(1), glm::vec3(2, 1, 1));
+  frame.morph_weights = &weight;
+  frame.morph_weight_count = 1;
+  const Frame<T> prepared = prepareFrame<T>(scene, frame);
+  expectNear(morphAttribute(scene, prepared, in, MorphAttribute::kTangent, 0, Vec3<T>(1, 0, 0)),
+             Vec3<T>(1, 1, 0));
+  OutputBuffers<T> out;
+  out.allocate(scene, 1);
+  run<T>(scene, prepared, in, 0, 1, out.arrays());
+  expectNear(Vec3<T>(out.tangent[0][0], out.tangent[1][0], out.tangent[2][0]), Vec3<T>(2, 1, 0));
+  EXPECT_EQ(out.tangent[3][0], T(-1));
+  scene.morph.renormalize = true;
+  run<T>(scene, prepared, in, 0, 1, out.arrays());
+  const T root2 = std::sqrt(T(2));
+  expectNear(Vec3<T>(out.tangent[0][0], out.tangent[1][0], out.tangent[2][0]),
+             Vec3<T>(root2, 1 / root2, 0));
+  EXPECT_EQ(out.tangent[3][0], T(-1));
+}
+
+TEST(MorphStages, TangentDeltasBeforeTheTransformWithoutTheirW) {
+  checkTangentMorph<float>();
+  checkTangentMorph<double>();
+}
+
 }  // namespace
 }  // namespace vertexpipe::reference
