@@ -26,8 +26,8 @@
 namespace vertexpipe::accuracy_tool {
 namespace {
 
-const std::vector<std::string> kSections = {"trade-summary", "trade-torus", "trade-skinned",
-                                            "trade-sweep", "spheremap"};
+const std::vector<std::string> kSections = {"trade-summary", "trade-torus",    "trade-skinned",
+                                            "trade-sweep",   "trade-tangents", "spheremap"};
 
 struct Options {
   std::vector<std::string> sections;
@@ -72,7 +72,7 @@ class Generator {
     } else {
       const std::vector<TradeRow>* rows = trade(name.substr(std::string("trade-").size()), error);
       if (rows == nullptr) return false;
-      body = tradeTable(*rows);
+      body = name == "trade-tangents" ? tangentTable(*rows) : tradeTable(*rows);
     }
     *markdown = "Command: `" + commandLine(options_, name) + "`  \nMachine: " + machineLine() +
                 "\n\n" + body;
@@ -80,13 +80,15 @@ class Generator {
   }
 
  private:
-  // Measures one workload ("torus", "skinned" or "sweep") once; later calls reuse the rows.
+  // Measures one workload ("torus", "skinned", "sweep" or "tangents") once; later calls reuse
+  // the rows.
   const std::vector<TradeRow>* trade(const std::string& workload, std::string* error) {
     auto found = rows_.find(workload);
     if (found != rows_.end()) return &found->second;
     const meshdata::Workload w = workload == "torus"     ? meshdata::defaultTorusScene()
                                  : workload == "skinned" ? meshdata::skinnedScene(options_.vertices)
-                                                         : sweepWorkload(options_.vertices);
+                                 : workload == "tangents" ? morphTangentWorkload(options_.vertices)
+                                                          : sweepWorkload(options_.vertices);
     std::fprintf(stderr, "vertexpipe-accuracy: measuring %s (%zu vertices)\n", w.name.c_str(),
                  w.mesh.vertexCount());
     std::vector<TradeRow> rows;

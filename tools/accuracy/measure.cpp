@@ -35,6 +35,34 @@ double threadSeconds() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
+// The mesh's input streams for `scene`, with its (dense) morph targets where the scene has them:
+// MeshData::streams() leaves the targets out, so they are pointed at here, per requiredStreams.
+struct MeshInputs {
+  std::vector<MorphTarget> targets;
+  InputStreams in;
+
+  MeshInputs(const SceneDesc& scene, const meshdata::MeshData& mesh) : in(mesh.streams(scene)) {
+    if (scene.morph.targets == 0) return;
+    const StreamSet::Inputs need = requiredStreams(scene).in;
+    targets.resize(mesh.morph_targets.size());
+    for (size_t k = 0; k < targets.size(); ++k) {
+      const meshdata::MeshData::MorphTarget& from = mesh.morph_targets[k];
+      for (int c = 0; c < 3; ++c) {
+        if (need.morph_position[c])
+          targets[k].position[c] = {from.position[c].data(), from.position[c].size()};
+        if (need.morph_normal[c])
+          targets[k].normal[c] = {from.normal[c].data(), from.normal[c].size()};
+        if (need.morph_tangent[c])
+          targets[k].tangent[c] = {from.tangent[c].data(), from.tangent[c].size()};
+      }
+    }
+    in.morph_targets = targets.data();
+    in.morph_target_count = targets.size();
+  }
+  MeshInputs(const MeshInputs&) = delete;
+  MeshInputs& operator=(const MeshInputs&) = delete;
+};
+
 }  // namespace
 
 std::vector<Isa> supportedIsas() {
@@ -55,7 +83,8 @@ bool runPlan(const SceneDesc& scene, const FrameConstants& frame, const meshdata
   Plan plan;
   if (!createPlan(scene, frame, isa, &plan, error)) return false;
   out->allocate(scene, mesh.vertexCount());
-  const Status s = plan.run(mesh.streams(scene), out->streams(), mesh.vertexCount());
+  const MeshInputs inputs(scene, mesh);
+  const Status s = plan.run(inputs.in, out->streams(), mesh.vertexCount());
   if (!s) {
     *error = std::string(isaName(isa)) + ": run: " + s.field + ": " + s.message;
     return false;
@@ -68,7 +97,8 @@ reference::OutputBuffers<double> runReference(const SceneDesc& scene, const Fram
   reference::OutputBuffers<double> ref;
   ref.allocate(scene, mesh.vertexCount());
   const reference::Frame<double> prepared = reference::prepareFrame<double>(scene, frame);
-  reference::run<double>(scene, prepared, mesh.streams(scene), 0, mesh.vertexCount(), ref.arrays());
+  const MeshInputs inputs(scene, mesh);
+  reference::run<double>(scene, prepared, inputs.in, 0, mesh.vertexCount(), ref.arrays());
   return ref;
 }
 
@@ -79,11 +109,16 @@ double medianNsPerVertex(const SceneDesc& scene, const FrameConstants& frame,
   if (!createPlan(scene, frame, isa, &plan, error)) return -1.0;
   // Timed on streams placed as the library advises (one staggered block), not on the mesh's
   // separately allocated vectors, whose equal page offsets would slow large meshes down.
+  // MeshBuffers holds no morph targets: they stay in the mesh's arrays.
+  const MeshInputs mesh_inputs(scene, mesh);
   MeshBuffers buffers;
   Status s = MeshBuffers::create(scene, mesh.vertexCount(), &buffers);
-  if (s) s = buffers.copyInputs(mesh.streams(scene));
+  if (s) s = buffers.copyInputs(mesh_inputs.in);
+  InputStreams in = buffers.inputs();
+  in.morph_targets = mesh_inputs.in.morph_targets;
+  in.morph_target_count = mesh_inputs.in.morph_target_count;
   Binding binding;
-  if (s) s = plan.bind(buffers.inputs(), buffers.outputs(), mesh.vertexCount(), &binding);
+  if (s) s = plan.bind(in, buffers.outputs(), mesh.vertexCount(), &binding);
   if (!s) {
     *error = std::string("streams: ") + s.field + ": " + s.message;
     return -1.0;

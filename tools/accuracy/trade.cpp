@@ -15,20 +15,26 @@ glm::vec3 randomUnit(meshdata::Rng& rng) {
   }
 }
 
-// The workload's scene with every output the tables measure.
+constexpr uint32_t kTangentFrame = kOutputTangent | kOutputBitangent;
+
+// The workload's scene with every output the tables measure (the tangent frame only where the
+// workload has one).
 SceneDesc measuredScene(const SceneDesc& scene) {
   SceneDesc s = scene;
-  s.outputs = kOutputPosition | kOutputNormal | kOutputTexcoord;
+  s.outputs = kOutputPosition | kOutputNormal | kOutputTexcoord | (scene.outputs & kTangentFrame);
   return s;
 }
 
-// The reflection vector itself: the same viewer, through an identity texture matrix.
+// The reflection vector itself: the same viewer, through an identity texture matrix (no
+// tangents, so no tangent deltas either).
 SceneDesc reflectionScene(const SceneDesc& scene) {
   SceneDesc s = scene;
   s.texgen = TexGen::kReflection;
   s.texcoord_count = 3;
   s.projected = false;
   s.outputs = kOutputTexcoord;
+  s.morph.tangents = false;
+  s.morph.renormalize = s.morph.renormalize && s.morph.normals;
   return s;
 }
 
@@ -56,9 +62,44 @@ meshdata::Workload sweepWorkload(size_t vertices, uint64_t seed) {
   return w;
 }
 
+meshdata::Workload morphTangentWorkload(size_t vertices, uint64_t seed) {
+  meshdata::Workload w = meshdata::skinnedScene(vertices);
+  w.name = "skinned synthetic, 8 morph targets with tangent deltas";
+  w.mesh.name = "skinned-morph-tangent";
+  meshdata::Rng rng(seed);
+  constexpr float kWeights[] = {0.7f, -0.3f, 0.25f, 1.2f, 0.0f, 0.5f, -0.8f, 0.1f};
+  const size_t n = w.mesh.vertexCount();
+  for (float weight : kWeights) {
+    meshdata::MeshData::MorphTarget t;
+    for (int c = 0; c < 3; ++c) {
+      for (size_t i = 0; i < n; ++i) {
+        t.position[c].push_back(rng.uniform(-0.05f, 0.05f));
+        t.normal[c].push_back(rng.uniform(-0.1f, 0.1f));
+        t.tangent[c].push_back(rng.uniform(-0.1f, 0.1f));
+      }
+    }
+    w.mesh.morph_targets.push_back(std::move(t));
+    w.mesh.morph_weights.push_back(weight);
+  }
+  w.scene.outputs |= kOutputNormal | kTangentFrame;
+  w.scene.morph.targets = static_cast<uint32_t>(std::size(kWeights));
+  w.scene.morph.normals = true;
+  w.scene.morph.tangents = true;
+  return w;
+}
+
+FrameConstants workloadFrame(const meshdata::Workload& w) {
+  FrameConstants frame = w.frame();
+  if (!w.mesh.morph_weights.empty()) {
+    frame.morph_weights = w.mesh.morph_weights.data();
+    frame.morph_weight_count = w.mesh.morph_weights.size();
+  }
+  return frame;
+}
+
 bool measureTrade(const meshdata::Workload& w, const TimingOptions& timing,
                   std::vector<TradeRow>* rows, std::string* error) {
-  const FrameConstants frame = w.frame();
+  const FrameConstants frame = workloadFrame(w);
   const SceneDesc measured = measuredScene(w.scene);
   FrameConstants reflection_frame = frame;
   reflection_frame.texture = glm::mat4(1.0f);
@@ -106,6 +147,21 @@ std::string tradeTable(const std::vector<TradeRow>& rows) {
               formatMax(o.normal.length), formatP999(o.normal.length),
               formatMax(r.reflection.angle), formatMax(r.reflection.length), formatMax(t1024),
               formatP999(t1024), formatMax(t2048), formatMax(o.texcoord.ulps)});
+  }
+  return t.str();
+}
+
+std::string tangentTable(const std::vector<TradeRow>& rows) {
+  MarkdownTable t({"ISA", "mode", "ns/vertex", "position rel. max", "normal angle max (rad)",
+                   "tangent angle max (rad)", "p99.9", "tangent \\|len-1\\| max", "p99.9",
+                   "w mismatches", "bitangent angle max (rad)", "bitangent \\|len-1\\| max"});
+  for (const TradeRow& r : rows) {
+    const metrics::OutputErrors& o = r.outputs;
+    t.addRow({isaName(r.isa), precisionName(r.precision), formatFixed(r.ns_per_vertex, 2),
+              formatMax(o.position.relative), formatMax(o.normal.angle), formatMax(o.tangent.angle),
+              formatP999(o.tangent.angle), formatMax(o.tangent.length),
+              formatP999(o.tangent.length), std::to_string(o.tangent_w_mismatches),
+              formatMax(o.bitangent.angle), formatMax(o.bitangent.length)});
   }
   return t.str();
 }

@@ -256,6 +256,20 @@ OutputErrors compareOutputs(const SceneDesc& scene, const OutputStreams& got,
       e.texcoord_direction = compareDirections(g, r, count);
     }
   }
+  if ((scene.outputs & kOutputTangent) != 0) {
+    pointers(got.tangent, ref.tangent, 4, g, r);
+    e.has_tangent = true;
+    e.tangent = compareDirections(g, r, count);
+    for (size_t i = 0; i < count; ++i) {
+      const double w = r[3][i], got_w = g[3][i];
+      e.tangent_w_mismatches += !(got_w == w || (std::isnan(got_w) && std::isnan(w)));
+    }
+  }
+  if ((scene.outputs & kOutputBitangent) != 0) {
+    pointers(got.bitangent, ref.bitangent, 3, g, r);
+    e.has_bitangent = true;
+    e.bitangent = compareDirections(g, r, count);
+  }
   return e;
 }
 

@@ -8,7 +8,8 @@
 // over vertices [0, count), and returns one ErrorStats per measure:
 //   - positions (and clip positions): relative error |got - ref| / max(|ref|, kTinyMagnitude),
 //     Euclidean norms over the components;
-//   - directions (normals, reflection vectors): the angle between got and ref in radians, and
+//   - directions (normals, tangents' x, y, z, bitangents, reflection vectors): the angle between
+//   got and ref in radians, and
 //     the length error | |got| - |ref| | / |ref|, which is |length - 1| for a unit reference;
 //   - texture coordinates: the distance in (u, v) between got and ref, in uv units (multiply
 //     by a map's width for texels; see TexcoordErrors::texels);
@@ -89,10 +90,16 @@ TexcoordErrors compareTexcoords(const float* const* got, const double* const* re
 // Every output the scene writes, compared in one call.
 struct OutputErrors {
   bool has_position = false, has_clip = false, has_normal = false, has_texcoord = false;
+  bool has_tangent = false, has_bitangent = false;
   PositionErrors position;
   PositionErrors clip;
   DirectionErrors normal;
   TexcoordErrors texcoord;
+  DirectionErrors tangent;  // x, y, z
+  // Vertices whose handedness w is not the reference's (compared exactly: w is +-1 or the
+  // input's bits, never rounded; NaN against NaN agrees).
+  size_t tangent_w_mismatches = 0;
+  DirectionErrors bitangent;
   // The texcoords measured as a direction: meaningful when the texture matrix is the identity
   // and the texgen is a reflection or a camera-space normal with texcoord_count >= 3, the way
   // the accuracy tool measures reflection vectors. Filled only when compareOutputs() is asked
