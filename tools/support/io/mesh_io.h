@@ -47,9 +47,8 @@
 //   - glTF only: TANGENT (x, y, z, w) into MeshData::tangent, and morph targets (POSITION,
 //     NORMAL and TANGENT deltas, sparse accessors too) into MeshData::morph_targets as dense
 //     per-vertex deltas, with the weights at the loaded time (the node's or the mesh's default
-//     weights, or the animation's). The scenes stream the tangents and the position and normal
-//     deltas (scene.h); the tangent deltas are kept but not streamed (the library does not
-//     morph tangents).
+//     weights, or the animation's). The scenes stream the tangents and the position, normal and
+//     tangent deltas (scene.h).
 //
 // Normals, in every loader: a file's normals are kept as they are, zero and unnormalised ones
 // too (the library keeps a zero normal zero, and the scene's normalize decides about length;

@@ -637,40 +637,51 @@ Result loadSceneMesh(const SceneSpec& spec, const std::string& name, LoadedMesh*
 }
 
 // The morph stage of the mesh's targets: position deltas where a target has them and the scene
-// uses positions, normal deltas where a target has them and the scene computes normals (the
-// library refuses deltas a scene would not use; requiredStreams() is empty for a scene it
-// refuses). Targets that move neither leave the stage out, as do meshes without targets.
+// uses positions, normal deltas where a target has them and the scene computes normals, tangent
+// deltas where a target has them and the scene writes tangents (the library refuses deltas a
+// scene would not use; requiredStreams() is empty for a scene it refuses). Targets that move
+// none of them leave the stage out, as do meshes without targets.
 Result completeMorph(const SceneSpec& spec, const std::string& name, const meshdata::MeshData& mesh,
                      SceneDesc* scene) {
-  bool positions = false, normals = false;
+  enum Set { kPositions, kNormals, kTangents };
+  bool has[3] = {};
   for (const meshdata::MeshData::MorphTarget& t : mesh.morph_targets) {
-    positions = positions || !t.position[0].empty();
-    normals = normals || !t.normal[0].empty();
+    has[kPositions] = has[kPositions] || !t.position[0].empty();
+    has[kNormals] = has[kNormals] || !t.normal[0].empty();
+    has[kTangents] = has[kTangents] || !t.tangent[0].empty();
   }
-  const auto used = [&](bool position) {
+  const auto used = [&](Set set) {
     SceneDesc probe = *scene;
     probe.morph.targets = static_cast<uint32_t>(mesh.morph_targets.size());
-    probe.morph.positions = position;
-    probe.morph.normals = !position;
+    probe.morph.positions = set == kPositions;
+    probe.morph.normals = set == kNormals;
+    probe.morph.tangents = set == kTangents;
     const StreamSet::Inputs in = requiredStreams(probe).in;
-    return position ? in.morph_position[0] : in.morph_normal[0];
+    return set == kPositions ? in.morph_position[0]
+           : set == kNormals ? in.morph_normal[0]
+                             : in.morph_tangent[0];
   };
   MorphDesc& morph = scene->morph;
   morph = MorphDesc{};
   if (!mesh.morph_targets.empty()) {
-    morph.positions = positions && used(true);
-    morph.normals = normals && used(false);
-    if (morph.positions || morph.normals)
+    const bool positions = has[kPositions] && used(kPositions);
+    const bool normals = has[kNormals] && used(kNormals);
+    const bool tangents = has[kTangents] && used(kTangents);
+    if (positions || normals || tangents) {
       morph.targets = static_cast<uint32_t>(mesh.morph_targets.size());
-    else
+      morph.positions = positions;
+      morph.normals = normals;
+      morph.tangents = tangents;
+    } else {
       morph.positions = false;
+    }
   }
-  if (spec.morph_renormalize && !morph.normals)
-    return Result::failure(name + ": /morph/renormalize: renormalizes morphed normals, and " +
-                           (mesh.morph_targets.empty()
-                                ? spec.mesh_path + " has no morph targets"
-                                : std::string("no morph target of ") + spec.mesh_path +
-                                      " moves a normal the scene computes"));
+  if (spec.morph_renormalize && !morph.normals && !morph.tangents)
+    return Result::failure(
+        name + ": /morph/renormalize: renormalizes morphed normals and tangents, " + "and " +
+        (mesh.morph_targets.empty() ? spec.mesh_path + " has no morph targets"
+                                    : std::string("no morph target of ") + spec.mesh_path +
+                                          " moves a normal or tangent the scene computes"));
   morph.renormalize = spec.morph_renormalize;
   return Result::success();
 }
@@ -683,6 +694,7 @@ void fillMissingDeltas(const MorphDesc& morph, meshdata::MeshData* mesh) {
     for (int c = 0; c < 3; ++c) {
       if (morph.positions && t.position[c].empty()) t.position[c].assign(n, 0.0f);
       if (morph.normals && t.normal[c].empty()) t.normal[c].assign(n, 0.0f);
+      if (morph.tangents && t.tangent[c].empty()) t.tangent[c].assign(n, 0.0f);
     }
   }
 }

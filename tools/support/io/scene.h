@@ -53,12 +53,12 @@
 //                                   // the mesh's morph targets (glTF) always run, dense, with
 //                                   // the position deltas if the targets have them and the
 //                                   // scene uses positions, the normal deltas if they have them
-//                                   // and the scene computes normals (tangent deltas are not
-//                                   // streamed: the library morphs no tangent); weights: one
+//                                   // and the scene computes normals, the tangent deltas if
+//                                   // they have them and the scene writes tangents; weights: one
 //                                   // per target, instead of the mesh's at "time"; renormalize:
-//                                   // SceneDesc::morph.renormalize, an error unless normals are
-//                                   // morphed. More than 64 targets (kMaxMorphTargets) is an
-//                                   // error naming the mesh file.
+//                                   // SceneDesc::morph.renormalize, an error unless normals or
+//                                   // tangents are morphed. More than 64 targets
+//                                   // (kMaxMorphTargets) is an error naming the mesh file.
 //   "outputs": ["position", "clip", "normal", "texcoord", "tangent", "bitangent"],
 //                                   // default ["position"]; tangent and bitangent need a mesh
 //                                   // with tangents (glTF TANGENT), an error naming /outputs

@@ -74,6 +74,7 @@ InputStreams MeshData::streams(const SceneDesc& scene,
       if (need.morph_position[c])
         to.position[c] = {from.position[c].data(), from.position[c].size()};
       if (need.morph_normal[c]) to.normal[c] = {from.normal[c].data(), from.normal[c].size()};
+      if (need.morph_tangent[c]) to.tangent[c] = {from.tangent[c].data(), from.tangent[c].size()};
     }
   }
   in.morph_targets = morph_storage->data();

@@ -37,9 +37,9 @@ struct MeshData {
   std::vector<glm::mat4> palette;  // object-to-world bone matrices for the mesh's frame
 
   // Morph targets (glTF only): per target, dense per-vertex deltas of the position, normal and
-  // tangent (an array stays empty when the target does not move that attribute; the library
-  // morphs positions and normals, so the tangent deltas are not streamed), and the weight of each
-  // target at the loaded time (the animation's, else the node's or the mesh's default weights).
+  // tangent (an array stays empty when the target does not move that attribute), and the weight of
+  // each target at the loaded time (the animation's, else the node's or the mesh's default
+  // weights).
   struct MorphTarget {
     std::vector<float> position[3], normal[3], tangent[3];
   };
