@@ -129,8 +129,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     --size;
     // Well inside libFuzzer's -timeout and -rss_limit_mb: a child that hangs or allocates is
     // stopped and reported, and the run goes on.
-    options.loader_cpu_seconds = 5.0;
-    options.loader_wall_seconds = 10.0;
+    options.loader_cpu_seconds = 1.0;
+    options.loader_wall_seconds = 4.0;
     options.loader_memory_bytes = size_t{512} << 20;
   }
   io::LoadedMesh loaded;

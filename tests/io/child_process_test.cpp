@@ -122,9 +122,10 @@ TEST(ChildProcess, ALyingChildIsNotBelieved) {
       << index;
   LoadOptions small = shortLimits();
   small.loader_memory_bytes = size_t{16} << 20;
+  // Stopped at the limit, by the bytes it sent or (under sanitizers, where the parent watches
+  // the child's resident memory) by the memory it used to send them, whichever comes first.
   const std::string flood = errorWith(ChildFault::kFlood, small);
-  EXPECT_NE(flood.find("sent more than its 16 MB memory limit; stopped"), std::string::npos)
-      << flood;
+  EXPECT_NE(flood.find("more than its 16 MB memory limit; stopped"), std::string::npos) << flood;
 }
 
 // The inputs that crashed, hung or exhausted OpenMesh 9 and Assimp 5.2 under the fuzzers (when

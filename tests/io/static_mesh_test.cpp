@@ -39,11 +39,12 @@ void expectRejected(const std::string& path, const std::string& problem) {
   EXPECT_NE(r.error.find(problem), std::string::npos) << r.error;
 }
 
-// Limits short enough for a test to wait out a reader that hangs.
+// Limits short enough for a test to wait out a reader that hangs; the meshes of these tests
+// load in milliseconds.
 LoadOptions shortLimits() {
   LoadOptions options;
-  options.loader_cpu_seconds = 2.0;
-  options.loader_wall_seconds = 5.0;
+  options.loader_cpu_seconds = 0.5;
+  options.loader_wall_seconds = 3.0;
   options.loader_memory_bytes = size_t{1} << 30;
   return options;
 }

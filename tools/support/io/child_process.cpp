@@ -8,6 +8,7 @@
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
+#include <sys/time.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -254,7 +255,16 @@ void limitChild(const LoadOptions& options) {
   prctl(PR_SET_PDEATHSIG, SIGKILL);  // a parent that dies takes the child along
   const rlimit no_core{0, 0};
   setrlimit(RLIMIT_CORE, &no_core);
-  const auto cpu = static_cast<rlim_t>(std::ceil(std::max(options.loader_cpu_seconds, 1.0)));
+  // RLIMIT_CPU counts whole seconds, so a profiling timer on the process's CPU time ends the
+  // child at the exact limit (SIGPROF's default action), and the rlimit stays the backstop.
+  signal(SIGPROF, SIG_DFL);
+  const double cpu_seconds = std::max(options.loader_cpu_seconds, 1e-3);
+  itimerval cpu_timer{};
+  cpu_timer.it_value.tv_sec = static_cast<time_t>(cpu_seconds);
+  cpu_timer.it_value.tv_usec = static_cast<suseconds_t>(
+      (cpu_seconds - static_cast<double>(cpu_timer.it_value.tv_sec)) * 1e6);
+  setitimer(ITIMER_PROF, &cpu_timer, nullptr);
+  const auto cpu = static_cast<rlim_t>(std::ceil(std::max(cpu_seconds, 1.0)));
   const rlimit cpu_limit{cpu, cpu + 1};  // SIGXCPU at the soft limit, SIGKILL one second later
   setrlimit(RLIMIT_CPU, &cpu_limit);
 #ifndef VERTEXPIPE_SANITIZED_BUILD
@@ -516,7 +526,7 @@ Result loadInChildProcess(const char* data, size_t size, const std::string& path
   }
   if (WIFSIGNALED(status)) {
     const int s = WTERMSIG(status);
-    if (s == SIGXCPU)
+    if (s == SIGXCPU || s == SIGPROF)
       return failure("was killed by " + signalName(s) + ": more than " +
                      number(options.loader_cpu_seconds) + " s of CPU time");
     return failure("was killed by " + signalName(s));
