@@ -125,12 +125,7 @@ class Pose {
     const glm::dquat r =
         sampleRotation(ch->mRotationKeys, ch->mNumRotationKeys, ticks_, rest.rotation);
     const glm::dvec3 s = sampleVector(ch->mScalingKeys, ch->mNumScalingKeys, ticks_, rest.scale);
-    glm::dmat4 m = glm::mat4_cast(r);
-    m[0] *= s.x;
-    m[1] *= s.y;
-    m[2] *= s.z;
-    m[3] = glm::dvec4(t, 1.0);
-    return m;
+    return detail::composeTrs(t, r, s);
   }
   void walk(const aiNode* node, const glm::dmat4& parent, int depth) {
     // Assimp validates the hierarchy; the depth bound only guards against a cycle.

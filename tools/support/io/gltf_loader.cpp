@@ -336,15 +336,6 @@ std::vector<double> readAccessor(const Model& model, int a, const std::string& p
 
 // ---- Nodes and their transforms.
 
-glm::dmat4 fromTrs(const glm::dvec3& t, const glm::dquat& r, const glm::dvec3& s) {
-  glm::dmat4 m = glm::mat4_cast(r);
-  m[0] *= s.x;
-  m[1] *= s.y;
-  m[2] *= s.z;
-  m[3] = glm::dvec4(t, 1.0);
-  return m;
-}
-
 struct NodeRest {
   bool has_matrix = false;
   glm::dmat4 matrix{1.0};
@@ -609,7 +600,8 @@ std::vector<glm::dmat4> GltfReader::globals(const std::vector<Track>* tracks, do
   std::vector<glm::dmat4> global(model_.nodes.size(), glm::dmat4(1.0));
   for (const size_t i : hierarchy_.order) {
     const NodeRest& n = pose[i];
-    const glm::dmat4 local = n.has_matrix ? n.matrix : fromTrs(n.translation, n.rotation, n.scale);
+    const glm::dmat4 local =
+        n.has_matrix ? n.matrix : composeTrs(n.translation, n.rotation, n.scale);
     const int parent = hierarchy_.parent[i];
     global[i] = parent < 0 ? local : global[static_cast<size_t>(parent)] * local;
   }

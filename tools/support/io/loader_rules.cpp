@@ -59,4 +59,14 @@ std::vector<glm::dvec3> smoothNormals(const std::vector<double>& positions,
   return sum;
 }
 
+glm::dmat4 composeTrs(const glm::dvec3& translation, const glm::dquat& rotation,
+                      const glm::dvec3& scale) {
+  glm::dmat4 m = glm::mat4_cast(rotation);
+  m[0] *= scale.x;
+  m[1] *= scale.y;
+  m[2] *= scale.z;
+  m[3] = glm::dvec4(translation, 1.0);
+  return m;
+}
+
 }  // namespace vertexpipe::io::detail

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <glm/gtc/quaternion.hpp>
+#include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
 #include "mesh_io.h"
@@ -62,5 +64,10 @@ void keepLargestInfluences(std::vector<std::vector<Influence>>* lists, LoadedMes
 // (what OpenMesh computes for the static formats); zero for a vertex in no such triangle.
 std::vector<glm::dvec3> smoothNormals(const std::vector<double>& positions,
                                       const std::vector<uint32_t>& triangles, size_t n);
+
+// The node transform of a translation, a rotation and a scale, T * R * S (glTF's and Assimp's
+// order), in double as both loaders sample their animations.
+glm::dmat4 composeTrs(const glm::dvec3& translation, const glm::dquat& rotation,
+                      const glm::dvec3& scale);
 
 }  // namespace vertexpipe::io::detail
