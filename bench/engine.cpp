@@ -36,9 +36,9 @@ void forEachInput(const InputStreams& from, InputStreams& to, F&& f) {
   group(from.position, to.position, 3);
   group(from.normal, to.normal, 3);
   group(from.texcoord, to.texcoord, 2);
-  group(from.weight, to.weight, 4);
-  group(from.bone_index_u16, to.bone_index_u16, 4);
-  group(from.bone_index_u8, to.bone_index_u8, 4);
+  group(from.weight, to.weight, kMaxInfluences);
+  group(from.bone_index_u16, to.bone_index_u16, kMaxInfluences);
+  group(from.bone_index_u8, to.bone_index_u8, kMaxInfluences);
 }
 
 // Calls f(name, component, a_stream, b_stream) for every output stream, in OutputStreams order.

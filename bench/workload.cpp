@@ -31,9 +31,9 @@ void forEachInput(const InputStreams& from, WritableInputStreams& to, F&& f) {
   group(from.position, to.position, 3);
   group(from.normal, to.normal, 3);
   group(from.texcoord, to.texcoord, 2);
-  group(from.bone_index_u8, to.bone_index_u8, 4);
-  group(from.bone_index_u16, to.bone_index_u16, 4);
-  group(from.weight, to.weight, 4);
+  group(from.bone_index_u8, to.bone_index_u8, kMaxInfluences);
+  group(from.bone_index_u16, to.bone_index_u16, kMaxInfluences);
+  group(from.weight, to.weight, kMaxInfluences);
   group(from.tangent, to.tangent, 4);
 }
 
@@ -190,9 +190,9 @@ size_t CaseStreams::distinctPageOffsets() const {
   add(in_.position, 3);
   add(in_.normal, 3);
   add(in_.texcoord, 2);
-  add(in_.bone_index_u8, 4);
-  add(in_.bone_index_u16, 4);
-  add(in_.weight, 4);
+  add(in_.bone_index_u8, kMaxInfluences);
+  add(in_.bone_index_u16, kMaxInfluences);
+  add(in_.weight, kMaxInfluences);
   add(out_.position, 3);
   add(out_.clip, 4);
   add(out_.normal, 3);
@@ -240,10 +240,11 @@ std::string sceneKey(const SceneDesc& s, const glm::mat4& texture) {
 
 double bytesPerVertex(const InputStreams& in, const OutputStreams& out) {
   return streamBytes(in.position, 3) + streamBytes(in.normal, 3) + streamBytes(in.texcoord, 2) +
-         streamBytes(in.bone_index_u8, 4) + streamBytes(in.bone_index_u16, 4) +
-         streamBytes(in.weight, 4) + streamBytes(out.position, 3) + streamBytes(out.clip, 4) +
-         streamBytes(out.normal, 3) + streamBytes(out.texcoord, 4) + streamBytes(in.tangent, 4) +
-         streamBytes(out.tangent, 4) + streamBytes(out.bitangent, 3);
+         streamBytes(in.bone_index_u8, kMaxInfluences) +
+         streamBytes(in.bone_index_u16, kMaxInfluences) + streamBytes(in.weight, kMaxInfluences) +
+         streamBytes(out.position, 3) + streamBytes(out.clip, 4) + streamBytes(out.normal, 3) +
+         streamBytes(out.texcoord, 4) + streamBytes(in.tangent, 4) + streamBytes(out.tangent, 4) +
+         streamBytes(out.bitangent, 3);
 }
 
 double opsPerVertex(const SceneDesc& scene) {
