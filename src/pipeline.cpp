@@ -121,6 +121,7 @@ Pipeline makePipeline(const kernels::StageTable& table, const StageKey& key,
     p.unpack[c] = table.unpack[c];
     p.pack[c] = table.pack[c];
   }
+  p.split_indices = table.split_indices;
   return p;
 }
 
@@ -633,7 +634,12 @@ void unpackBlock(const Pipeline& p, const StridedLayout& layout, size_t first, s
                                    group.packed);
   }
   for (int g = 0; g < layout.index_groups; ++g) {
-    if (layout.wide_indices) {
+    const IndexGroup& group = layout.indices[g];
+    if (!layout.wide_indices && group.count == 4) {
+      uint8_t* to[4];
+      for (int j = 0; j < 4; ++j) to[j] = static_cast<uint8_t*>(group.packed[j]);
+      p.split_indices(group.base + first * group.stride, group.stride, count, to);
+    } else if (layout.wide_indices) {
       copyIndexGroup<uint16_t>(layout.indices[g], first, count);
     } else {
       copyIndexGroup<uint8_t>(layout.indices[g], first, count);

@@ -53,6 +53,7 @@ struct Pipeline {
   // The format stages of strided streams, by component count - 1 (always present).
   kernels::UnpackFn unpack[kernels::kMaxGroupComponents] = {};
   kernels::PackFn pack[kernels::kMaxGroupComponents] = {};
+  kernels::SplitIndicesFn split_indices = nullptr;
   uint32_t texcoord_count = 2;
   uint32_t flags = 0;  // kernels::CallFlags
 };

@@ -72,6 +72,7 @@ constexpr void fillFormats(ShadingSlice& slice, std::integer_sequence<int, kC...
   ((slice.unpack[kC] = &FormatStage<Lane, kC + 1>::unpack,
     slice.pack[kC] = &FormatStage<Lane, kC + 1>::pack),
    ...);
+  slice.split_indices = &FormatStage<Lane, 1>::splitIndices;
 }
 // The tangent stage's precisions, by the same rule: only its normalization takes a root.
 constexpr PrecisionMode tangentPrecision(int normalize, int p) {
@@ -138,6 +139,7 @@ StageTable assembleTable() {
     table.unpack[c] = shading.unpack[c];
     table.pack[c] = shading.pack[c];
   }
+  table.split_indices = shading.split_indices;
   table.bounds = shading.bounds;
   table.morph[0] = shading.morph[0];
   table.morph[1] = shading.morph[1];

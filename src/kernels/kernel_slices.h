@@ -22,6 +22,7 @@ struct ShadingSlice {
   int width;
   StageFn fn[kTexGenStages][2][kPrecisions];
   UnpackFn unpack[kMaxGroupComponents];  // the format stages ride in the shading part
+  SplitIndicesFn split_indices;
   PackFn pack[kMaxGroupComponents];
   StageFn bounds;                      // so does the bounds stage
   StageFn morph[2];                    // and the morph stage, [fma]

@@ -78,6 +78,10 @@ struct Lane {
     const uint32_t index = indices[0];
     words[0] = index < last ? index : last;
   }
+  // Four 8-bit bone indices side by side in the vertex: to[j][0] = byte j.
+  static void splitIndexWords(const char* base, size_t /*stride*/, uint8_t* const* to) {
+    for (int j = 0; j < 4; ++j) to[j][0] = static_cast<uint8_t>(base[j]);
+  }
   using WeightSplats = F;
   static WeightSplats weightSplats(F weights) { return weights; }
   template <int kLane>

@@ -77,6 +77,28 @@ struct Lane {
     words[0] = static_cast<uint64_t>(_mm_cvtsi128_si64(_mm_min_epu16(indices, limit)));
   }
 
+  // Four 8-bit bone indices side by side in each vertex (glTF's JOINTS_0), of kWidth vertices
+  // at base + l * stride: to[j][l] = byte j of lane l's word. Reads exactly the four bytes of
+  // each vertex.
+  static void splitIndexWords(const char* base, size_t stride, uint8_t* const* to) {
+    __m128i words = _mm_cvtsi32_si128(loadWord(base));
+    words = _mm_insert_epi32(words, loadWord(base + stride), 1);
+    words = _mm_insert_epi32(words, loadWord(base + 2 * stride), 2);
+    words = _mm_insert_epi32(words, loadWord(base + 3 * stride), 3);
+    const __m128i split = _mm_shuffle_epi8(
+        words, _mm_setr_epi8(0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15));
+    storeWord(to[0], _mm_cvtsi128_si32(split));
+    storeWord(to[1], _mm_extract_epi32(split, 1));
+    storeWord(to[2], _mm_extract_epi32(split, 2));
+    storeWord(to[3], _mm_extract_epi32(split, 3));
+  }
+  static int32_t loadWord(const char* at) {
+    int32_t word;
+    std::memcpy(&word, at, sizeof word);
+    return word;
+  }
+  static void storeWord(uint8_t* at, int32_t word) { std::memcpy(at, &word, sizeof word); }
+
   // Weight of lane l in every lane: one in-lane shuffle.
   using WeightSplats = F;
   static WeightSplats weightSplats(F weights) { return weights; }

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <cstring>
 
 #include "kernels/stage_table.h"
@@ -38,6 +39,20 @@ struct FormatStage {
       for (int c = 0; c < kComponents; ++c) {
         std::memcpy(to[c] + i, base + i * stride + 4 * c, sizeof(float));
       }
+    }
+  }
+
+  // Four 8-bit bone indices side by side in each vertex (SplitIndicesFn): split a lane group at
+  // a time in registers, instead of four byte stores per vertex.
+  static void splitIndices(const char* base, size_t stride, size_t count, uint8_t* const* to) {
+    uint8_t* at[4] = {to[0], to[1], to[2], to[3]};
+    size_t i = 0;
+    for (; i + kWidth <= count; i += kWidth) {
+      L::splitIndexWords(base + i * stride, stride, at);
+      for (int j = 0; j < 4; ++j) at[j] += kWidth;
+    }
+    for (; i < count; ++i) {
+      for (int j = 0; j < 4; ++j) to[j][i] = static_cast<uint8_t>(base[i * stride + j]);
     }
   }
 

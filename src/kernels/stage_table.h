@@ -194,6 +194,9 @@ using StageFn = void (*)(const FrameData& frame, const BlockArgs& block);
 using UnpackFn = void (*)(const char* base, size_t stride, size_t count, size_t wide_count,
                           float* const* components);
 using PackFn = void (*)(const float* const* components, size_t count, char* base, size_t stride);
+// Four 8-bit bone indices side by side in each vertex (glTF's JOINTS_0), `count` vertices from
+// base, split into the four index arrays `to`; reads exactly four bytes per vertex.
+using SplitIndicesFn = void (*)(const char* base, size_t stride, size_t count, uint8_t* const* to);
 inline constexpr int kMaxGroupComponents = 4;
 
 // The stages one ISA provides. A variant that does not exist (influences 0 with bone records)
@@ -209,6 +212,7 @@ struct StageTable {
   StageFn tangent[2][2][kPrecisions];              // [orthogonalize][normalize][precision]
   UnpackFn unpack[kMaxGroupComponents];
   PackFn pack[kMaxGroupComponents];
+  SplitIndicesFn split_indices;
   StageFn bounds;    // the box of P_c (SceneDesc::bounds): one variant
   StageFn morph[2];  // morph targets before the transform: [fma]
 };
