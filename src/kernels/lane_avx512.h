@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 #include <immintrin.h>
 
@@ -57,23 +58,27 @@ struct Lane {
   // Four 8-bit bone indices side by side in each vertex (glTF's JOINTS_0), of kWidth vertices
   // at base + l * stride: to[j][l] = byte j of lane l's word. Reads exactly the four bytes of
   // each vertex.
-  // One gather of the sixteen words (strides up to 128 MiB; wider ones take the scalar path).
-  static constexpr size_t kMaxGatherStride = size_t{1} << 27;
   static void splitIndexWords(const char* base, size_t stride, uint8_t* const* to) {
-    if (stride > kMaxGatherStride) {
-      for (int l = 0; l < kWidth; ++l) {
-        for (int j = 0; j < 4; ++j) to[j][l] = static_cast<uint8_t>(base[l * stride + j]);
-      }
-      return;
-    }
-    const __m512i offsets =
-        _mm512_mullo_epi32(_mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
-                           _mm512_set1_epi32(static_cast<int>(stride)));
-    const __m512i words = _mm512_i32gather_epi32(offsets, base, 1);
+    // Scalar loads, four to a 128-bit block: no gather (docs/benchmark.md, "Issue 14").
+    auto quarter = [&](const char* at) {
+      __m128i words = _mm_cvtsi32_si128(loadWord(at));
+      words = _mm_insert_epi32(words, loadWord(at + stride), 1);
+      words = _mm_insert_epi32(words, loadWord(at + 2 * stride), 2);
+      return _mm_insert_epi32(words, loadWord(at + 3 * stride), 3);
+    };
+    __m512i words = _mm512_castsi128_si512(quarter(base));
+    words = _mm512_inserti32x4(words, quarter(base + 4 * stride), 1);
+    words = _mm512_inserti32x4(words, quarter(base + 8 * stride), 2);
+    words = _mm512_inserti32x4(words, quarter(base + 12 * stride), 3);
     staticFor<4>([&](auto j) {
       const __m128i bytes = _mm512_cvtepi32_epi8(_mm512_srli_epi32(words, 8 * j));
       _mm_storeu_si128(reinterpret_cast<__m128i*>(to[j]), bytes);
     });
+  }
+  static int32_t loadWord(const char* at) {
+    int32_t word;
+    std::memcpy(&word, at, sizeof word);
+    return word;
   }
 
   // Each 128-bit block of the weights broadcast to all four: then the weight of lane l in every
