@@ -99,7 +99,11 @@ TEST(ChildProcess, ASpinIsStoppedAtTheCpuLimit) {
 }
 
 TEST(ChildProcess, AnAllocationStormIsStoppedAtTheMemoryLimit) {
-  const std::string error = errorWith(ChildFault::kAllocate);
+  // Faulting in 256 MB takes CPU time, more of it on a loaded machine: the CPU limit must not be
+  // what stops this child first.
+  LoadOptions options = shortLimits();
+  options.loader_cpu_seconds = 20.0;
+  const std::string error = errorWith(ChildFault::kAllocate, options);
   EXPECT_NE(error.find("256 MB memory limit"), std::string::npos) << error;
 }
 
