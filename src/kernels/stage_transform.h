@@ -75,6 +75,9 @@ struct TransformStage {
     uint32_t count;  // kFixed, or the call's count in a kRunTime variant
   };
 
+  // kUnitWeight: one influence whose weight is implicit, so exactly 1 (rigid skinning): a
+  // compile-time constant, so the blend is the record itself, with no splats or multiplies.
+  template <bool kUnitWeight>
   [[gnu::always_inline]] static inline Influences readInfluences(const FrameData& frame,
                                                                  const BlockArgs& b, size_t first) {
     Influences group;
@@ -92,7 +95,9 @@ struct TransformStage {
     if constexpr (kRunTime) {
       for (uint32_t j = kFixed; j < group.count; ++j) packIndices(j);
     }
-    if (b.flags & kFlagImplicitLast) {
+    if constexpr (kUnitWeight) {
+      group.weight[0] = L::set1(1.0f);
+    } else if (b.flags & kFlagImplicitLast) {
       // The last weight is 1 - (w0 + w1 + ...), summed in stream order. A kRunTime variant
       // stores all of its first kFixed weights.
       constexpr int kFixedStored = kRunTime ? kFixed : kFixed - 1;
@@ -212,7 +217,7 @@ struct TransformStage {
   // (with P_c: tangent scenes always compute P_c). `model_view` is the caller's local copy of
   // the unskinned record (a local, the output stores cannot alias it, and its broadcasts stay
   // out of the loop).
-  template <bool kWantPosition, bool kWantTangent>
+  template <bool kWantPosition, bool kWantTangent, bool kUnitWeight>
   [[gnu::always_inline]] static inline void group(const FrameData& frame, const BlockArgs& b,
                                                   const float* model_view, F mirror_limit,
                                                   size_t first) {
@@ -258,7 +263,7 @@ struct TransformStage {
       staticFor<kBlendFloats>([&](auto c) { m[c] = L::set1(model_view[c]); });
       finishRows(Int<0>{}, Int<kChunks>{});
     } else {
-      const Influences influences = readInfluences(frame, b, first);
+      const Influences influences = readInfluences<kUnitWeight>(frame, b, first);
       if constexpr (kOneAndHalf) {
         F full[kWidth], halves[kWidth / 2];
         blendOneAndHalf(frame.palette, influences, full, halves);
@@ -304,19 +309,28 @@ struct TransformStage {
     }
     // So is whether T_c is written: a scene without tangents runs the loops it ran before.
     const F mirror_limit = L::set1((b.flags & kFlagFlipMirrored) != 0 ? 0.0f : -kInfinity);
-    if (b.camera_tangent[0] != nullptr) {
-      for (size_t first = 0; first < b.count; first += kWidth) {
-        group<true, true>(frame, b, model_view, mirror_limit, first);
+    auto loops = [&](auto unit_weight) __attribute__((always_inline)) {
+      if (b.camera_tangent[0] != nullptr) {
+        for (size_t first = 0; first < b.count; first += kWidth) {
+          group<true, true, unit_weight>(frame, b, model_view, mirror_limit, first);
+        }
+      } else if (!kHasNormal || b.camera_position[0] != nullptr) {
+        for (size_t first = 0; first < b.count; first += kWidth) {
+          group<true, false, unit_weight>(frame, b, model_view, mirror_limit, first);
+        }
+      } else {
+        for (size_t first = 0; first < b.count; first += kWidth) {
+          group<false, false, unit_weight>(frame, b, model_view, mirror_limit, first);
+        }
       }
-    } else if (!kHasNormal || b.camera_position[0] != nullptr) {
-      for (size_t first = 0; first < b.count; first += kWidth) {
-        group<true, false>(frame, b, model_view, mirror_limit, first);
-      }
-    } else {
-      for (size_t first = 0; first < b.count; first += kWidth) {
-        group<false, false>(frame, b, model_view, mirror_limit, first);
+    };
+    if constexpr (kInfluences == 1) {
+      if ((b.flags & kFlagImplicitLast) != 0) {
+        loops(std::true_type{});
+        return;
       }
     }
+    loops(std::false_type{});
   }
 };
 
