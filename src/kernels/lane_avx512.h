@@ -34,25 +34,24 @@ struct Lane {
   static F load(const float* p) { return F{_mm512_loadu_ps(p)}; }
   static void store(float* p, F x) { _mm512_storeu_ps(p, x.v); }
 
-  // Bone indices -> packed clamped indices (stage_transform.h): min(index, last) of lane l in
-  // bits [16 (l % 4), 16 (l % 4) + 16) of words[l / 4]. 256-bit AVX2 operations on ymm0-15, which
-  // every AVX-512F CPU has.
-  static void packIndices(const uint8_t* indices, uint32_t last, uint64_t* words) {
-    packClamped(_mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(indices))),
-                last, words);
+  // Bone indices -> record byte offsets (stage_transform.h): offsets[l] = min(index, last) <<
+  // kShift of lane l, widened, clamped and scaled in one vector.
+  template <int kShift>
+  static void recordOffsets(const uint8_t* indices, uint32_t last, uint32_t* offsets) {
+    storeOffsets<kShift>(
+        _mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(indices))), last,
+        offsets);
   }
-  static void packIndices(const uint16_t* indices, uint32_t last, uint64_t* words) {
-    packClamped(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(indices)), last, words);
+  template <int kShift>
+  static void recordOffsets(const uint16_t* indices, uint32_t last, uint32_t* offsets) {
+    storeOffsets<kShift>(
+        _mm512_cvtepu16_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(indices))), last,
+        offsets);
   }
-  static void packClamped(__m256i indices, uint32_t last, uint64_t* words) {
-    const __m256i limit = _mm256_set1_epi16(static_cast<int16_t>(static_cast<uint16_t>(last)));
-    const __m256i clamped = _mm256_min_epu16(indices, limit);
-    const __m128i low = _mm256_castsi256_si128(clamped);
-    const __m128i high = _mm256_extracti128_si256(clamped, 1);
-    words[0] = static_cast<uint64_t>(_mm_cvtsi128_si64(low));
-    words[1] = static_cast<uint64_t>(_mm_extract_epi64(low, 1));
-    words[2] = static_cast<uint64_t>(_mm_cvtsi128_si64(high));
-    words[3] = static_cast<uint64_t>(_mm_extract_epi64(high, 1));
+  template <int kShift>
+  static void storeOffsets(__m512i indices, uint32_t last, uint32_t* offsets) {
+    const __m512i clamped = _mm512_min_epu32(indices, _mm512_set1_epi32(static_cast<int>(last)));
+    _mm512_storeu_si512(offsets, _mm512_slli_epi32(clamped, kShift));
   }
 
   // Four 8-bit bone indices side by side in each vertex (glTF's JOINTS_0), of kWidth vertices

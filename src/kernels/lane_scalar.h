@@ -71,12 +71,12 @@ struct Lane {
     return F{scale};
   }
 
-  // Bone indices -> packed clamped indices (stage_transform.h): min(index, last) in the low 16
-  // bits of words[0]. Weights need no splat with one lane.
-  template <class Index>
-  static void packIndices(const Index* indices, uint32_t last, uint64_t* words) {
+  // Bone indices -> record byte offsets (stage_transform.h): min(index, last) << kShift. Weights
+  // need no splat with one lane.
+  template <int kShift, class Index>
+  static void recordOffsets(const Index* indices, uint32_t last, uint32_t* offsets) {
     const uint32_t index = indices[0];
-    words[0] = index < last ? index : last;
+    offsets[0] = (index < last ? index : last) << kShift;
   }
   // Four 8-bit bone indices side by side in the vertex: to[j][0] = byte j.
   static void splitIndexWords(const char* base, size_t /*stride*/, uint8_t* const* to) {

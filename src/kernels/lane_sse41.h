@@ -62,19 +62,24 @@ struct Lane {
     return F{_mm_castsi128_ps(_mm_slli_epi32(scale_exponent, 23))};
   }
 
-  // Bone indices -> packed clamped indices (stage_transform.h): min(index, last) of lane l in
-  // bits [16 l, 16 l + 16) of words[0].
-  static void packIndices(const uint8_t* indices, uint32_t last, uint64_t* words) {
+  // Bone indices -> record byte offsets (stage_transform.h): offsets[l] = min(index, last) <<
+  // kShift of lane l, widened, clamped and scaled in one vector.
+  template <int kShift>
+  static void recordOffsets(const uint8_t* indices, uint32_t last, uint32_t* offsets) {
     int32_t packed;
     std::memcpy(&packed, indices, sizeof packed);
-    packClamped(_mm_cvtepu8_epi16(_mm_cvtsi32_si128(packed)), last, words);
+    storeOffsets<kShift>(_mm_cvtepu8_epi32(_mm_cvtsi32_si128(packed)), last, offsets);
   }
-  static void packIndices(const uint16_t* indices, uint32_t last, uint64_t* words) {
-    packClamped(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(indices)), last, words);
+  template <int kShift>
+  static void recordOffsets(const uint16_t* indices, uint32_t last, uint32_t* offsets) {
+    storeOffsets<kShift>(
+        _mm_cvtepu16_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(indices))), last,
+        offsets);
   }
-  static void packClamped(__m128i indices, uint32_t last, uint64_t* words) {
-    const __m128i limit = _mm_set1_epi16(static_cast<int16_t>(static_cast<uint16_t>(last)));
-    words[0] = static_cast<uint64_t>(_mm_cvtsi128_si64(_mm_min_epu16(indices, limit)));
+  template <int kShift>
+  static void storeOffsets(__m128i indices, uint32_t last, uint32_t* offsets) {
+    const __m128i clamped = _mm_min_epu32(indices, _mm_set1_epi32(static_cast<int>(last)));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(offsets), _mm_slli_epi32(clamped, kShift));
   }
 
   // Four 8-bit bone indices side by side in each vertex (glTF's JOINTS_0), of kWidth vertices

@@ -65,36 +65,51 @@ struct TransformStage {
 
   // The influences of one lane group, read with vector loads: each influence's clamped bone
   // indices packed four 16-bit fields a word, and its weights.
-  static constexpr int kIndexWords = (kWidth + 3) / 4;
   static constexpr int kStoredInfluences = kRunTime          ? kMaxInfluences
                                            : kInfluences > 0 ? kInfluences
                                                              : 1;
+  static constexpr int kRecordShift = kStride == 32 ? 7 : 6;
+  static_assert(sizeof(float) * kStride == 1u << kRecordShift, "records are 64 or 128 bytes");
+  // The lanes' record offsets are computed for a run of lane groups before the groups are
+  // blended, so that the blend's record loads wait on one load of an offset stored long before,
+  // not on the index loads and their extraction.
+  static constexpr size_t kOffsetRun = 128;
+  static_assert(kOffsetRun % kWidth == 0, "a run of offsets holds whole lane groups");
+  struct RecordOffsets {
+    alignas(64) uint32_t lane[kOffsetRun / kWidth][kStoredInfluences][kWidth];
+  };
   struct Influences {
-    uint64_t index_words[kStoredInfluences][kIndexWords];
+    const uint32_t (*offsets)[kWidth];  // [influence][lane]: byte offsets in the palette
     F weight[kStoredInfluences];
     uint32_t count;  // kFixed, or the call's count in a kRunTime variant
   };
 
+  // Byte offsets of the records of the lane groups in [first, end) (multiples of kWidth).
+  static void recordOffsets(const FrameData& frame, const BlockArgs& b, size_t first, size_t end,
+                            RecordOffsets* out) {
+    const uint32_t last_bone = frame.bone_count - 1;
+    const bool u16 = (b.flags & kFlagIndexU16) != 0;
+    const uint32_t count = kRunTime ? b.influences : kFixed;
+    for (size_t at = first; at < end; at += kWidth) {
+      uint32_t(*to)[kWidth] = out->lane[(at - first) / kWidth];
+      for (uint32_t j = 0; j < count; ++j) {
+        if (u16) {
+          L::template recordOffsets<kRecordShift>(b.index_u16[j] + at, last_bone, to[j]);
+        } else {
+          L::template recordOffsets<kRecordShift>(b.index_u8[j] + at, last_bone, to[j]);
+        }
+      }
+    }
+  }
+
   // kUnitWeight: one influence whose weight is implicit, so exactly 1 (rigid skinning): a
   // compile-time constant, so the blend is the record itself, with no splats or multiplies.
   template <bool kUnitWeight>
-  [[gnu::always_inline]] static inline Influences readInfluences(const FrameData& frame,
-                                                                 const BlockArgs& b, size_t first) {
+  [[gnu::always_inline]] static inline Influences readInfluences(
+      const BlockArgs& b, size_t first, const uint32_t (*offsets)[kWidth]) {
     Influences group;
     group.count = kRunTime ? b.influences : kFixed;
-    const uint32_t last_bone = frame.bone_count - 1;
-    const bool u16 = (b.flags & kFlagIndexU16) != 0;
-    auto packIndices = [&](auto j) __attribute__((always_inline)) {
-      if (u16) {
-        L::packIndices(b.index_u16[j] + first, last_bone, group.index_words[j]);
-      } else {
-        L::packIndices(b.index_u8[j] + first, last_bone, group.index_words[j]);
-      }
-    };
-    staticFor<kFixed>(packIndices);
-    if constexpr (kRunTime) {
-      for (uint32_t j = kFixed; j < group.count; ++j) packIndices(j);
-    }
+    group.offsets = offsets;
     if constexpr (kUnitWeight) {
       group.weight[0] = L::set1(1.0f);
     } else if (b.flags & kFlagImplicitLast) {
@@ -128,9 +143,8 @@ struct TransformStage {
   // Lane kLane's record of influence j.
   template <int kLane>
   [[gnu::always_inline]] static inline const float* record(const float* palette,
-                                                           const uint64_t* words) {
-    const auto index = static_cast<uint32_t>(words[kLane / 4] >> (16 * (kLane % 4))) & 0xFFFFu;
-    return palette + size_t{index} * kStride;
+                                                           const uint32_t* offsets) {
+    return reinterpret_cast<const float*>(reinterpret_cast<const char*>(palette) + offsets[kLane]);
   }
 
   // sum = w * x for the first influence, sum += w * x for the others: the same order on every
@@ -155,7 +169,7 @@ struct TransformStage {
     auto add = [&](auto first_influence, uint32_t j) __attribute__((always_inline)) {
       const auto splats = L::weightSplats(group.weight[j]);
       staticFor<kWidth>([&](auto lane) __attribute__((always_inline)) {
-        const float* r = record<lane>(palette, group.index_words[j]);
+        const float* r = record<lane>(palette, group.offsets[j]);
         const F w = L::template splat<lane>(splats);
         staticFor<kCount>([&](auto c) __attribute__((always_inline)) {
           accumulate<first_influence>(rows[c][lane], w, L::load(r + chunkStart(kFirst + c)));
@@ -184,12 +198,12 @@ struct TransformStage {
     auto add = [&](auto first_influence, uint32_t j) __attribute__((always_inline)) {
       const auto splats = L::weightSplats(group.weight[j]);
       staticFor<kWidth>([&](auto lane) __attribute__((always_inline)) {
-        const float* r = record<lane>(palette, group.index_words[j]);
+        const float* r = record<lane>(palette, group.offsets[j]);
         accumulate<first_influence>(full[lane], L::template splat<lane>(splats), L::load(r));
       });
       staticFor<kWidth / 2>([&](auto pair) __attribute__((always_inline)) {
-        const float* low = record<pair>(palette, group.index_words[j]);
-        const float* high = record<pair + kWidth / 2>(palette, group.index_words[j]);
+        const float* low = record<pair>(palette, group.offsets[j]);
+        const float* high = record<pair + kWidth / 2>(palette, group.offsets[j]);
         const F w = L::template splatPair<pair>(group.weight[j], splats);
         accumulate<first_influence>(halves[pair], w, L::loadHalves(low + kWidth, high + kWidth));
       });
@@ -220,7 +234,7 @@ struct TransformStage {
   template <bool kWantPosition, bool kWantTangent, bool kUnitWeight>
   [[gnu::always_inline]] static inline void group(const FrameData& frame, const BlockArgs& b,
                                                   const float* model_view, F mirror_limit,
-                                                  size_t first) {
+                                                  size_t first, const uint32_t (*offsets)[kWidth]) {
     // Record components, SoA: m[0..11] the 3x4 rows, m[12..23] the normal rows (3 used of 4).
     // Indexed by compile-time constants only, so each m[c] is a register. A row of the output
     // is computed as soon as the pass that completes its components is transposed, which lets
@@ -263,7 +277,7 @@ struct TransformStage {
       staticFor<kBlendFloats>([&](auto c) { m[c] = L::set1(model_view[c]); });
       finishRows(Int<0>{}, Int<kChunks>{});
     } else {
-      const Influences influences = readInfluences<kUnitWeight>(frame, b, first);
+      const Influences influences = readInfluences<kUnitWeight>(b, first, offsets);
       if constexpr (kOneAndHalf) {
         F full[kWidth], halves[kWidth / 2];
         blendOneAndHalf(frame.palette, influences, full, halves);
@@ -309,19 +323,25 @@ struct TransformStage {
     }
     // So is whether T_c is written: a scene without tangents runs the loops it ran before.
     const F mirror_limit = L::set1((b.flags & kFlagFlipMirrored) != 0 ? 0.0f : -kInfinity);
+    RecordOffsets offsets;
+    auto each = [&](auto want_position, auto want_tangent, auto unit_weight)
+        __attribute__((always_inline)) {
+      for (size_t run = 0; run < b.count; run += kOffsetRun) {
+        const size_t end = run + kOffsetRun < b.count ? run + kOffsetRun : b.count;
+        if constexpr (kInfluences > 0) recordOffsets(frame, b, run, end, &offsets);
+        for (size_t first = run; first < end; first += kWidth) {
+          group<want_position, want_tangent, unit_weight>(frame, b, model_view, mirror_limit, first,
+                                                          offsets.lane[(first - run) / kWidth]);
+        }
+      }
+    };
     auto loops = [&](auto unit_weight) __attribute__((always_inline)) {
       if (b.camera_tangent[0] != nullptr) {
-        for (size_t first = 0; first < b.count; first += kWidth) {
-          group<true, true, unit_weight>(frame, b, model_view, mirror_limit, first);
-        }
+        each(std::true_type{}, std::true_type{}, unit_weight);
       } else if (!kHasNormal || b.camera_position[0] != nullptr) {
-        for (size_t first = 0; first < b.count; first += kWidth) {
-          group<true, false, unit_weight>(frame, b, model_view, mirror_limit, first);
-        }
+        each(std::true_type{}, std::false_type{}, unit_weight);
       } else {
-        for (size_t first = 0; first < b.count; first += kWidth) {
-          group<false, false, unit_weight>(frame, b, model_view, mirror_limit, first);
-        }
+        each(std::false_type{}, std::false_type{}, unit_weight);
       }
     };
     if constexpr (kInfluences == 1) {
