@@ -9,6 +9,7 @@
 
 #include <immintrin.h>
 
+#include "kernels/index_words.h"
 #include "kernels/static_for.h"
 #include "kernels/store_first.h"
 
@@ -53,18 +54,12 @@ struct Lane {
   // at base + l * stride: to[j][l] = byte j of lane l's word. Reads exactly the four bytes of
   // each vertex.
   static void splitIndexWords(const char* base, size_t stride, uint8_t* const* to) {
-    auto quarter = [&](const char* at) {
-      __m128i words = _mm_cvtsi32_si128(loadWord(at));
-      words = _mm_insert_epi32(words, loadWord(at + stride), 1);
-      words = _mm_insert_epi32(words, loadWord(at + 2 * stride), 2);
-      return _mm_insert_epi32(words, loadWord(at + 3 * stride), 3);
-    };
-    const __m256i words = _mm256_set_m128i(quarter(base + 4 * stride), quarter(base));
+    const __m256i words =
+        _mm256_set_m128i(loadIndexWords(base + 4 * stride, stride), loadIndexWords(base, stride));
     // In each half: byte j of its four lanes side by side, in its 32-bit element j; then element
     // j of both halves side by side.
-    const __m256i in_halves = _mm256_shuffle_epi8(
-        words, _mm256_setr_epi8(0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15, 0, 4, 8, 12,
-                                1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15));
+    const __m256i in_halves =
+        _mm256_shuffle_epi8(words, _mm256_broadcastsi128_si256(indexWordTranspose()));
     const __m256i split =
         _mm256_permutevar8x32_epi32(in_halves, _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7));
     const __m128i low = _mm256_castsi256_si128(split), high = _mm256_extracti128_si256(split, 1);
@@ -72,11 +67,6 @@ struct Lane {
     _mm_storel_epi64(reinterpret_cast<__m128i*>(to[1]), _mm_unpackhi_epi64(low, low));
     _mm_storel_epi64(reinterpret_cast<__m128i*>(to[2]), high);
     _mm_storel_epi64(reinterpret_cast<__m128i*>(to[3]), _mm_unpackhi_epi64(high, high));
-  }
-  static int32_t loadWord(const char* at) {
-    int32_t word;
-    std::memcpy(&word, at, sizeof word);
-    return word;
   }
 
   // The weights of lanes 0..3 and of lanes 4..7, each in both 128-bit halves: then the weight of

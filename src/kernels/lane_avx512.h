@@ -9,6 +9,7 @@
 
 #include <immintrin.h>
 
+#include "kernels/index_words.h"
 #include "kernels/static_for.h"
 #include "kernels/store_first.h"
 
@@ -59,25 +60,14 @@ struct Lane {
   // each vertex.
   static void splitIndexWords(const char* base, size_t stride, uint8_t* const* to) {
     // Scalar loads, four to a 128-bit block: no gather (docs/benchmark.md, "Issue 14").
-    auto quarter = [&](const char* at) {
-      __m128i words = _mm_cvtsi32_si128(loadWord(at));
-      words = _mm_insert_epi32(words, loadWord(at + stride), 1);
-      words = _mm_insert_epi32(words, loadWord(at + 2 * stride), 2);
-      return _mm_insert_epi32(words, loadWord(at + 3 * stride), 3);
-    };
-    __m512i words = _mm512_castsi128_si512(quarter(base));
-    words = _mm512_inserti32x4(words, quarter(base + 4 * stride), 1);
-    words = _mm512_inserti32x4(words, quarter(base + 8 * stride), 2);
-    words = _mm512_inserti32x4(words, quarter(base + 12 * stride), 3);
+    __m512i words = _mm512_castsi128_si512(loadIndexWords(base, stride));
+    words = _mm512_inserti32x4(words, loadIndexWords(base + 4 * stride, stride), 1);
+    words = _mm512_inserti32x4(words, loadIndexWords(base + 8 * stride, stride), 2);
+    words = _mm512_inserti32x4(words, loadIndexWords(base + 12 * stride, stride), 3);
     staticFor<4>([&](auto j) {
       const __m128i bytes = _mm512_cvtepi32_epi8(_mm512_srli_epi32(words, 8 * j));
       _mm_storeu_si128(reinterpret_cast<__m128i*>(to[j]), bytes);
     });
-  }
-  static int32_t loadWord(const char* at) {
-    int32_t word;
-    std::memcpy(&word, at, sizeof word);
-    return word;
   }
 
   // Each 128-bit block of the weights broadcast to all four: then the weight of lane l in every

@@ -9,6 +9,7 @@
 
 #include <smmintrin.h>
 
+#include "kernels/index_words.h"
 #include "kernels/static_for.h"
 #include "kernels/store_first.h"
 
@@ -86,21 +87,11 @@ struct Lane {
   // at base + l * stride: to[j][l] = byte j of lane l's word. Reads exactly the four bytes of
   // each vertex.
   static void splitIndexWords(const char* base, size_t stride, uint8_t* const* to) {
-    __m128i words = _mm_cvtsi32_si128(loadWord(base));
-    words = _mm_insert_epi32(words, loadWord(base + stride), 1);
-    words = _mm_insert_epi32(words, loadWord(base + 2 * stride), 2);
-    words = _mm_insert_epi32(words, loadWord(base + 3 * stride), 3);
-    const __m128i split = _mm_shuffle_epi8(
-        words, _mm_setr_epi8(0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15));
+    const __m128i split = _mm_shuffle_epi8(loadIndexWords(base, stride), indexWordTranspose());
     storeWord(to[0], _mm_cvtsi128_si32(split));
     storeWord(to[1], _mm_extract_epi32(split, 1));
     storeWord(to[2], _mm_extract_epi32(split, 2));
     storeWord(to[3], _mm_extract_epi32(split, 3));
-  }
-  static int32_t loadWord(const char* at) {
-    int32_t word;
-    std::memcpy(&word, at, sizeof word);
-    return word;
   }
   static void storeWord(uint8_t* at, int32_t word) { std::memcpy(at, &word, sizeof word); }
 
