@@ -28,10 +28,11 @@ run_leg test "" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBIN
 # instrumented, they take 560 CPU seconds, half of this leg, and the whole command past 20
 # minutes on two cores); the guard-page tests check their bounds in every leg, and the fuzz leg
 # runs the scalar stages instrumented. -O1 halves the build; the consumer projects (packaging,
-# checked in the leg above) are not built again.
+# checked in the leg above) are not built again, nor are the accuracy and tessellation tools,
+# which no test runs (the leg above builds them with warnings as errors).
 run_leg sanitize "-LE consumer" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" "-DVERTEXPIPE_SANITIZE=address;undefined" \
-  -DVERTEXPIPE_SANITIZE_KERNELS=OFF -DVERTEXPIPE_BUILD_BENCH=OFF
+  -DVERTEXPIPE_SANITIZE_KERNELS=OFF -DVERTEXPIPE_BUILD_BENCH=OFF -DVERTEXPIPE_TOOLS=vertexpipe
 # The portable kernel alone, as a machine without SSE4.1 would run it: kernels, plan, reference
 # and accuracy suites (the loaders do not depend on the ISA and ran above).
 run_leg scalar "-LE consumer" -DCMAKE_BUILD_TYPE=RelWithDebInfo \

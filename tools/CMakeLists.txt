@@ -2,7 +2,13 @@
 # Command-line tools: vertexpipe (run/info/describe/render), vertexpipe-accuracy, tessellation.
 # Their support libraries (support/) are added by the top-level CMakeLists.txt, since the tests
 # and the benchmark use them too.
-foreach(tool vertexpipe accuracy tessellation)
+# VERTEXPIPE_TOOLS narrows the set, e.g. for a test leg whose tests run the vertexpipe tool only.
+set(VERTEXPIPE_TOOLS "vertexpipe;accuracy;tessellation"
+    CACHE STRING "Which of the tools to build (with VERTEXPIPE_BUILD_TOOLS)")
+foreach(tool IN LISTS VERTEXPIPE_TOOLS)
+  if(NOT tool MATCHES "^(vertexpipe|accuracy|tessellation)$")
+    message(FATAL_ERROR "VERTEXPIPE_TOOLS: unknown tool '${tool}'")
+  endif()
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${tool}/CMakeLists.txt)
     add_subdirectory(${tool})
   endif()
