@@ -7,9 +7,11 @@
 // rows come from (NormalSource) and the multiply-add policy; index width and weight mode are
 // run-time flags of the call.
 //
-// Skinning without gathers. For a lane group (kWidth vertices), each influence's bone indices
-// are read as one vector, clamped, and kept packed in general-purpose registers (four 16-bit
-// indices a word), and its weights are read as one vector and splat to each lane in registers.
+// Skinning without gathers. For a run of lane groups, each influence's bone indices are read
+// as vectors, clamped and scaled into the byte offsets of the lanes' records, and stored (see
+// RecordOffsets); then, for a lane group (kWidth vertices), each lane's record address is one
+// load of its offset, and each influence's weights are read as one vector and splat to each
+// lane in registers.
 // Then, influence by influence, every lane adds its weighted bone record in its stored (AoS)
 // layout: one full-width load and one multiply-add per kWidth floats of record. The kWidth
 // blended records are transposed once per lane group into per-component vectors, so the cost
@@ -63,8 +65,8 @@ struct TransformStage {
   using Int = std::integral_constant<int, kValue>;
   static constexpr float kInfinity = std::numeric_limits<float>::infinity();
 
-  // The influences of one lane group, read with vector loads: each influence's clamped bone
-  // indices packed four 16-bit fields a word, and its weights.
+  // The influences of one lane group: each influence's record offsets (computed for its run)
+  // and its weights.
   static constexpr int kStoredInfluences = kRunTime          ? kMaxInfluences
                                            : kInfluences > 0 ? kInfluences
                                                              : 1;
