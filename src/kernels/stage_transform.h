@@ -27,6 +27,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <type_traits>
 
@@ -146,7 +147,16 @@ struct TransformStage {
   template <int kLane>
   [[gnu::always_inline]] static inline const float* record(const float* palette,
                                                            const uint32_t* offsets) {
-    return reinterpret_cast<const float*>(reinterpret_cast<const char*>(palette) + offsets[kLane]);
+    uint32_t offset;
+    if constexpr (kWidth > 1) {
+      // Two lanes' offsets in one load: the blend is bound by its loads (docs/benchmark.md).
+      uint64_t pair;
+      std::memcpy(&pair, offsets + (kLane & ~1), sizeof pair);
+      offset = (kLane & 1) != 0 ? static_cast<uint32_t>(pair >> 32) : static_cast<uint32_t>(pair);
+    } else {
+      offset = offsets[kLane];
+    }
+    return reinterpret_cast<const float*>(reinterpret_cast<const char*>(palette) + offset);
   }
 
   // sum = w * x for the first influence, sum += w * x for the others: the same order on every
