@@ -73,10 +73,11 @@ struct TransformStage {
                                                              : 1;
   static constexpr int kRecordShift = kStride == 32 ? 7 : 6;
   static_assert(sizeof(float) * kStride == 1u << kRecordShift, "records are 64 or 128 bytes");
-  // The lanes' record offsets are computed for a run of lane groups before the groups are
-  // blended, so that the blend's record loads wait on one load of an offset stored long before,
-  // not on the index loads and their extraction.
-  static constexpr size_t kOffsetRun = 128;
+  // The lanes' record offsets are computed for a run of lane groups while the run before it is
+  // blended, so that the blend's record loads wait on one load of an offset stored long before
+  // (not on the index loads and their extraction, nor on a store still on its way to the
+  // cache). Two runs of 64 vertices take the stack that one run of 128 took.
+  static constexpr size_t kOffsetRun = 64;
   static_assert(kOffsetRun % kWidth == 0, "a run of offsets holds whole lane groups");
   struct RecordOffsets {
     alignas(64) uint32_t lane[kOffsetRun / kWidth][kStoredInfluences][kWidth];
@@ -335,15 +336,25 @@ struct TransformStage {
     }
     // So is whether T_c is written: a scene without tangents runs the loops it ran before.
     const F mirror_limit = L::set1((b.flags & kFlagFlipMirrored) != 0 ? 0.0f : -kInfinity);
-    RecordOffsets offsets;
+    // Two runs' offsets, alternating: those of the next run are computed before this run is
+    // blended.
+    RecordOffsets offsets[2];
+    auto offsetsOf = [&](size_t run) __attribute__((always_inline)) {
+      const size_t end = run + kOffsetRun < b.count ? run + kOffsetRun : b.count;
+      if constexpr (kInfluences > 0) {
+        recordOffsets(frame, b, run, end, &offsets[(run / kOffsetRun) % 2]);
+      }
+    };
     auto each = [&](auto want_position, auto want_tangent, auto unit_weight)
         __attribute__((always_inline)) {
+      if (b.count > 0) offsetsOf(0);
       for (size_t run = 0; run < b.count; run += kOffsetRun) {
         const size_t end = run + kOffsetRun < b.count ? run + kOffsetRun : b.count;
-        if constexpr (kInfluences > 0) recordOffsets(frame, b, run, end, &offsets);
+        if (end < b.count) offsetsOf(end);
+        const RecordOffsets& these = offsets[(run / kOffsetRun) % 2];
         for (size_t first = run; first < end; first += kWidth) {
           group<want_position, want_tangent, unit_weight>(frame, b, model_view, mirror_limit, first,
-                                                          offsets.lane[(first - run) / kWidth]);
+                                                          these.lane[(first - run) / kWidth]);
         }
       }
     };
