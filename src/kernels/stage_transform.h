@@ -151,6 +151,7 @@ struct TransformStage {
     uint32_t offset;
     if constexpr (kWidth > 1) {
       // Two lanes' offsets in one load: the blend is bound by its loads (docs/benchmark.md).
+      // Lane 2k is the low half: the SIMD lane types are x86's, little-endian.
       uint64_t pair;
       std::memcpy(&pair, offsets + (kLane & ~1), sizeof pair);
       offset = (kLane & 1) != 0 ? static_cast<uint32_t>(pair >> 32) : static_cast<uint32_t>(pair);
