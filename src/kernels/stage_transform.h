@@ -340,17 +340,19 @@ struct TransformStage {
     // Two runs' offsets, alternating: those of the next run are computed before this run is
     // blended.
     RecordOffsets offsets[2];
+    auto runEnd = [&](size_t run) {
+      return run + kOffsetRun < b.count ? run + kOffsetRun : b.count;
+    };
     auto offsetsOf = [&](size_t run) __attribute__((always_inline)) {
-      const size_t end = run + kOffsetRun < b.count ? run + kOffsetRun : b.count;
       if constexpr (kInfluences > 0) {
-        recordOffsets(frame, b, run, end, &offsets[(run / kOffsetRun) % 2]);
+        recordOffsets(frame, b, run, runEnd(run), &offsets[(run / kOffsetRun) % 2]);
       }
     };
     auto each = [&](auto want_position, auto want_tangent, auto unit_weight)
         __attribute__((always_inline)) {
       if (b.count > 0) offsetsOf(0);
       for (size_t run = 0; run < b.count; run += kOffsetRun) {
-        const size_t end = run + kOffsetRun < b.count ? run + kOffsetRun : b.count;
+        const size_t end = runEnd(run);
         if (end < b.count) offsetsOf(end);
         const RecordOffsets& these = offsets[(run / kOffsetRun) % 2];
         for (size_t first = run; first < end; first += kWidth) {
