@@ -128,7 +128,7 @@ void poison(const OutputStreams& out, size_t n) {
   });
 }
 
-// Where `got` differs in any bit from `want` (the packed-stream run of the same plan and pose),
+// Where `got` differs in any bit from `want` (a run of the same plan and pose checked before),
 // or an empty string. The plan runs the same stage functions whatever the layout, so any
 // difference is a bug of the strided or the whole-line path.
 std::string bitDifference(const OutputStreams& got, const OutputStreams& want, size_t n) {
@@ -143,7 +143,7 @@ std::string bitDifference(const OutputStreams& got, const OutputStreams& want, s
       if (a == b || differing++ > 0) continue;
       char text[160];
       std::snprintf(text, sizeof text,
-                    "out.%s[%d] of vertex %zu is 0x%08x, the packed streams' 0x%08x", name, c, i, a,
+                    "out.%s[%d] of vertex %zu is 0x%08x, expected 0x%08x", name, c, i, a,
                     b);
       first = text;
     }
@@ -187,15 +187,19 @@ struct Contender {
 };
 
 // The contenders of cases 1 and 2, and those of case 3, named; their work is set where they run.
+// Contenders 3 and 4 take one side of the layout each, so that the table shows what the
+// interleaved inputs and what the interleaved outputs cost.
 std::vector<Contender> layoutContenders() {
-  std::vector<Contender> cs(3);
+  std::vector<Contender> cs(5);
   cs[0].label = "SoA in, SoA out (packed streams)";
   cs[0].short_name = "SoA";
   cs[0].passed = "ok (vs double reference)";
   cs[1].label = "interleaved in+out, cached";
   cs[1].short_name = "interleaved cached";
   cs[2].label = "interleaved, write-once";
-  for (size_t c = 1; c < 3; ++c) cs[c].passed = "ok (bit-identical to SoA)";
+  cs[3].label = "interleaved in, SoA out";
+  cs[4].label = "SoA in, interleaved out, cached";
+  for (size_t c = 1; c < cs.size(); ++c) cs[c].passed = "ok (bit-identical to SoA)";
   return cs;
 }
 
@@ -244,7 +248,7 @@ struct EngineMesh {
   std::optional<InterleavedInputs> in;
   std::optional<InterleavedOutputs> out;    // cases 1 and 2
   std::deque<InterleavedOutputs> pose_out;  // case 3, one per pose
-  Binding soa_binding, cached, once;
+  Binding soa_binding, cached, once, in_only, out_only;
   std::vector<Binding> pose_bindings;
 };
 
@@ -281,6 +285,8 @@ EngineMesh::EngineMesh(const EngineOptions& options, size_t vertex_count)
   s = plan.bind(soa.in(), soa.out(), n, &soa_binding);
   if (s) s = plan.bind(in->streams(), out->streams(OutputStreams::Memory::kCached), n, &cached);
   if (s) s = plan.bind(in->streams(), out->streams(OutputStreams::Memory::kWriteOnce), n, &once);
+  if (s) s = plan.bind(in->streams(), soa.out(), n, &in_only);
+  if (s) s = plan.bind(soa.in(), out->streams(OutputStreams::Memory::kCached), n, &out_only);
   for (size_t k = 0; k < poses.size() && s; ++k) {
     pose_out.emplace_back(scene, n);
     const OutputStreams streams = pose_out.back().streams(OutputStreams::Memory::kWriteOnce);
@@ -382,6 +388,10 @@ std::vector<Contender> EngineRun::layoutCases(EngineMesh& m) {
         "binding.whole_lines is false: the write-once outputs do not take the whole-line path";
   for (size_t c = 1; c < 3; ++c)
     cs[c].bytes_per_vertex = bytesPerVertex(m.in->streams(), cached_out);
+  cs[3].timed.run = runner(m.in_only, soa_out);
+  cs[3].bytes_per_vertex = bytesPerVertex(m.in->streams(), soa_out);
+  cs[4].timed.run = runner(m.out_only, cached_out);
+  cs[4].bytes_per_vertex = bytesPerVertex(m.soa.in(), cached_out);
 
   std::vector<Timed*> timed;
   for (Contender& c : cs)
@@ -398,17 +408,21 @@ std::vector<Contender> EngineRun::layoutCases(EngineMesh& m) {
                                    m.mesh.referenceOutputs(m.scene, m.mesh.workload().texture), n);
   if (!a.passed) cs[0].check = "against the double reference: " + a.failure;
   cs[0].checksum = checksum(soa_out, n);
-  const OutputStreams* interleaved[] = {&cached_out, &once_out};
-  for (size_t c = 1; c < 3; ++c) {
+  // The interleaved outputs against the packed streams; then contender 3, which writes the
+  // packed streams, against contender 1's interleaved outputs, checked just before it.
+  const OutputStreams* written[] = {nullptr, &cached_out, &once_out, &soa_out, &cached_out};
+  const OutputStreams* want[] = {nullptr, &soa_out, &soa_out, &cached_out, &soa_out};
+  for (size_t c : {2, 4, 1, 3}) {
     if (!cs[c].not_run.empty()) continue;
-    poison(*interleaved[c - 1], n);
+    poison(*written[c], n);
     cs[c].timed.run();
-    cs[c].check = bitDifference(*interleaved[c - 1], soa_out, n);
-    cs[c].checksum = checksum(*interleaved[c - 1], n);
+    cs[c].check = bitDifference(*written[c], *want[c], n);
+    cs[c].checksum = checksum(*written[c], n);
   }
   if (!run_status)
     for (Contender& c : cs) c.check = "run: " + statusText(run_status);
-  printTable("layouts, one pose, one thread", cs, {{1, 0}, {2, 1}}, rounds, warm, n);
+  printTable("layouts, one pose, one thread", cs, {{1, 0}, {2, 1}, {3, 0}, {4, 0}}, rounds, warm,
+             n);
   return cs;
 }
 

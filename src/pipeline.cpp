@@ -117,10 +117,12 @@ Pipeline makePipeline(const kernels::StageTable& table, const StageKey& key,
   if (key.tangent && scene.tangent_sign == TangentSign::kFlipWhenMirrored) {
     p.flags |= kernels::kFlagFlipMirrored;
   }
-  for (int c = 0; c < kernels::kMaxGroupComponents; ++c) {
-    p.unpack[c] = table.unpack[c];
-    p.pack[c] = table.pack[c];
+  p.span_words = table.span_words;
+  for (int w = 0; w < kernels::kMaxGroupWords; ++w) {
+    p.unpack[w] = table.unpack[w];
+    p.unpack_load_bytes[w] = table.unpack_load_bytes[w];
   }
+  for (int c = 0; c < kernels::kMaxGroupComponents; ++c) p.pack[c] = table.pack[c];
   p.split_indices = table.split_indices;
   return p;
 }
@@ -248,24 +250,30 @@ struct StridedScratch {
   alignas(64) float out_clip[4][kSB], out_texcoord[4][kSB], out_bitangent[3][kSB];
   alignas(64) uint16_t index_u16[kernels::kMaxInfluences][kSB];
   alignas(64) uint8_t index_u8[kernels::kMaxInfluences][kSB];
+  // Four 8-bit indices as one word per vertex, unpacked with the floats around them, then split.
+  alignas(64) float index_words[kernels::kMaxInfluences / 4][kSB];
+  alignas(64) float gap[kSB];  // the words of an input group that no stream reads
 };
 
-// Up to 4 float streams that sit side by side in every vertex (of one attribute or several).
+// The words of an input group (up to the ISA's span: inputs of any attribute and the gaps
+// between them) or the 1..4 floats of an output group that sit side by side in every vertex.
 struct FloatGroup {
-  char* base = nullptr;  // component 0 of vertex 0
+  char* base = nullptr;  // word 0 of vertex 0
   size_t stride = 0;
-  int components = 0;
-  size_t wide_vertices = 0;  // vertices whose 16-byte load stays within the streams (inputs)
-  float* packed[kernels::kMaxGroupComponents] = {};  // their block arrays
+  int components = 0;        // words of an input group, floats of an output group
+  size_t wide_vertices = 0;  // vertices whose one load stays within the streams (inputs)
+  float* packed[kernels::kMaxGroupWords] = {};  // their block arrays
 };
 
-// Strided bone indices: the 1..8 indices of a vertex that sit side by side (glTF's JOINTS_0 as
-// four bytes, JOINTS_0 and JOINTS_1 when they are adjacent) are read as one word per vertex and
-// split; others one by one.
+// Strided bone indices: four 8-bit indices side by side (glTF's JOINTS_0; JOINTS_0 and JOINTS_1
+// when adjacent are two words) are unpacked as words, with the floats next to them, and split;
+// others are copied one by one.
 struct IndexGroup {
   const char* base = nullptr;
   size_t stride = 0;
-  int count = 0;  // indices side by side
+  size_t size = 0;  // the shortest of its streams
+  int count = 0;    // indices side by side
+  const float (*words)[kSB] = nullptr;  // its words' block arrays, when unpacked as words
   void* packed[kernels::kMaxInfluences] = {};
 };
 
@@ -307,15 +315,53 @@ void collectStrided(const Stream<T>* streams, int n, float (*arrays)[kLength], S
   }
 }
 
-// Forms groups of up to four floats that sit side by side in every vertex, whatever attribute
-// each belongs to (an interleaved vertex's position, normal and uv make two full groups, which
-// the format stages move with whole 16-byte loads and stores).
-void formGroups(StridedFloat* list, int count, FloatGroup* groups, int* group_count, bool input) {
+void sortByStrideAndAddress(StridedFloat* list, int count) {
   std::sort(list, list + count, [](const StridedFloat& a, const StridedFloat& b) {
     return a.stride != b.stride ? a.stride < b.stride : a.at < b.at;
   });
+}
+
+// Forms input groups: the words of every vertex that one load of the ISA's span reaches from
+// the group's first word, whatever attribute each belongs to; a word between them that no
+// stream reads goes to `gap`. An interleaved vertex of position, normal, four weights and four
+// 8-bit indices (44 bytes) is two groups (8 + 3 words) on AVX2 and AVX-512, three (4 + 4 + 3) on SSE4.1.
+void formInputGroups(const Pipeline& p, StridedFloat* list, int count, float* gap,
+                     FloatGroup* groups, int* group_count) {
+  sortByStrideAndAddress(list, count);
   FloatGroup* open = nullptr;
   size_t open_size = 0;
+  for (int k = 0; k < count; ++k) {
+    const StridedFloat& f = list[k];
+    // Word index of f in the open group (members that overlap one another, which inputs may,
+    // or are not a whole number of words apart start a group of their own).
+    const size_t offset = open != nullptr ? static_cast<size_t>(f.at - open->base) : 0;
+    const bool joins = open != nullptr && open->stride == f.stride && offset % 4 == 0 &&
+                       offset / 4 >= static_cast<size_t>(open->components) &&
+                       offset / 4 < static_cast<size_t>(p.span_words);
+    if (!joins) {
+      open = &groups[(*group_count)++];
+      *open = FloatGroup{};
+      open->base = f.at;
+      open->stride = f.stride;
+      open_size = f.size;
+    }
+    const int word = joins ? static_cast<int>(offset / 4) : 0;
+    while (open->components < word) open->packed[open->components++] = gap;
+    open->packed[open->components++] = f.array;
+    open_size = std::min(open_size, f.size);
+    // The group's readable bytes end with its last word of the shortest stream's last vertex
+    // (bind() checked that each holds vertex_count elements).
+    const size_t end = (open_size - 1) * open->stride + 4 * static_cast<size_t>(open->components);
+    const size_t load = p.unpack_load_bytes[open->components - 1];
+    open->wide_vertices = end < load ? 0 : (end - load) / open->stride + 1;
+  }
+}
+
+// Forms output groups of up to four floats that sit side by side in every vertex (stored with
+// exactly their own bytes: the words between them may belong to the caller).
+void formOutputGroups(StridedFloat* list, int count, FloatGroup* groups, int* group_count) {
+  sortByStrideAndAddress(list, count);
+  FloatGroup* open = nullptr;
   for (int k = 0; k < count; ++k) {
     const StridedFloat& f = list[k];
     const bool joins = open != nullptr && open->stride == f.stride &&
@@ -326,16 +372,8 @@ void formGroups(StridedFloat* list, int count, FloatGroup* groups, int* group_co
       *open = FloatGroup{};
       open->base = f.at;
       open->stride = f.stride;
-      open_size = f.size;
     }
     open->packed[open->components++] = f.array;
-    open_size = std::min(open_size, f.size);
-    if (input) {
-      // The group's readable bytes end with its last component of the shortest stream's last
-      // vertex (bind() checked that each holds vertex_count elements).
-      const size_t end = (open_size - 1) * open->stride + 4 * static_cast<size_t>(open->components);
-      open->wide_vertices = end < 16 ? 0 : (end - 16) / open->stride + 1;
-    }
   }
 }
 
@@ -352,8 +390,9 @@ void groupIndices(const Stream<const T>* streams, T (*arrays)[kLength], Stream<c
     const char* at = reinterpret_cast<const char*>(s.data);
     if (open == nullptr || open->stride != s.stride || open->base + sizeof(T) * open->count != at) {
       open = &layout->indices[layout->index_groups++];
-      *open = IndexGroup{at, s.stride, 0, {}};
+      *open = IndexGroup{at, s.stride, s.size, 0, nullptr, {}};
     }
+    open->size = std::min(open->size, s.size);
     open->packed[open->count++] = arrays[j];
     stand_in[j] = {arrays[j], kSB};
     layout->wide_indices = sizeof(T) == sizeof(uint16_t);
@@ -374,7 +413,7 @@ bool anyStrided(const Binding& b) {
 
 // The layout of a binding with at least one strided stream. P_c, N_c and T_c go to the block
 // scratch when their outputs are strided (the stages write them there anyway).
-void stridedLayout(const Binding& b, StridedScratch& s, BlockScratch& blocks,
+void stridedLayout(const Pipeline& p, const Binding& b, StridedScratch& s, BlockScratch& blocks,
                    StridedLayout* layout) {
   layout->in = b.in;
   layout->out = b.out;
@@ -385,9 +424,20 @@ void stridedLayout(const Binding& b, StridedScratch& s, BlockScratch& blocks,
   collectStrided(b.in.texcoord, 2, s.texcoord, layout->in.texcoord, list, &count);
   collectStrided(b.in.weight, kernels::kMaxInfluences, s.weight, layout->in.weight, list, &count);
   collectStrided(b.in.tangent, 4, s.tangent, layout->in.tangent, list, &count);
-  formGroups(list, count, layout->inputs, &layout->input_groups, true);
   groupIndices(b.in.bone_index_u8, s.index_u8, layout->in.bone_index_u8, layout);
   groupIndices(b.in.bone_index_u16, s.index_u16, layout->in.bone_index_u16, layout);
+  // Four 8-bit indices make a word: unpacked with the input groups, split afterwards.
+  int words = 0;
+  for (int g = 0; g < layout->index_groups && !layout->wide_indices; ++g) {
+    IndexGroup& group = layout->indices[g];
+    if (group.count % 4 != 0) continue;
+    group.words = &s.index_words[words];
+    for (int w = 0; w < group.count / 4; ++w) {
+      char* at = const_cast<char*>(group.base) + 4 * w;
+      list[count++] = {at, group.stride, group.size, s.index_words[words++]};
+    }
+  }
+  formInputGroups(p, list, count, s.gap, layout->inputs, &layout->input_groups);
   count = 0;
   collectStrided(b.out.position, 3, blocks.camera_position, layout->out.position, list, &count);
   collectStrided(b.out.clip, 4, s.out_clip, layout->out.clip, list, &count);
@@ -395,7 +445,7 @@ void stridedLayout(const Binding& b, StridedScratch& s, BlockScratch& blocks,
   collectStrided(b.out.texcoord, 4, s.out_texcoord, layout->out.texcoord, list, &count);
   collectStrided(b.out.tangent, 4, blocks.camera_tangent, layout->out.tangent, list, &count);
   collectStrided(b.out.bitangent, 3, s.out_bitangent, layout->out.bitangent, list, &count);
-  formGroups(list, count, layout->outputs, &layout->output_groups, false);
+  formOutputGroups(list, count, layout->outputs, &layout->output_groups);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -635,10 +685,13 @@ void unpackBlock(const Pipeline& p, const StridedLayout& layout, size_t first, s
   }
   for (int g = 0; g < layout.index_groups; ++g) {
     const IndexGroup& group = layout.indices[g];
-    if (!layout.wide_indices && group.count == 4) {
-      uint8_t* to[4];
-      for (int j = 0; j < 4; ++j) to[j] = static_cast<uint8_t*>(group.packed[j]);
-      p.split_indices(group.base + first * group.stride, group.stride, count, to);
+    if (group.words != nullptr) {
+      for (int w = 0; w < group.count / 4; ++w) {
+        uint8_t* to[4];
+        for (int j = 0; j < 4; ++j) to[j] = static_cast<uint8_t*>(group.packed[4 * w + j]);
+        p.split_indices(reinterpret_cast<const char*>(group.words[w]), sizeof(uint32_t), count,
+                        to);
+      }
     } else if (layout.wide_indices) {
       copyIndexGroup<uint16_t>(layout.indices[g], first, count);
     } else {
@@ -687,7 +740,7 @@ void runStrided(const Pipeline& p, const kernels::FrameData& frame, const Bindin
                 size_t first, size_t count, BlockScratch& scratch, float* box, MorphRun* morph) {
   StridedScratch strided;
   StridedLayout layout;
-  stridedLayout(binding, strided, scratch, &layout);
+  stridedLayout(p, binding, strided, scratch, &layout);
   char* vertex_base = nullptr;
   size_t vertex_stride = 0;
   WholeLineWriter* lines = nullptr;

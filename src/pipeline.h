@@ -50,8 +50,10 @@ struct Pipeline {
   bool morph_sparse = false;
   bool morph_renormalize = false;
   kernels::StageFn tangent = nullptr;
-  // The format stages of strided streams, by component count - 1 (always present).
-  kernels::UnpackFn unpack[kernels::kMaxGroupComponents] = {};
+  // The format stages of strided streams, by word or component count - 1 (always present).
+  int span_words = 4;
+  kernels::UnpackFn unpack[kernels::kMaxGroupWords] = {};
+  uint8_t unpack_load_bytes[kernels::kMaxGroupWords] = {};
   kernels::PackFn pack[kernels::kMaxGroupComponents] = {};
   kernels::SplitIndicesFn split_indices = nullptr;
   uint32_t texcoord_count = 2;

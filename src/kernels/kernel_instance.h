@@ -68,11 +68,17 @@ constexpr void fillTexGens(ShadingSlice& slice, std::integer_sequence<int, kT...
   ((fillShading<kT, 0>(slice, precisions), fillShading<kT, 1>(slice, precisions)), ...);
 }
 template <int... kC>
-constexpr void fillFormats(ShadingSlice& slice, std::integer_sequence<int, kC...>) {
-  ((slice.unpack[kC] = &FormatStage<Lane, kC + 1>::unpack,
-    slice.pack[kC] = &FormatStage<Lane, kC + 1>::pack),
-   ...);
+constexpr void fillPacks(ShadingSlice& slice, std::integer_sequence<int, kC...>) {
+  ((slice.pack[kC] = &FormatStage<Lane, kC + 1>::pack), ...);
   slice.split_indices = &FormatStage<Lane, 1>::splitIndices;
+}
+template <int... kW>
+constexpr void fillUnpacks(ShadingSlice& slice, std::integer_sequence<int, kW...>) {
+  static_assert(Lane::kSpanWords <= kMaxGroupWords, "the table holds every span");
+  slice.span_words = Lane::kSpanWords;
+  ((slice.unpack[kW] = &FormatStage<Lane, kW + 1>::unpack,
+    slice.unpack_load_bytes[kW] = Lane::template spanLoadBytes<kW + 1>()),
+   ...);
 }
 // The tangent stage's precisions, by the same rule: only its normalization takes a root.
 constexpr PrecisionMode tangentPrecision(int normalize, int p) {
@@ -93,7 +99,8 @@ constexpr ShadingSlice makeShadingSlice() {
   ShadingSlice slice{};
   slice.width = Lane::kWidth;
   fillTexGens(slice, std::make_integer_sequence<int, kTexGenStages>{});
-  fillFormats(slice, std::make_integer_sequence<int, kMaxGroupComponents>{});
+  fillPacks(slice, std::make_integer_sequence<int, kMaxGroupComponents>{});
+  fillUnpacks(slice, std::make_integer_sequence<int, Lane::kSpanWords>{});
   slice.bounds = &BoundsStage<Lane>::run;
   slice.morph[0] = &MorphStage<Lane, fused(0)>::run;
   slice.morph[1] = &MorphStage<Lane, fused(1)>::run;
@@ -135,10 +142,12 @@ StageTable assembleTable() {
       for (int p = 0; p < kPrecisions; ++p) table.shading[t][n][p] = shading.fn[t][n][p];
     }
   }
-  for (int c = 0; c < kMaxGroupComponents; ++c) {
-    table.unpack[c] = shading.unpack[c];
-    table.pack[c] = shading.pack[c];
+  table.span_words = shading.span_words;
+  for (int w = 0; w < kMaxGroupWords; ++w) {
+    table.unpack[w] = shading.unpack[w];
+    table.unpack_load_bytes[w] = shading.unpack_load_bytes[w];
   }
+  for (int c = 0; c < kMaxGroupComponents; ++c) table.pack[c] = shading.pack[c];
   table.split_indices = shading.split_indices;
   table.bounds = shading.bounds;
   table.morph[0] = shading.morph[0];

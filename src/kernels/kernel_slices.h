@@ -21,7 +21,9 @@ struct TransformSlice {
 struct ShadingSlice {
   int width;
   StageFn fn[kTexGenStages][2][kPrecisions];
-  UnpackFn unpack[kMaxGroupComponents];  // the format stages ride in the shading part
+  int span_words;                        // the format stages ride in the shading part
+  UnpackFn unpack[kMaxGroupWords];
+  uint8_t unpack_load_bytes[kMaxGroupWords];
   SplitIndicesFn split_indices;
   PackFn pack[kMaxGroupComponents];
   StageFn bounds;                      // so does the bounds stage

@@ -54,8 +54,15 @@ struct Lane {
   // at base + l * stride: to[j][l] = byte j of lane l's word. Reads exactly the four bytes of
   // each vertex.
   static void splitIndexWords(const char* base, size_t stride, uint8_t* const* to) {
-    const __m256i words =
-        _mm256_set_m128i(loadIndexWords(base + 4 * stride, stride), loadIndexWords(base, stride));
+    splitWords(
+        _mm256_set_m128i(loadIndexWords(base + 4 * stride, stride), loadIndexWords(base, stride)),
+        to);
+  }
+  // The same of kWidth words side by side (stride 4).
+  static void splitPackedIndexWords(const char* words, uint8_t* const* to) {
+    splitWords(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(words)), to);
+  }
+  static void splitWords(__m256i words, uint8_t* const* to) {
     // In each half: byte j of its four lanes side by side, in its 32-bit element j; then element
     // j of both halves side by side.
     const __m256i in_halves =
@@ -171,15 +178,29 @@ struct Lane {
     });
   }
 
-  // Strided groups (stage_format.h): rows[c] = the float at base + l * stride + 4 c of lanes l,
-  // from one 16-byte load per lane (the caller guarantees all 16 bytes may be read).
-  template <int kComponents>
+  // Strided groups (stage_format.h): rows[w] = the word at base + l * stride + 4 w of lanes l,
+  // for the kWords <= kSpanWords words of the group, from one load per lane of
+  // spanLoadBytes<kWords>() bytes (the caller guarantees they may be read): 16 bytes up to four
+  // words, else 32 and one 8x8 transpose.
+  static constexpr int kSpanWords = 8;
+  template <int kWords>
+  static constexpr uint8_t spanLoadBytes() {
+    return kWords <= 4 ? 16 : 32;
+  }
+  template <int kWords>
   [[gnu::always_inline]] static inline void loadRows(const char* base, size_t stride, F* rows) {
-    staticFor<4>([&](auto l) {
-      rows[l] = loadHalves(reinterpret_cast<const float*>(base + l * stride),
-                           reinterpret_cast<const float*>(base + (l + 4) * stride));
-    });
-    transposeHalves(rows);
+    if constexpr (kWords <= 4) {
+      staticFor<4>([&](auto l) {
+        rows[l] = loadHalves(reinterpret_cast<const float*>(base + l * stride),
+                             reinterpret_cast<const float*>(base + (l + 4) * stride));
+      });
+      transposeHalves(rows);
+    } else {
+      staticFor<8>([&](auto l) {
+        rows[l].v = _mm256_loadu_ps(reinterpret_cast<const float*>(base + l * stride));
+      });
+      transposeSquare(rows);
+    }
   }
   // The inverse, in place: rows[c] = component c of the lanes (the rows past kComponents are
   // padding); writes exactly kComponents floats per lane.

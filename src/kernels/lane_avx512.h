@@ -64,6 +64,13 @@ struct Lane {
     words = _mm512_inserti32x4(words, loadIndexWords(base + 4 * stride, stride), 1);
     words = _mm512_inserti32x4(words, loadIndexWords(base + 8 * stride, stride), 2);
     words = _mm512_inserti32x4(words, loadIndexWords(base + 12 * stride, stride), 3);
+    splitWords(words, to);
+  }
+  // The same of kWidth words side by side (stride 4).
+  static void splitPackedIndexWords(const char* words, uint8_t* const* to) {
+    splitWords(_mm512_loadu_si512(words), to);
+  }
+  static void splitWords(__m512i words, uint8_t* const* to) {
     staticFor<4>([&](auto j) {
       const __m128i bytes = _mm512_cvtepi32_epi8(_mm512_srli_epi32(words, 8 * j));
       _mm_storeu_si128(reinterpret_cast<__m128i*>(to[j]), bytes);
@@ -208,21 +215,63 @@ struct Lane {
     rows[3].v = _mm512_shuffle_ps(t1, t3, 0xEE);
   }
 
-  // Strided groups (stage_format.h): rows[c] = the float at base + l * stride + 4 c of lanes l,
-  // from one 16-byte load per lane (the caller guarantees all 16 bytes may be read). rows[l]
-  // first holds lanes l, l + 4, l + 8, l + 12 in its four blocks.
-  template <int kComponents>
+  // Strided groups (stage_format.h): rows[w] = the word at base + l * stride + 4 w of lanes l,
+  // for the kWords <= kSpanWords words of the group, from one load per lane of
+  // spanLoadBytes<kWords>() bytes (the caller guarantees they may be read): 16 bytes up to four
+  // words, else 32. A 32-byte load takes the load slots of a 16-byte one, so a group of eight
+  // words costs half the loads of two groups of four; 64-byte loads and a 16 x 16 transpose
+  // were slower than groups of eight (docs/benchmark.md, "Format stages").
+  static constexpr int kSpanWords = 8;
+  template <int kWords>
+  static constexpr uint8_t spanLoadBytes() {
+    return kWords <= 4 ? 16 : 32;
+  }
+  template <int kWords>
   [[gnu::always_inline]] static inline void loadRows(const char* base, size_t stride, F* rows) {
-    staticFor<4>([&](auto l) {
-      const auto at = [&](int lane) {
-        return _mm_loadu_ps(reinterpret_cast<const float*>(base + lane * stride));
-      };
-      __m512 v = _mm512_castps128_ps512(at(l));
-      v = _mm512_insertf32x4(v, at(l + 4), 1);
-      v = _mm512_insertf32x4(v, at(l + 8), 2);
-      rows[l].v = _mm512_insertf32x4(v, at(l + 12), 3);
+    const auto at = [&](int lane) { return reinterpret_cast<const float*>(base + lane * stride); };
+    if constexpr (kWords <= 4) {
+      // rows[l] holds lanes l, l + 4, l + 8, l + 12 in its four blocks.
+      staticFor<4>([&](auto l) {
+        __m512 v = _mm512_castps128_ps512(_mm_loadu_ps(at(l)));
+        v = _mm512_insertf32x4(v, _mm_loadu_ps(at(l + 4)), 1);
+        v = _mm512_insertf32x4(v, _mm_loadu_ps(at(l + 8)), 2);
+        rows[l].v = _mm512_insertf32x4(v, _mm_loadu_ps(at(l + 12)), 3);
+      });
+      transposeQuarters(rows);
+    } else {
+      // Two lanes a row, in the order transposeOctets takes them.
+      staticFor<4>([&](auto k) {
+        const auto pair = [&](int a, int b) {  // insertf64x4: AVX-512F, unlike insertf32x8
+          const __m512d low = _mm512_castpd256_pd512(_mm256_castps_pd(_mm256_loadu_ps(at(a))));
+          return _mm512_castpd_ps(
+              _mm512_insertf64x4(low, _mm256_castps_pd(_mm256_loadu_ps(at(b))), 1));
+        };
+        rows[k].v = pair(k, k + 4);
+        rows[4 + k].v = pair(k + 8, k + 12);
+      });
+      transposeOctets(rows);
+    }
+  }
+  // rows[k] = [lane k | lane k + 4] and rows[4 + k] = [lane 8 + k | lane 12 + k], 8 words each
+  // -> rows[w] = word w of the 16 lanes. First a 4x4 transpose in each 128-bit block: u[4k + q]
+  // holds in block b word 4 (b % 2) + q of lanes 8k + 4 (b / 2) .. + 3; then the blocks in
+  // lane order.
+  [[gnu::always_inline]] static inline void transposeOctets(F* rows) {
+    __m512 u[8];
+    staticFor<2>([&](auto k) {
+      const __m512 t0 = _mm512_unpacklo_ps(rows[4 * k].v, rows[4 * k + 1].v);
+      const __m512 t1 = _mm512_unpackhi_ps(rows[4 * k].v, rows[4 * k + 1].v);
+      const __m512 t2 = _mm512_unpacklo_ps(rows[4 * k + 2].v, rows[4 * k + 3].v);
+      const __m512 t3 = _mm512_unpackhi_ps(rows[4 * k + 2].v, rows[4 * k + 3].v);
+      u[4 * k] = _mm512_shuffle_ps(t0, t2, 0x44);
+      u[4 * k + 1] = _mm512_shuffle_ps(t0, t2, 0xEE);
+      u[4 * k + 2] = _mm512_shuffle_ps(t1, t3, 0x44);
+      u[4 * k + 3] = _mm512_shuffle_ps(t1, t3, 0xEE);
     });
-    transposeQuarters(rows);
+    staticFor<4>([&](auto q) {
+      rows[q].v = _mm512_shuffle_f32x4(u[q], u[4 + q], 0x88);
+      rows[4 + q].v = _mm512_shuffle_f32x4(u[q], u[4 + q], 0xDD);
+    });
   }
   // The inverse, in place: rows[c] = component c of the lanes (the rows past kComponents are
   // padding); writes exactly kComponents floats per lane.

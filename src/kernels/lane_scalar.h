@@ -82,6 +82,9 @@ struct Lane {
   static void splitIndexWords(const char* base, size_t /*stride*/, uint8_t* const* to) {
     for (int j = 0; j < 4; ++j) to[j][0] = static_cast<uint8_t>(base[j]);
   }
+  static void splitPackedIndexWords(const char* words, uint8_t* const* to) {
+    splitIndexWords(words, sizeof(uint32_t), to);
+  }
   using WeightSplats = F;
   static WeightSplats weightSplats(F weights) { return weights; }
   template <int kLane>
@@ -93,8 +96,13 @@ struct Lane {
   // component c of every lane. One lane: nothing to move.
   static void transposeSquare(F* /*rows*/) {}
 
-  // Strided groups (stage_format.h): one lane, so only the group's own floats are loaded and
+  // Strided groups (stage_format.h): one lane, so only the group's own words are loaded and
   // stored.
+  static constexpr int kSpanWords = 4;
+  template <int kWords>
+  static constexpr uint8_t spanLoadBytes() {
+    return 4 * kWords;
+  }
   template <int kComponents>
   static void loadRows(const char* base, size_t /*stride*/, F* rows) {
     for (int c = 0; c < kComponents; ++c) std::memcpy(&rows[c].v, base + 4 * c, sizeof(float));

@@ -87,7 +87,14 @@ struct Lane {
   // at base + l * stride: to[j][l] = byte j of lane l's word. Reads exactly the four bytes of
   // each vertex.
   static void splitIndexWords(const char* base, size_t stride, uint8_t* const* to) {
-    const __m128i split = _mm_shuffle_epi8(loadIndexWords(base, stride), indexWordTranspose());
+    splitWords(loadIndexWords(base, stride), to);
+  }
+  // The same of kWidth words side by side (stride 4).
+  static void splitPackedIndexWords(const char* words, uint8_t* const* to) {
+    splitWords(_mm_loadu_si128(reinterpret_cast<const __m128i*>(words)), to);
+  }
+  static void splitWords(__m128i words, uint8_t* const* to) {
+    const __m128i split = _mm_shuffle_epi8(words, indexWordTranspose());
     storeWord(to[0], _mm_cvtsi128_si32(split));
     storeWord(to[1], _mm_extract_epi32(split, 1));
     storeWord(to[2], _mm_extract_epi32(split, 2));
@@ -108,8 +115,14 @@ struct Lane {
     _MM_TRANSPOSE4_PS(rows[0].v, rows[1].v, rows[2].v, rows[3].v);
   }
 
-  // Strided groups (stage_format.h): rows[c] = the float at base + l * stride + 4 c of lanes l,
-  // from one 16-byte load per lane (the caller guarantees all 16 bytes may be read).
+  // Strided groups (stage_format.h): rows[w] = the word at base + l * stride + 4 w of lanes l,
+  // for the kWords <= kSpanWords words of the group, from one 16-byte load per lane (the caller
+  // guarantees all 16 bytes may be read).
+  static constexpr int kSpanWords = 4;
+  template <int kWords>
+  static constexpr uint8_t spanLoadBytes() {
+    return 16;
+  }
   template <int kComponents>
   [[gnu::always_inline]] static inline void loadRows(const char* base, size_t stride, F* rows) {
     staticFor<4>([&](auto l) {

@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: MIT
 // The format stages: strided (interleaved) streams in and out of the packed arrays the other
-// stages work on. A group is the 1..4 float components one attribute keeps side by side in a
-// vertex (stage_table.h); a lane group of vertices is loaded with one 16-byte load per vertex
-// and transposed in registers, and stored back with exactly the group's bytes per vertex.
-// Specialised on the component count only: one variant each, whatever the stride or the
-// attribute.
+// stages work on. An input group is the 1..L::kSpanWords consecutive words of a vertex that
+// one load per vertex reaches (stage_table.h): a lane group of vertices is loaded with one
+// load per vertex and transposed in registers. An output group is 1..4 floats, stored back with
+// exactly the group's bytes per vertex. Specialised on the word or component count only: one
+// variant each, whatever the stride or the attributes.
 #pragma once
 
 #include <cstddef>
@@ -16,21 +16,22 @@
 
 namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 
+// kComponents: the words of an input group (unpack), or the floats of an output group (pack).
 template <class L, int kComponents>
 struct FormatStage {
   using F = typename L::F;
   static constexpr size_t kWidth = static_cast<size_t>(L::kWidth);
 
-  // The component pointers are copied into locals first: vector stores may alias anything, so
-  // through `components` every store would reload every pointer.
+  // The word pointers are copied into locals first: vector stores may alias anything, so
+  // through `words` every store would reload every pointer.
   static void unpack(const char* base, size_t stride, size_t count, size_t wide_count,
-                     float* const* components) {
+                     float* const* words) {
     float* to[kComponents];
-    staticFor<kComponents>([&](auto c) { to[c] = components[c]; });
+    staticFor<kComponents>([&](auto c) { to[c] = words[c]; });
     const size_t wide = wide_count < count ? wide_count : count;
     size_t i = 0;
     for (; i + kWidth <= wide; i += kWidth) {
-      F rows[4];
+      F rows[kMaxGroupWords];
       L::template loadRows<kComponents>(base + i * stride, stride, rows);
       staticFor<kComponents>([&](auto c) { L::store(to[c] + i, rows[c]); });
     }
@@ -43,10 +44,17 @@ struct FormatStage {
   }
 
   // Four 8-bit bone indices side by side in each vertex (SplitIndicesFn): split a lane group at
-  // a time in registers, instead of four byte stores per vertex.
+  // a time in registers, instead of four byte stores per vertex; words already packed (stride
+  // 4) are loaded as whole vectors.
   static void splitIndices(const char* base, size_t stride, size_t count, uint8_t* const* to) {
     uint8_t* at[4] = {to[0], to[1], to[2], to[3]};
     size_t i = 0;
+    if (stride == sizeof(uint32_t)) {
+      for (; i + kWidth <= count; i += kWidth) {
+        L::splitPackedIndexWords(base + i * stride, at);
+        for (int j = 0; j < 4; ++j) at[j] += kWidth;
+      }
+    }
     for (; i + kWidth <= count; i += kWidth) {
       L::splitIndexWords(base + i * stride, stride, at);
       for (int j = 0; j < 4; ++j) at[j] += kWidth;
