@@ -198,8 +198,9 @@ TEST(Rounds, RatioIsTheMedianOfPerRoundRatios) {
   EXPECT_TRUE(std::isnan(roundRatio(fast, Timed{}).median));
 }
 
-// The engine section on tiny meshes, on every ISA this CPU runs: the interleaved runs, the
-// write-once runs and both splits of the poses give the packed streams' output bit for bit, the
+// The engine section on tiny meshes, on every ISA this CPU runs: the interleaved runs (in, out
+// or both), the write-once runs and both splits of the poses give the packed streams' output
+// bit for bit, the
 // packed streams pass the double reference, and the write-once binding takes the whole-line
 // path (its case fails otherwise). The timing is a few rounds of nothing much.
 TEST(EngineSection, EveryCaseMatchesThePackedStreams) {
@@ -212,16 +213,18 @@ TEST(EngineSection, EveryCaseMatchesThePackedStreams) {
     if (!isaSupported(isa)) continue;
     options.isa = isa;
     const std::vector<CaseResult> results = runEngineSection(context, options);
-    ASSERT_EQ(results.size(), 10u) << isaName(isa);
+    // Per size: five layouts, then two pose splits.
+    constexpr size_t kPerSize = 5 + 2;
+    ASSERT_EQ(results.size(), 2 * kPerSize) << isaName(isa);
     for (const CaseResult& r : results)
       EXPECT_TRUE(r.passed()) << describeCase(r) << ": " << (r.ran ? r.accuracy.failure : r.error);
     for (size_t size = 0; size < 2; ++size) {
-      const CaseResult* r = &results[5 * size];
+      const CaseResult* r = &results[kPerSize * size];
       // The same values in every layout: the checksum reads strided streams element by element.
-      EXPECT_EQ(r[0].checksum, r[1].checksum) << isaName(isa);
-      EXPECT_EQ(r[0].checksum, r[2].checksum) << isaName(isa);
-      EXPECT_EQ(r[3].checksum, r[4].checksum) << isaName(isa);
-      EXPECT_EQ(r[4].spec.threads, 2u);
+      for (size_t layout = 1; layout < 5; ++layout)
+        EXPECT_EQ(r[0].checksum, r[layout].checksum) << isaName(isa) << " layout " << layout;
+      EXPECT_EQ(r[5].checksum, r[6].checksum) << isaName(isa);
+      EXPECT_EQ(r[6].spec.threads, 2u);
     }
   }
 }
