@@ -25,8 +25,6 @@ set(VERTEXPIPE_SANITIZE "" CACHE STRING "Sanitizers for the whole build, e.g. ad
 # With this OFF the stage objects are built uninstrumented inside an instrumented build (faster
 # to build; the guard-page tests still prove they read and write nothing past their streams).
 option(VERTEXPIPE_SANITIZE_KERNELS "Instrument the kernel objects too when sanitizing" ON)
-set(VERTEXPIPE_KERNEL_FLAGS "" CACHE STRING
-    "Flags added to the stage objects only, after the build type's (e.g. -O1 in an -O0 build)")
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES AND PROJECT_IS_TOP_LEVEL)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
