@@ -142,9 +142,8 @@ std::string bitDifference(const OutputStreams& got, const OutputStreams& want, s
       std::memcpy(&b, &w[i], sizeof b);
       if (a == b || differing++ > 0) continue;
       char text[160];
-      std::snprintf(text, sizeof text,
-                    "out.%s[%d] of vertex %zu is 0x%08x, expected 0x%08x", name, c, i, a,
-                    b);
+      std::snprintf(text, sizeof text, "out.%s[%d] of vertex %zu is 0x%08x, expected 0x%08x", name,
+                    c, i, a, b);
       first = text;
     }
   };

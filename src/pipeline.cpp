@@ -271,8 +271,8 @@ struct FloatGroup {
 struct IndexGroup {
   const char* base = nullptr;
   size_t stride = 0;
-  size_t size = 0;  // the shortest of its streams
-  int count = 0;    // indices side by side
+  size_t size = 0;                      // the shortest of its streams
+  int count = 0;                        // indices side by side
   const float (*words)[kSB] = nullptr;  // its words' block arrays, when unpacked as words
   void* packed[kernels::kMaxInfluences] = {};
 };
@@ -324,7 +324,8 @@ void sortByStrideAndAddress(StridedFloat* list, int count) {
 // Forms input groups: the words of every vertex that one load of the ISA's span reaches from
 // the group's first word, whatever attribute each belongs to; a word between them that no
 // stream reads goes to `gap`. An interleaved vertex of position, normal, four weights and four
-// 8-bit indices (44 bytes) is two groups (8 + 3 words) on AVX2 and AVX-512, three (4 + 4 + 3) on SSE4.1.
+// 8-bit indices (44 bytes) is two groups (8 + 3 words) on AVX2 and AVX-512, three (4 + 4 + 3) on
+// SSE4.1.
 void formInputGroups(const Pipeline& p, StridedFloat* list, int count, float* gap,
                      FloatGroup* groups, int* group_count) {
   sortByStrideAndAddress(list, count);
@@ -689,8 +690,7 @@ void unpackBlock(const Pipeline& p, const StridedLayout& layout, size_t first, s
       for (int w = 0; w < group.count / 4; ++w) {
         uint8_t* to[4];
         for (int j = 0; j < 4; ++j) to[j] = static_cast<uint8_t*>(group.packed[4 * w + j]);
-        p.split_indices(reinterpret_cast<const char*>(group.words[w]), sizeof(uint32_t), count,
-                        to);
+        p.split_indices(reinterpret_cast<const char*>(group.words[w]), sizeof(uint32_t), count, to);
       }
     } else if (layout.wide_indices) {
       copyIndexGroup<uint16_t>(layout.indices[g], first, count);

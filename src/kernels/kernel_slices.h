@@ -21,7 +21,7 @@ struct TransformSlice {
 struct ShadingSlice {
   int width;
   StageFn fn[kTexGenStages][2][kPrecisions];
-  int span_words;                        // the format stages ride in the shading part
+  int span_words;  // the format stages ride in the shading part
   UnpackFn unpack[kMaxGroupWords];
   uint8_t unpack_load_bytes[kMaxGroupWords];
   SplitIndicesFn split_indices;
