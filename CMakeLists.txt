@@ -12,6 +12,9 @@ option(VERTEXPIPE_BUILD_BENCH "Build vertexpipe-bench" ${PROJECT_IS_TOP_LEVEL})
 # for a local tree). Only the bench uses it.
 option(VERTEXPIPE_BENCH_OZZ "Build vertexpipe-bench --peer ozz (fetches ozz-animation)" OFF)
 option(VERTEXPIPE_BUILD_TOOLS "Build the mesh I/O library and the vertexpipe tool" ${PROJECT_IS_TOP_LEVEL})
+# OFF: the tests and the bench are built without the mesh I/O library (the loaders and scene
+# files, which do not depend on the ISA): what the scalar-only test leg leaves out.
+option(VERTEXPIPE_BUILD_IO "Build the mesh I/O support library for the tests and the bench" ON)
 # The examples check their own results and run as tests (label `example`), so they follow the
 # tests by default.
 option(VERTEXPIPE_BUILD_EXAMPLES "Build the examples and run them as tests" ${VERTEXPIPE_BUILD_TESTS})
@@ -69,6 +72,9 @@ if(VERTEXPIPE_BUILD_TESTS OR VERTEXPIPE_BUILD_BENCH OR VERTEXPIPE_BUILD_TOOLS)
   add_subdirectory(tools/support)
 endif()
 if(VERTEXPIPE_BUILD_TOOLS)
+  if(NOT VERTEXPIPE_BUILD_IO)
+    message(FATAL_ERROR "VERTEXPIPE_BUILD_TOOLS needs VERTEXPIPE_BUILD_IO")
+  endif()
   add_subdirectory(tools)
 endif()
 if(VERTEXPIPE_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)

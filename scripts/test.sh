@@ -34,10 +34,11 @@ run_leg sanitize "-LE consumer" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" "-DVERTEXPIPE_SANITIZE=address;undefined" \
   -DVERTEXPIPE_SANITIZE_KERNELS=OFF -DVERTEXPIPE_BUILD_BENCH=OFF -DVERTEXPIPE_TOOLS=vertexpipe
 # The portable kernel alone, as a machine without SSE4.1 would run it: kernels, plan, reference
-# and accuracy suites (the loaders do not depend on the ISA and ran above).
+# and accuracy suites. The loaders do not depend on the ISA and ran above: neither the mesh I/O
+# library nor its tests are built here (VERTEXPIPE_BUILD_IO=OFF).
 run_leg scalar "-LE consumer" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1" -DVERTEXPIPE_SCALAR_ONLY=ON \
-  -DVERTEXPIPE_BUILD_BENCH=OFF -DVERTEXPIPE_BUILD_TOOLS=OFF
+  -DVERTEXPIPE_BUILD_BENCH=OFF -DVERTEXPIPE_BUILD_TOOLS=OFF -DVERTEXPIPE_BUILD_IO=OFF
 
 # ThreadSanitizer over the tests labelled `threads` (many poses of one plan on eight threads,
 # runParallel): only those executables are built, scalar stages only (the stages are pure
