@@ -241,6 +241,14 @@ struct TransformStage {
     return L::select(L::less(det, mirror_limit), L::negate(w), w);
   }
 
+  // The same pointers, which the compiler must assume changed: each row of P_c and N_c then
+  // loads the inputs again (from L1) instead of keeping them in registers, which the blended
+  // rows need.
+  [[gnu::always_inline]] static inline const float* const* reloaded(const float* const* p) {
+    asm("" : "+r"(p));
+    return p;
+  }
+
   // One lane group at `first`; kWantPosition: P_c is written; kWantTangent: T_c and its w are
   // (with P_c: tangent scenes always compute P_c). `model_view` is the caller's local copy of
   // the unskinned record (a local, the output stores cannot alias it, and its broadcasts stay
@@ -262,26 +270,30 @@ struct TransformStage {
       staticFor<3>([&](auto r) __attribute__((always_inline)) {
         if constexpr (completed(4 * r + 3, before, after)) {
           if constexpr (kWantPosition) {
-            const F px = L::load(b.position[0] + first), py = L::load(b.position[1] + first);
-            const F pz = L::load(b.position[2] + first);
+            const float* const* position = reloaded(b.position);
+            const F px = L::load(position[0] + first), py = L::load(position[1] + first);
+            const F pz = L::load(position[2] + first);
             pc[r] = M::madd(m[4 * r + 2], pz,
                             M::madd(m[4 * r + 1], py, M::madd(m[4 * r], px, m[4 * r + 3])));
           }
           if constexpr (kWantTangent) {
-            const F tx = L::load(b.tangent[0] + first), ty = L::load(b.tangent[1] + first);
-            const F tz = L::load(b.tangent[2] + first);
+            const float* const* tangent = reloaded(b.tangent);
+            const F tx = L::load(tangent[0] + first), ty = L::load(tangent[1] + first);
+            const F tz = L::load(tangent[2] + first);
             tc[r] = M::dot3(m[4 * r], m[4 * r + 1], m[4 * r + 2], tx, ty, tz);
           }
           if constexpr (kRecordSource == NormalSource::kBoneMatrix) {
-            const F nx = L::load(b.normal[0] + first), ny = L::load(b.normal[1] + first);
-            const F nz = L::load(b.normal[2] + first);
+            const float* const* normal = reloaded(b.normal);
+            const F nx = L::load(normal[0] + first), ny = L::load(normal[1] + first);
+            const F nz = L::load(normal[2] + first);
             nc[r] = M::dot3(m[4 * r], m[4 * r + 1], m[4 * r + 2], nx, ny, nz);
           }
         }
         if constexpr (kRecordSource == NormalSource::kNormalMatrix &&
                       completed(kNormalRowsOffset + 2 + 4 * r, before, after)) {
-          const F nx = L::load(b.normal[0] + first), ny = L::load(b.normal[1] + first);
-          const F nz = L::load(b.normal[2] + first);
+          const float* const* normal = reloaded(b.normal);
+          const F nx = L::load(normal[0] + first), ny = L::load(normal[1] + first);
+          const F nz = L::load(normal[2] + first);
           constexpr int kRow = kNormalRowsOffset + 4 * r;
           nc[r] = M::dot3(m[kRow], m[kRow + 1], m[kRow + 2], nx, ny, nz);
         }
