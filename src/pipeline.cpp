@@ -120,9 +120,9 @@ Pipeline makePipeline(const kernels::StageTable& table, const StageKey& key,
   p.span_words = table.span_words;
   for (int w = 0; w < kernels::kMaxGroupWords; ++w) {
     p.unpack[w] = table.unpack[w];
-    p.unpack_load_bytes[w] = table.unpack_load_bytes[w];
+    p.pack[w] = table.pack[w];
+    p.span_bytes[w] = table.span_bytes[w];
   }
-  for (int c = 0; c < kernels::kMaxGroupComponents; ++c) p.pack[c] = table.pack[c];
   p.split_indices = table.split_indices;
   return p;
 }
@@ -257,11 +257,20 @@ struct StridedScratch {
 
 // The words of an input group (up to the ISA's span: inputs of any attribute and the gaps
 // between them) or the 1..4 floats of an output group that sit side by side in every vertex.
+// Where the one store per vertex of an output group (span_bytes) may write past the group.
+enum class WideStore : uint8_t {
+  kNever,
+  kAlways,         // it covers the group exactly, or runs into the groups packed after it
+  kWithinTheRange  // the group tiles its vertex: it runs into the next vertices, which are
+                   // written after it, but not past the last vertex of the run
+};
+
 struct FloatGroup {
   char* base = nullptr;  // word 0 of vertex 0
   size_t stride = 0;
   int components = 0;        // words of an input group, floats of an output group
   size_t wide_vertices = 0;  // vertices whose one load stays within the streams (inputs)
+  WideStore wide_store = WideStore::kNever;     // outputs
   float* packed[kernels::kMaxGroupWords] = {};  // their block arrays
 };
 
@@ -353,21 +362,24 @@ void formInputGroups(const Pipeline& p, StridedFloat* list, int count, float* ga
     // The group's readable bytes end with its last word of the shortest stream's last vertex
     // (bind() checked that each holds vertex_count elements).
     const size_t end = (open_size - 1) * open->stride + 4 * static_cast<size_t>(open->components);
-    const size_t load = p.unpack_load_bytes[open->components - 1];
+    const size_t load = p.span_bytes[open->components - 1];
     open->wide_vertices = end < load ? 0 : (end - load) / open->stride + 1;
   }
 }
 
-// Forms output groups of up to four floats that sit side by side in every vertex (stored with
-// exactly their own bytes: the words between them may belong to the caller).
-void formOutputGroups(StridedFloat* list, int count, FloatGroup* groups, int* group_count) {
+// Forms output groups of up to span_words floats that sit side by side in every vertex, and
+// says where each group's one store per vertex may write more than the group's own bytes:
+// never onto a word between outputs, which may belong to the caller, nor onto bytes already
+// written (the groups are packed in address order, each in increasing vertex order).
+void formOutputGroups(const Pipeline& p, StridedFloat* list, int count, FloatGroup* groups,
+                      int* group_count) {
   sortByStrideAndAddress(list, count);
+  const int first_group = *group_count;
   FloatGroup* open = nullptr;
   for (int k = 0; k < count; ++k) {
     const StridedFloat& f = list[k];
     const bool joins = open != nullptr && open->stride == f.stride &&
-                       open->components < kernels::kMaxGroupComponents &&
-                       open->base + 4 * open->components == f.at;
+                       open->components < p.span_words && open->base + 4 * open->components == f.at;
     if (!joins) {
       open = &groups[(*group_count)++];
       *open = FloatGroup{};
@@ -375,6 +387,23 @@ void formOutputGroups(StridedFloat* list, int count, FloatGroup* groups, int* gr
       open->stride = f.stride;
     }
     open->packed[open->components++] = f.array;
+  }
+  for (int g = first_group; g < *group_count; ++g) {
+    FloatGroup& group = groups[g];
+    const size_t own = 4 * static_cast<size_t>(group.components);
+    const char* store_end = group.base + p.span_bytes[group.components - 1];
+    // The groups after it that continue it in the same vertex.
+    const char* covered = group.base + own;
+    for (int h = g + 1;
+         h < *group_count && groups[h].stride == group.stride && groups[h].base == covered; ++h) {
+      covered += 4 * static_cast<size_t>(groups[h].components);
+    }
+    if (covered >= store_end) {
+      group.wide_store = WideStore::kAlways;
+    } else if (own == group.stride) {
+      // The vertex is this group's alone (bind() rejects outputs that overlap).
+      group.wide_store = WideStore::kWithinTheRange;
+    }
   }
 }
 
@@ -446,7 +475,7 @@ void stridedLayout(const Pipeline& p, const Binding& b, StridedScratch& s, Block
   collectStrided(b.out.texcoord, 4, s.out_texcoord, layout->out.texcoord, list, &count);
   collectStrided(b.out.tangent, 4, blocks.camera_tangent, layout->out.tangent, list, &count);
   collectStrided(b.out.bitangent, 3, s.out_bitangent, layout->out.bitangent, list, &count);
-  formOutputGroups(list, count, layout->outputs, &layout->output_groups);
+  formOutputGroups(p, list, count, layout->outputs, &layout->output_groups);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -482,9 +511,17 @@ struct WholeLineWriter {
     }
     const size_t lines = bytes / kLine;
 #if defined(VERTEXPIPE_HAVE_STREAMING_STORES)
-    for (size_t i = 0; i < lines * kLine; i += 16) {
-      const __m128i v = _mm_load_si128(reinterpret_cast<const __m128i*>(from + i));
-      _mm_stream_si128(reinterpret_cast<__m128i*>(dest + i), v);
+    // Local pointers: the streaming stores could alias the members, which would then be
+    // reloaded for every store.
+    const __m128i* source = reinterpret_cast<const __m128i*>(from);
+    __m128i* target = reinterpret_cast<__m128i*>(dest);
+    for (size_t line = 0; line < lines; ++line, source += 4, target += 4) {
+      const __m128i a = _mm_load_si128(source), b = _mm_load_si128(source + 1);
+      const __m128i c = _mm_load_si128(source + 2), d = _mm_load_si128(source + 3);
+      _mm_stream_si128(target, a);
+      _mm_stream_si128(target + 1, b);
+      _mm_stream_si128(target + 2, c);
+      _mm_stream_si128(target + 3, d);
     }
 #else
     std::memcpy(dest, from, lines * kLine);
@@ -701,40 +738,79 @@ void unpackBlock(const Pipeline& p, const StridedLayout& layout, size_t first, s
 }
 
 // Packs the block's outputs to the destination, or into `lines`' staging where the outputs
-// go out as whole lines (its staging vertex 0 stands for the block's first vertex).
+// go out as whole lines (its staging vertex 0 stands for the block's first vertex). `end`: the
+// run's last vertex + 1, past which no store may write.
 void packBlock(const Pipeline& p, const StridedLayout& layout, size_t first, size_t count,
-               char* vertex_base, char* staging) {
+               size_t end, char* vertex_base, char* staging) {
   for (int g = 0; g < layout.output_groups; ++g) {
     const FloatGroup& group = layout.outputs[g];
     char* to = staging != nullptr ? staging + (group.base - vertex_base)
                                   : group.base + first * group.stride;
-    p.pack[group.components - 1](group.packed, count, to, group.stride);
+    size_t wide = 0;
+    if (group.wide_store == WideStore::kAlways) {
+      wide = count;
+    } else if (group.wide_store == WideStore::kWithinTheRange) {
+      // Vertex i's store ends at i * stride + span_bytes from the block's first vertex.
+      const size_t bytes_left = (end - first) * group.stride;
+      const size_t store = p.span_bytes[group.components - 1];
+      wide = bytes_left < store ? 0 : (bytes_left - store) / group.stride + 1;
+    }
+    p.pack[group.components - 1](group.packed, count, wide, to, group.stride);
   }
 }
 
-// The block arguments of vertex `at` from those of vertex 0: the caller's packed streams move
-// with the block, the block arrays that stand in for strided streams stay where they are.
-void offsetPacked(const Binding& b, size_t at, kernels::BlockArgs* args) {
-  auto move = [at](auto* pointers, const auto* streams, int n) {
-    for (int c = 0; c < n; ++c) {
-      if (streams[c].data != nullptr && packed(streams[c])) pointers[c] += at;
+// The block arguments that move with the block: those of the caller's packed streams (the
+// block arrays that stand in for strided streams stay where they are). Found once per run, so
+// that each block sets these pointers only, instead of copying the arguments and testing
+// every stream again.
+class MovingStreams {
+ public:
+  MovingStreams(const Binding& b, const kernels::BlockArgs& at_zero, kernels::BlockArgs* args) {
+    add(&inputs_, args->position, at_zero.position, b.in.position, 3);
+    add(&inputs_, args->normal, at_zero.normal, b.in.normal, 3);
+    add(&inputs_, args->texcoord, at_zero.texcoord, b.in.texcoord, 2);
+    add(&index_u8_, args->index_u8, at_zero.index_u8, b.in.bone_index_u8, kernels::kMaxInfluences);
+    add(&index_u16_, args->index_u16, at_zero.index_u16, b.in.bone_index_u16,
+        kernels::kMaxInfluences);
+    add(&inputs_, args->weight, at_zero.weight, b.in.weight, kernels::kMaxInfluences);
+    add(&inputs_, args->tangent, at_zero.tangent, b.in.tangent, 4);
+    add(&outputs_, args->out_clip, at_zero.out_clip, b.out.clip, 4);
+    add(&outputs_, args->out_texcoord, at_zero.out_texcoord, b.out.texcoord, 4);
+    add(&outputs_, args->out_bitangent, at_zero.out_bitangent, b.out.bitangent, 3);
+    // P_c, N_c and T_c are the caller's packed outputs, or the block scratch (blockArgs()).
+    add(&outputs_, args->camera_position, at_zero.camera_position, b.out.position, 3);
+    add(&outputs_, args->camera_normal, at_zero.camera_normal, b.out.normal, 3);
+    add(&outputs_, args->camera_tangent, at_zero.camera_tangent, b.out.tangent, 4);
+  }
+  // The arguments of the block at vertex `at`.
+  void moveTo(size_t at) const {
+    inputs_.moveTo(at), index_u8_.moveTo(at), index_u16_.moveTo(at), outputs_.moveTo(at);
+  }
+
+ private:
+  template <class T>
+  struct List {
+    static constexpr int kCapacity = 32;  // the most pointers of one element type in BlockArgs
+    T** slot[kCapacity];
+    T* at_zero[kCapacity];
+    int count = 0;
+    void moveTo(size_t at) const {
+      for (int k = 0; k < count; ++k) *slot[k] = at_zero[k] + at;
     }
   };
-  move(args->position, b.in.position, 3);
-  move(args->normal, b.in.normal, 3);
-  move(args->texcoord, b.in.texcoord, 2);
-  move(args->index_u8, b.in.bone_index_u8, kernels::kMaxInfluences);
-  move(args->index_u16, b.in.bone_index_u16, kernels::kMaxInfluences);
-  move(args->weight, b.in.weight, kernels::kMaxInfluences);
-  move(args->tangent, b.in.tangent, 4);
-  move(args->out_clip, b.out.clip, 4);
-  move(args->out_texcoord, b.out.texcoord, 4);
-  move(args->out_bitangent, b.out.bitangent, 3);
-  // P_c, N_c and T_c are the caller's packed outputs, or the block scratch (blockArgs()).
-  move(args->camera_position, b.out.position, 3);
-  move(args->camera_normal, b.out.normal, 3);
-  move(args->camera_tangent, b.out.tangent, 4);
-}
+  template <class T, class S>
+  static void add(List<T>* list, T** slots, T* const* at_zero, const Stream<S>* streams, int n) {
+    for (int c = 0; c < n; ++c) {
+      if (streams[c].data == nullptr || !packed(streams[c])) continue;
+      list->slot[list->count] = &slots[c];
+      list->at_zero[list->count++] = at_zero[c];
+    }
+  }
+  List<const float> inputs_;
+  List<const uint8_t> index_u8_;
+  List<const uint16_t> index_u16_;
+  List<float> outputs_;
+};
 
 void runStrided(const Pipeline& p, const kernels::FrameData& frame, const Binding& binding,
                 size_t first, size_t count, BlockScratch& scratch, float* box, MorphRun* morph) {
@@ -752,22 +828,25 @@ void runStrided(const Pipeline& p, const kernels::FrameData& frame, const Bindin
   const size_t width = static_cast<size_t>(p.width);
   const size_t full = count - count % width;
   const kernels::BlockArgs at_zero = blockArgs(p, layout.in, layout.out, scratch, 0, kSB, box);
+  kernels::BlockArgs args = at_zero;
+  const MovingStreams moving(binding, at_zero, &args);
   for (size_t done = 0; done < full; done += kSB) {
     const size_t n = std::min(kSB, full - done);
     const size_t at = first + done;
     unpackBlock(p, layout, at, n);
 
-    kernels::BlockArgs args = at_zero;
+    // The morph stage redirects the inputs it morphs, from the arguments of vertex 0.
+    if (morph != nullptr) args = at_zero;
     args.count = n;
-    offsetPacked(binding, at, &args);
+    moving.moveTo(at);
     if (morph != nullptr) morphBlock(morph, at, n, &args);
     runStages(p, frame, args);
     if (lines != nullptr) {
-      packBlock(p, layout, at, n, vertex_base, lines->stage());
+      packBlock(p, layout, at, n, first + count, vertex_base, lines->stage());
       lines->filled += n * vertex_stride;
       lines->drain();
     } else {
-      packBlock(p, layout, at, n, nullptr, nullptr);
+      packBlock(p, layout, at, n, first + count, nullptr, nullptr);
     }
   }
   if (lines != nullptr) {

@@ -53,8 +53,8 @@ struct Pipeline {
   // The format stages of strided streams, by word or component count - 1 (always present).
   int span_words = 4;
   kernels::UnpackFn unpack[kernels::kMaxGroupWords] = {};
-  uint8_t unpack_load_bytes[kernels::kMaxGroupWords] = {};
-  kernels::PackFn pack[kernels::kMaxGroupComponents] = {};
+  kernels::PackFn pack[kernels::kMaxGroupWords] = {};
+  uint8_t span_bytes[kernels::kMaxGroupWords] = {};
   kernels::SplitIndicesFn split_indices = nullptr;
   uint32_t texcoord_count = 2;
   uint32_t flags = 0;  // kernels::CallFlags

@@ -67,18 +67,15 @@ constexpr void fillTexGens(ShadingSlice& slice, std::integer_sequence<int, kT...
   const auto precisions = std::make_integer_sequence<int, kPrecisions>{};
   ((fillShading<kT, 0>(slice, precisions), fillShading<kT, 1>(slice, precisions)), ...);
 }
-template <int... kC>
-constexpr void fillPacks(ShadingSlice& slice, std::integer_sequence<int, kC...>) {
-  ((slice.pack[kC] = &FormatStage<Lane, kC + 1>::pack), ...);
-  slice.split_indices = &FormatStage<Lane, 1>::splitIndices;
-}
 template <int... kW>
-constexpr void fillUnpacks(ShadingSlice& slice, std::integer_sequence<int, kW...>) {
+constexpr void fillFormats(ShadingSlice& slice, std::integer_sequence<int, kW...>) {
   static_assert(Lane::kSpanWords <= kMaxGroupWords, "the table holds every span");
   slice.span_words = Lane::kSpanWords;
   ((slice.unpack[kW] = &FormatStage<Lane, kW + 1>::unpack,
-    slice.unpack_load_bytes[kW] = Lane::template spanLoadBytes<kW + 1>()),
+    slice.pack[kW] = &FormatStage<Lane, kW + 1>::pack,
+    slice.span_bytes[kW] = Lane::template spanBytes<kW + 1>()),
    ...);
+  slice.split_indices = &FormatStage<Lane, 1>::splitIndices;
 }
 // The tangent stage's precisions, by the same rule: only its normalization takes a root.
 constexpr PrecisionMode tangentPrecision(int normalize, int p) {
@@ -99,8 +96,7 @@ constexpr ShadingSlice makeShadingSlice() {
   ShadingSlice slice{};
   slice.width = Lane::kWidth;
   fillTexGens(slice, std::make_integer_sequence<int, kTexGenStages>{});
-  fillPacks(slice, std::make_integer_sequence<int, kMaxGroupComponents>{});
-  fillUnpacks(slice, std::make_integer_sequence<int, Lane::kSpanWords>{});
+  fillFormats(slice, std::make_integer_sequence<int, Lane::kSpanWords>{});
   slice.bounds = &BoundsStage<Lane>::run;
   slice.morph[0] = &MorphStage<Lane, fused(0)>::run;
   slice.morph[1] = &MorphStage<Lane, fused(1)>::run;
@@ -145,9 +141,9 @@ StageTable assembleTable() {
   table.span_words = shading.span_words;
   for (int w = 0; w < kMaxGroupWords; ++w) {
     table.unpack[w] = shading.unpack[w];
-    table.unpack_load_bytes[w] = shading.unpack_load_bytes[w];
+    table.pack[w] = shading.pack[w];
+    table.span_bytes[w] = shading.span_bytes[w];
   }
-  for (int c = 0; c < kMaxGroupComponents; ++c) table.pack[c] = shading.pack[c];
   table.split_indices = shading.split_indices;
   table.bounds = shading.bounds;
   table.morph[0] = shading.morph[0];

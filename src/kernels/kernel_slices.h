@@ -23,9 +23,9 @@ struct ShadingSlice {
   StageFn fn[kTexGenStages][2][kPrecisions];
   int span_words;  // the format stages ride in the shading part
   UnpackFn unpack[kMaxGroupWords];
-  uint8_t unpack_load_bytes[kMaxGroupWords];
+  PackFn pack[kMaxGroupWords];
+  uint8_t span_bytes[kMaxGroupWords];
   SplitIndicesFn split_indices;
-  PackFn pack[kMaxGroupComponents];
   StageFn bounds;                      // so does the bounds stage
   StageFn morph[2];                    // and the morph stage, [fma]
   StageFn tangent[2][2][kPrecisions];  // and the tangent stage

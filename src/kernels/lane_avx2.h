@@ -17,6 +17,7 @@ namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 
 struct Lane {
   static constexpr int kWidth = 8;
+  static constexpr int kRegisters = 16;  // vector registers of the ISA
   static constexpr bool kHasFma = true;
   // Record chunks blended per pass (stage_transform.h): 8 accumulators per chunk: two chunks would
   // take all 16 YMM registers.
@@ -180,11 +181,11 @@ struct Lane {
 
   // Strided groups (stage_format.h): rows[w] = the word at base + l * stride + 4 w of lanes l,
   // for the kWords <= kSpanWords words of the group, from one load per lane of
-  // spanLoadBytes<kWords>() bytes (the caller guarantees they may be read): 16 bytes up to four
-  // words, else 32 and one 8x8 transpose.
+  // spanBytes<kWords>() bytes (the caller guarantees they may be read): 16 bytes up to four
+  // words, else 32 and one 8x8 transpose. Stored back the same way where the caller allows it.
   static constexpr int kSpanWords = 8;
   template <int kWords>
-  static constexpr uint8_t spanLoadBytes() {
+  static constexpr uint8_t spanBytes() {
     return kWords <= 4 ? 16 : 32;
   }
   template <int kWords>
@@ -203,16 +204,35 @@ struct Lane {
     }
   }
   // The inverse, in place: rows[c] = component c of the lanes (the rows past kComponents are
-  // padding); writes exactly kComponents floats per lane.
-  template <int kComponents>
+  // padding); writes exactly kComponents floats per lane, or (kWide) spanBytes() bytes per
+  // lane in lane order.
+  template <int kComponents, bool kWide>
   [[gnu::always_inline]] static inline void storeRows(char* base, size_t stride, F* rows) {
-    transposeHalves(rows);  // its own inverse: rows[l] = [lane l | lane l + 4]
-    staticFor<4>([&](auto l) {
-      storeFirstFloats<kComponents>(reinterpret_cast<float*>(base + l * stride),
-                                    _mm256_castps256_ps128(rows[l].v));
-      storeFirstFloats<kComponents>(reinterpret_cast<float*>(base + (l + 4) * stride),
-                                    _mm256_extractf128_ps(rows[l].v, 1));
-    });
+    const auto at = [&](int lane) { return reinterpret_cast<float*>(base + lane * stride); };
+    if constexpr (kComponents <= 4) {
+      transposeHalves(rows);  // its own inverse: rows[l] = [lane l | lane l + 4]
+      staticFor<2>([&](auto half) {
+        staticFor<4>([&](auto l) {
+          const __m128 v =
+              half == 0 ? _mm256_castps256_ps128(rows[l].v) : _mm256_extractf128_ps(rows[l].v, 1);
+          if constexpr (kWide) {
+            _mm_storeu_ps(at(l + 4 * half), v);
+          } else {
+            storeFirstFloats<kComponents>(at(l + 4 * half), v);
+          }
+        });
+      });
+    } else {
+      transposeSquare(rows);  // rows[l] = lane l's eight words
+      staticFor<8>([&](auto l) {
+        if constexpr (kWide) {
+          _mm256_storeu_ps(at(l), rows[l].v);
+        } else {
+          _mm_storeu_ps(at(l), _mm256_castps256_ps128(rows[l].v));
+          storeFirstFloats<kComponents - 4>(at(l) + 4, _mm256_extractf128_ps(rows[l].v, 1));
+        }
+      });
+    }
   }
 };
 

@@ -17,6 +17,7 @@ namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 
 struct Lane {
   static constexpr int kWidth = 16;
+  static constexpr int kRegisters = 32;  // vector registers of the ISA
   static constexpr bool kHasFma = true;
   // Record chunks blended per pass (stage_transform.h): 16 accumulators per chunk: two would take
   // all 32 ZMM registers (records with normals use the half vectors instead).
@@ -217,13 +218,13 @@ struct Lane {
 
   // Strided groups (stage_format.h): rows[w] = the word at base + l * stride + 4 w of lanes l,
   // for the kWords <= kSpanWords words of the group, from one load per lane of
-  // spanLoadBytes<kWords>() bytes (the caller guarantees they may be read): 16 bytes up to four
+  // spanBytes<kWords>() bytes (the caller guarantees they may be read): 16 bytes up to four
   // words, else 32. A 32-byte load takes the load slots of a 16-byte one, so a group of eight
   // words costs half the loads of two groups of four; 64-byte loads and a 16 x 16 transpose
   // were slower than groups of eight (docs/benchmark.md, "Format stages").
   static constexpr int kSpanWords = 8;
   template <int kWords>
-  static constexpr uint8_t spanLoadBytes() {
+  static constexpr uint8_t spanBytes() {
     return kWords <= 4 ? 16 : 32;
   }
   template <int kWords>
@@ -274,16 +275,51 @@ struct Lane {
     });
   }
   // The inverse, in place: rows[c] = component c of the lanes (the rows past kComponents are
-  // padding); writes exactly kComponents floats per lane.
-  template <int kComponents>
+  // padding); writes exactly kComponents floats per lane, or (kWide) spanBytes() bytes per
+  // lane in lane order.
+  template <int kComponents, bool kWide>
   [[gnu::always_inline]] static inline void storeRows(char* base, size_t stride, F* rows) {
+    const auto at = [&](int lane) { return reinterpret_cast<float*>(base + lane * stride); };
+    // Block b of rows[l] (of rows[4 + l]): words 0..3 (4..7) of lane l + 4 b.
     transposeQuarters(rows);
-    staticFor<4>([&](auto l) {
-      staticFor<4>([&](auto block) {
-        storeFirstFloats<kComponents>(reinterpret_cast<float*>(base + (l + 4 * block) * stride),
-                                      _mm512_extractf32x4_ps(rows[l].v, block));
+    if constexpr (kComponents > 4) transposeQuarters(rows + 4);
+    if constexpr (kComponents > 4 && kWide) {
+      // Lanes l and l + 4 side by side: [rows[l] block 0 | rows[4 + l] block 0 | the same of
+      // block 1], then lanes l + 8 and l + 12 from blocks 2 and 3.
+      const __m512i first =
+          _mm512_setr_epi32(0, 1, 2, 3, 16, 17, 18, 19, 4, 5, 6, 7, 20, 21, 22, 23);
+      const __m512i second =
+          _mm512_setr_epi32(8, 9, 10, 11, 24, 25, 26, 27, 12, 13, 14, 15, 28, 29, 30, 31);
+      __m512 pairs[8];
+      staticFor<4>([&](auto l) {
+        pairs[l] = _mm512_permutex2var_ps(rows[l].v, first, rows[4 + l].v);
+        pairs[4 + l] = _mm512_permutex2var_ps(rows[l].v, second, rows[4 + l].v);
       });
-    });
+      staticFor<4>([&](auto quarter) {  // lanes 4 quarter .. 4 quarter + 3
+        staticFor<4>([&](auto l) {
+          const __m512 v = pairs[4 * (quarter / 2) + l];
+          const __m256 half =
+              quarter % 2 == 0 ? _mm512_castps512_ps256(v)
+                               : _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(v), 1));
+          _mm256_storeu_ps(at(l + 4 * quarter), half);
+        });
+      });
+    } else {
+      staticFor<4>([&](auto block) {
+        staticFor<4>([&](auto l) {
+          const __m128 low = _mm512_extractf32x4_ps(rows[l].v, block);
+          if constexpr (kWide) {
+            _mm_storeu_ps(at(l + 4 * block), low);
+          } else if constexpr (kComponents <= 4) {
+            storeFirstFloats<kComponents>(at(l + 4 * block), low);
+          } else {
+            _mm_storeu_ps(at(l + 4 * block), low);
+            storeFirstFloats<kComponents - 4>(at(l + 4 * block) + 4,
+                                              _mm512_extractf32x4_ps(rows[4 + l].v, block));
+          }
+        });
+      });
+    }
   }
 };
 

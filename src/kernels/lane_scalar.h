@@ -22,6 +22,7 @@ namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 
 struct Lane {
   static constexpr int kWidth = 1;
+  static constexpr int kRegisters = 16;  // vector registers of the ISA
   static constexpr bool kHasFma = false;
   // Record chunks blended per pass (stage_transform.h): every chunk in one pass: the compiler keeps
   // one lane's offsets and weights in registers.
@@ -100,14 +101,14 @@ struct Lane {
   // stored.
   static constexpr int kSpanWords = 4;
   template <int kWords>
-  static constexpr uint8_t spanLoadBytes() {
+  static constexpr uint8_t spanBytes() {
     return 4 * kWords;
   }
   template <int kComponents>
   static void loadRows(const char* base, size_t /*stride*/, F* rows) {
     for (int c = 0; c < kComponents; ++c) std::memcpy(&rows[c].v, base + 4 * c, sizeof(float));
   }
-  template <int kComponents>
+  template <int kComponents, bool kWide>
   static void storeRows(char* base, size_t /*stride*/, const F* components) {
     for (int c = 0; c < kComponents; ++c)
       std::memcpy(base + 4 * c, &components[c].v, sizeof(float));

@@ -17,6 +17,7 @@ namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 
 struct Lane {
   static constexpr int kWidth = 4;
+  static constexpr int kRegisters = 16;  // vector registers of the ISA
   static constexpr bool kHasFma = false;
   // Record chunks blended per pass (stage_transform.h): 3 chunks x 4 lanes = 12 of the 16 XMM
   // registers accumulate, the rest hold weights and temporaries.
@@ -117,10 +118,11 @@ struct Lane {
 
   // Strided groups (stage_format.h): rows[w] = the word at base + l * stride + 4 w of lanes l,
   // for the kWords <= kSpanWords words of the group, from one 16-byte load per lane (the caller
-  // guarantees all 16 bytes may be read).
+  // guarantees all 16 bytes may be read); stored back with one 16-byte store per lane where
+  // the caller allows it (kWide).
   static constexpr int kSpanWords = 4;
   template <int kWords>
-  static constexpr uint8_t spanLoadBytes() {
+  static constexpr uint8_t spanBytes() {
     return 16;
   }
   template <int kComponents>
@@ -131,12 +133,18 @@ struct Lane {
     transposeSquare(rows);
   }
   // The inverse, in place: rows[c] = component c of the lanes (the rows past kComponents are
-  // padding); writes exactly kComponents floats per lane.
-  template <int kComponents>
+  // padding); writes exactly kComponents floats per lane, or (kWide) spanBytes() bytes per
+  // lane in lane order.
+  template <int kComponents, bool kWide>
   [[gnu::always_inline]] static inline void storeRows(char* base, size_t stride, F* rows) {
     transposeSquare(rows);
     staticFor<4>([&](auto l) {
-      storeFirstFloats<kComponents>(reinterpret_cast<float*>(base + l * stride), rows[l].v);
+      float* to = reinterpret_cast<float*>(base + l * stride);
+      if constexpr (kWide) {
+        _mm_storeu_ps(to, rows[l].v);
+      } else {
+        storeFirstFloats<kComponents>(to, rows[l].v);
+      }
     });
   }
 };

@@ -186,21 +186,24 @@ using StageFn = void (*)(const FrameData& frame, const BlockArgs& block);
 // The format stages, for strided streams (an interleaved vertex). A group is consecutive 32-bit
 // words of every vertex: word w of vertex i at base + i * stride + 4 w. Unpack copies `count`
 // vertices of a group of 1..span_words words (floats, or four 8-bit bone indices as one word)
-// into one packed array per word (the block scratch the other stages read); pack copies 1..4
-// packed float arrays into a group, writing exactly 4 x components bytes per vertex. Unpack
-// reads unpack_load_bytes[words - 1] bytes from each vertex's first word (one load per vertex)
-// for its first `wide_count` vertices (the caller's streams must hold them) and only the
-// group's own bytes after that. `count` is any number of vertices; the table holds one
-// function per word or component count (index count - 1).
+// into one packed array per word (the block scratch the other stages read); pack copies
+// 1..span_words packed float arrays into a group. Unpack reads span_bytes[words - 1] bytes from
+// each vertex's first word (one load per vertex) for its first `wide_count` vertices (the
+// caller's streams must hold them) and only the group's own bytes after that. Pack writes
+// span_bytes[components - 1] bytes from each vertex's first word (one store per vertex, in
+// increasing vertex order) for its first `wide_count` vertices, the bytes past the group being
+// ones the caller writes afterwards, and exactly the group's own bytes after that. `count` is
+// any number of vertices; the table holds one function per word or component count (index
+// count - 1).
 using UnpackFn = void (*)(const char* base, size_t stride, size_t count, size_t wide_count,
                           float* const* words);
-using PackFn = void (*)(const float* const* components, size_t count, char* base, size_t stride);
+using PackFn = void (*)(const float* const* components, size_t count, size_t wide_count, char* base,
+                        size_t stride);
 // Four 8-bit bone indices side by side in each vertex (glTF's JOINTS_0), `count` vertices from
 // base, split into the four index arrays `to`; reads exactly four bytes per vertex. With
 // stride 4 (words an unpack has packed), whole vectors of words at a time.
 using SplitIndicesFn = void (*)(const char* base, size_t stride, size_t count, uint8_t* const* to);
-inline constexpr int kMaxGroupComponents = 4;  // of an output group
-inline constexpr int kMaxGroupWords = 8;       // of an input group: the widest ISA's span
+inline constexpr int kMaxGroupWords = 8;  // of a group: the widest ISA's span
 
 // The stages one ISA provides. A variant that does not exist (influences 0 with bone records)
 // holds the one that does the same work; the transform is indexed by transformSlot(); a lane type
@@ -215,8 +218,8 @@ struct StageTable {
   StageFn tangent[2][2][kPrecisions];              // [orthogonalize][normalize][precision]
   int span_words;  // the most words an input group holds on this ISA (<= kMaxGroupWords)
   UnpackFn unpack[kMaxGroupWords];  // [words - 1], up to span_words
-  uint8_t unpack_load_bytes[kMaxGroupWords];
-  PackFn pack[kMaxGroupComponents];
+  PackFn pack[kMaxGroupWords];      // [components - 1], up to span_words
+  uint8_t span_bytes[kMaxGroupWords];
   SplitIndicesFn split_indices;
   StageFn bounds;    // the box of P_c (SceneDesc::bounds): one variant
   StageFn morph[2];  // morph targets before the transform: [fma]
