@@ -241,11 +241,15 @@ struct TransformStage {
     return L::select(L::less(det, mirror_limit), L::negate(w), w);
   }
 
-  // The same pointers, which the compiler must assume changed: each row of P_c and N_c then
-  // loads the inputs again (from L1) instead of keeping them in registers, which the blended
-  // rows need.
+  // The same pointers, which the compiler must assume changed (kReload): each row of P_c, N_c
+  // and T_c then loads its inputs again (from L1) instead of keeping them in registers, which
+  // the blended rows need. Measured (docs/benchmark.md, "Row inputs loaded again"): it pays
+  // wherever a normal or a tangent is transformed, and with 32 registers for positions alone;
+  // positions alone in 16 registers keep their three inputs without spilling, and the loads
+  // only cost.
+  template <bool kReload>
   [[gnu::always_inline]] static inline const float* const* reloaded(const float* const* p) {
-    asm("" : "+r"(p));
+    if constexpr (kReload) asm("" : "+r"(p));
     return p;
   }
 
@@ -263,6 +267,7 @@ struct TransformStage {
     // the registers of the consumed components be reused by the next pass.
     F m[kBlendFloats];
     F pc[3], nc[3], tc[3];
+    constexpr bool kReload = kHasNormal || kWantTangent || L::kRegisters > 16;
     auto finishRows = [&](auto before, auto after) __attribute__((always_inline)) {
       constexpr auto completed = [](int component, int chunks_before, int chunks_after) {
         return component >= chunkStart(chunks_before) && component < chunkStart(chunks_after);
@@ -270,20 +275,20 @@ struct TransformStage {
       staticFor<3>([&](auto r) __attribute__((always_inline)) {
         if constexpr (completed(4 * r + 3, before, after)) {
           if constexpr (kWantPosition) {
-            const float* const* position = reloaded(b.position);
+            const float* const* position = reloaded<kReload>(b.position);
             const F px = L::load(position[0] + first), py = L::load(position[1] + first);
             const F pz = L::load(position[2] + first);
             pc[r] = M::madd(m[4 * r + 2], pz,
                             M::madd(m[4 * r + 1], py, M::madd(m[4 * r], px, m[4 * r + 3])));
           }
           if constexpr (kWantTangent) {
-            const float* const* tangent = reloaded(b.tangent);
+            const float* const* tangent = reloaded<kReload>(b.tangent);
             const F tx = L::load(tangent[0] + first), ty = L::load(tangent[1] + first);
             const F tz = L::load(tangent[2] + first);
             tc[r] = M::dot3(m[4 * r], m[4 * r + 1], m[4 * r + 2], tx, ty, tz);
           }
           if constexpr (kRecordSource == NormalSource::kBoneMatrix) {
-            const float* const* normal = reloaded(b.normal);
+            const float* const* normal = reloaded<kReload>(b.normal);
             const F nx = L::load(normal[0] + first), ny = L::load(normal[1] + first);
             const F nz = L::load(normal[2] + first);
             nc[r] = M::dot3(m[4 * r], m[4 * r + 1], m[4 * r + 2], nx, ny, nz);
@@ -291,7 +296,7 @@ struct TransformStage {
         }
         if constexpr (kRecordSource == NormalSource::kNormalMatrix &&
                       completed(kNormalRowsOffset + 2 + 4 * r, before, after)) {
-          const float* const* normal = reloaded(b.normal);
+          const float* const* normal = reloaded<kReload>(b.normal);
           const F nx = L::load(normal[0] + first), ny = L::load(normal[1] + first);
           const F nz = L::load(normal[2] + first);
           constexpr int kRow = kNormalRowsOffset + 4 * r;
