@@ -260,7 +260,7 @@ struct StridedScratch {
 // Where the one store per vertex of an output group (span_bytes) may write past the group.
 enum class WideStore : uint8_t {
   kNever,
-  kAlways,         // it covers the group exactly, or runs into the groups packed after it
+  kAlways,         // it covers exactly the group
   kWithinTheRange  // the group tiles its vertex: it runs into the next vertices, which are
                    // written after it, but not past the last vertex of the run
 };
@@ -370,7 +370,9 @@ void formInputGroups(const Pipeline& p, StridedFloat* list, int count, float* ga
 // Forms output groups of up to span_words floats that sit side by side in every vertex, and
 // says where each group's one store per vertex may write more than the group's own bytes:
 // never onto a word between outputs, which may belong to the caller, nor onto bytes already
-// written (the groups are packed in address order, each in increasing vertex order).
+// written. Past a group come a gap, another group of its vertex (a full span before it, whose
+// store was exactly its bytes), or the next vertex's first group, packed before it: only a
+// group that is its whole vertex has the bytes past it still to write.
 void formOutputGroups(const Pipeline& p, StridedFloat* list, int count, FloatGroup* groups,
                       int* group_count) {
   sortByStrideAndAddress(list, count);
@@ -391,14 +393,7 @@ void formOutputGroups(const Pipeline& p, StridedFloat* list, int count, FloatGro
   for (int g = first_group; g < *group_count; ++g) {
     FloatGroup& group = groups[g];
     const size_t own = 4 * static_cast<size_t>(group.components);
-    const char* store_end = group.base + p.span_bytes[group.components - 1];
-    // The groups after it that continue it in the same vertex.
-    const char* covered = group.base + own;
-    for (int h = g + 1;
-         h < *group_count && groups[h].stride == group.stride && groups[h].base == covered; ++h) {
-      covered += 4 * static_cast<size_t>(groups[h].components);
-    }
-    if (covered >= store_end) {
+    if (p.span_bytes[group.components - 1] == own) {
       group.wide_store = WideStore::kAlways;
     } else if (own == group.stride) {
       // The vertex is this group's alone (bind() rejects outputs that overlap).
