@@ -243,10 +243,8 @@ struct TransformStage {
 
   // The same pointers, which the compiler must assume changed (kReload): each row of P_c, N_c
   // and T_c then loads its inputs again (from L1) instead of keeping them in registers, which
-  // the blended rows need. Measured (docs/benchmark.md, "Row inputs loaded again"): it pays
-  // wherever a normal or a tangent is transformed, and with 32 registers for positions alone;
-  // positions alone in 16 registers keep their three inputs without spilling, and the loads
-  // only cost.
+  // the blended rows need. Where it pays depends on the ISA's registers and on what bounds its
+  // loop (L::reloadsRowInputs); never without skinning, whose record stays in registers.
   template <bool kReload>
   [[gnu::always_inline]] static inline const float* const* reloaded(const float* const* p) {
     if constexpr (kReload) asm("" : "+r"(p));
@@ -267,7 +265,8 @@ struct TransformStage {
     // the registers of the consumed components be reused by the next pass.
     F m[kBlendFloats];
     F pc[3], nc[3], tc[3];
-    constexpr bool kReload = kHasNormal || kWantTangent || L::kRegisters > 16;
+    constexpr bool kReload =
+        kInfluences > 0 && L::reloadsRowInputs(kHasNormal, kBlendFloats > 12, kWantTangent);
     auto finishRows = [&](auto before, auto after) __attribute__((always_inline)) {
       constexpr auto completed = [](int component, int chunks_before, int chunks_after) {
         return component >= chunkStart(chunks_before) && component < chunkStart(chunks_after);
