@@ -825,8 +825,14 @@ void runStrided(const Pipeline& p, const kernels::FrameData& frame, const Bindin
   const kernels::BlockArgs at_zero = blockArgs(p, layout.in, layout.out, scratch, 0, kSB, box);
   kernels::BlockArgs args = at_zero;
   const MovingStreams moving(binding, at_zero, &args);
-  for (size_t done = 0; done < full; done += kSB) {
-    const size_t n = std::min(kSB, full - done);
+  // Strided outputs with cached stores take half blocks: the pack stage's burst of stores, and
+  // the unpack's of loads, shorter, wait less for memory once the streams are larger than the
+  // caches; with packed outputs, or the whole-line writer's copy and partial line per block,
+  // the full size is faster (docs/benchmark.md, "Strided block size").
+  const size_t block = lines == nullptr && layout.output_groups > 0 ? kSB / 2 : kSB;
+  static_assert(kSB / 2 % kMaxWidth == 0, "blocks hold whole lane groups");
+  for (size_t done = 0; done < full; done += block) {
+    const size_t n = std::min(block, full - done);
     const size_t at = first + done;
     unpackBlock(p, layout, at, n);
 

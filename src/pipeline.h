@@ -69,7 +69,8 @@ Pipeline makePipeline(const kernels::StageTable& table, const StageKey& key,
 inline constexpr size_t kBlockVertices = 512;
 
 // Vertices per block when any stream is strided: the unpacked inputs and the outputs waiting
-// to be packed (about 14 KiB more) stay in L1 too.
+// to be packed (about 14 KiB more) stay in L1 too; strided outputs with cached stores take
+// half of it (runStrided).
 inline constexpr size_t kStridedBlockVertices = 128;
 
 // A stream's stride in bytes (0 means packed).
