@@ -64,6 +64,18 @@ if(VERTEXPIPE_SANITIZE)
   add_link_options(-fsanitize=${_vp_sanitizers})
 endif()
 
+# The kernel objects and the benchmark's peer start their functions and loops on 64-byte
+# boundaries. Otherwise where the linker happens to place a loop moves its speed by up to a
+# tenth (ozz's SSE2 build: a third) with the same instructions, which hides changes of a few
+# per cent between two builds (docs/benchmark.md, "Code placement").
+include(CheckCXXCompilerFlag)
+set(CMAKE_REQUIRED_QUIET ON)
+check_cxx_compiler_flag("-falign-functions=64 -falign-loops=64" VERTEXPIPE_COMPILER_ALIGNS_CODE)
+set(VERTEXPIPE_ALIGNED_CODE_FLAGS "")
+if(VERTEXPIPE_COMPILER_ALIGNS_CODE)
+  set(VERTEXPIPE_ALIGNED_CODE_FLAGS -falign-functions=64 -falign-loops=64)
+endif()
+
 add_subdirectory(src)
 
 # Support libraries for tests, bench and tools (tools/support); never installed. Its io needs

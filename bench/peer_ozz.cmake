@@ -58,17 +58,6 @@ message(STATUS "vertexpipe-bench --peer ozz: ozz-animation ${_ozz_version} from 
 # Third-party code: compiled as it is, without our warning flags.
 set_source_files_properties(${_ozz_skinning} PROPERTIES COMPILE_OPTIONS "-w")
 
-# Both builds start their functions and loops on 64-byte boundaries, as vertexpipe's kernels do:
-# otherwise the SSE2 build's speed moved by up to a third with where the linker placed it
-# (docs/benchmark.md, "Code placement").
-include(CheckCXXCompilerFlag)
-set(CMAKE_REQUIRED_QUIET ON)
-check_cxx_compiler_flag("-falign-functions=64 -falign-loops=64" VERTEXPIPE_COMPILER_ALIGNS_CODE)
-set(_ozz_align_code "")
-if(VERTEXPIPE_COMPILER_ALIGNS_CODE)
-  set(_ozz_align_code -falign-functions=64 -falign-loops=64)
-endif()
-
 # sse2: the default x86-64 target whatever CMAKE_CXX_FLAGS says (target options come last on
 # the command line, so this -march wins). native: this machine, as an engine built for it.
 foreach(_entry "sse2|Sse2|-march=x86-64 -mtune=generic" "native|Native|-march=native")
@@ -85,7 +74,8 @@ foreach(_entry "sse2|Sse2|-march=x86-64 -mtune=generic" "native|Native|-march=na
     ozz=vertexpipe_ozz_${_build} glm=vertexpipe_glm_${_build}
     VERTEXPIPE_OZZ_SIDE=kOzzSide${_Build} VERTEXPIPE_OZZ_SIDE_NAME="${_build}"
     $<$<STREQUAL:${_build},sse2>:VERTEXPIPE_OZZ_SIDE_BASELINE=1>)
-  target_compile_options(${_target} PRIVATE ${_flags} ${_ozz_align_code})
+  # Aligned functions and loops, as vertexpipe's kernels (the top-level CMakeLists.txt says why).
+  target_compile_options(${_target} PRIVATE ${_flags} ${VERTEXPIPE_ALIGNED_CODE_FLAGS})
   target_compile_features(${_target} PRIVATE cxx_std_17)
   # GLM headers for the post-pass; our warnings for peer_ozz_side.cpp (the ozz headers are
   # SYSTEM includes, skinning_job.cc has -w).

@@ -6,16 +6,6 @@
 # madd() asks for it, never where the compiler would contract on its own (deterministic mode).
 include(CheckCXXCompilerFlag)
 
-# The kernel functions and their loops start on 64-byte boundaries. Otherwise where the linker
-# happens to place a kernel moves its speed by up to a tenth with the same instructions, which
-# hides changes of a few per cent between two builds (docs/benchmark.md, "Code placement").
-set(CMAKE_REQUIRED_QUIET ON)
-check_cxx_compiler_flag("-falign-functions=64 -falign-loops=64" VERTEXPIPE_COMPILER_ALIGNS_CODE)
-set(_vp_align_code "")
-if(VERTEXPIPE_COMPILER_ALIGNS_CODE)
-  set(_vp_align_code -falign-functions=64 -falign-loops=64)
-endif()
-
 # vertexpipe_isa_<isa> is the table (baseline flags: it only copies pointers); the parts hold
 # the stages with the ISA's flags: vertexpipe_isa_<isa>_k<n> transform variant n (0..4
 # influences, 5 the run-time count of 5..8),
@@ -36,7 +26,8 @@ function(vertexpipe_kernel_library isa)
     add_library(${target} OBJECT kernel_${isa}.cpp)
     target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/src)
     target_compile_features(${target} PRIVATE cxx_std_17)
-    target_compile_options(${target} PRIVATE -ffp-contract=off ${_vp_align_code})
+    # Aligned functions and loops: the top-level CMakeLists.txt says why.
+    target_compile_options(${target} PRIVATE -ffp-contract=off ${VERTEXPIPE_ALIGNED_CODE_FLAGS})
     if(VERTEXPIPE_SANITIZE AND NOT VERTEXPIPE_SANITIZE_KERNELS)
       target_compile_options(${target} PRIVATE -fno-sanitize=all)
     endif()
