@@ -17,13 +17,13 @@ namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 
 struct Lane {
   static constexpr int kWidth = 8;
-  // Whether the skinning transform's rows load their inputs again after the blend instead of
-  // keeping them live across it (stage_transform.h, reloaded()), by whether it transforms a
-  // normal, blends 24-float records and transforms a tangent: measured per ISA
-  // (docs/benchmark.md, "Row inputs loaded again").
+  // The skinning transform's scheduling choices, measured per ISA: see "Scheduling choices"
+  // in stage_transform.h.
   static constexpr bool reloadsRowInputs(bool normal, bool /*wide_record*/, bool tangent) {
     return normal || tangent;
   }
+  static constexpr bool kOffsetsAhead = false;
+  static constexpr bool kRowsByInput = true;
   static constexpr bool kHasFma = true;
   // Record chunks blended per pass (stage_transform.h): 8 accumulators per chunk: two chunks would
   // take all 16 YMM registers.

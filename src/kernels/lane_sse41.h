@@ -17,13 +17,13 @@ namespace vertexpipe::kernels::VERTEXPIPE_KERNEL_NAMESPACE {
 
 struct Lane {
   static constexpr int kWidth = 4;
-  // Whether the skinning transform's rows load their inputs again after the blend instead of
-  // keeping them live across it (stage_transform.h, reloaded()), by whether it transforms a
-  // normal, blends 24-float records and transforms a tangent: measured per ISA
-  // (docs/benchmark.md, "Row inputs loaded again").
+  // The skinning transform's scheduling choices, measured per ISA: see "Scheduling choices"
+  // in stage_transform.h.
   static constexpr bool reloadsRowInputs(bool /*normal*/, bool wide_record, bool /*tangent*/) {
     return wide_record;
   }
+  static constexpr bool kOffsetsAhead = true;
+  static constexpr bool kRowsByInput = false;
   static constexpr bool kHasFma = false;
   // Record chunks blended per pass (stage_transform.h): 3 chunks x 4 lanes = 12 of the 16 XMM
   // registers accumulate, the rest hold weights and temporaries.

@@ -23,6 +23,17 @@
 // the record is one and a half vectors (AVX2 with 12 floats, AVX-512 with 24), in one pass of a
 // full vector per lane and a half vector per lane shared by two lanes (lanes l and
 // l + kWidth / 2), whose halves then need no transposing of their own lane order.
+//
+// Scheduling choices: three properties of the lane type, each measured per ISA
+// (docs/benchmark.md, "Row inputs loaded again" and "Offsets ahead, rows by input"), decide
+// how the compiler is steered where the same arithmetic schedules differently on each
+// register file:
+// - L::reloadsRowInputs(normal, wide_record, tangent): the rows load their inputs again after
+//   the blend instead of keeping them live across it (reloaded());
+// - L::kOffsetsAhead: the record offsets of the next run of vertices are computed before this
+//   run is blended, rather than just before it is;
+// - L::kRowsByInput: a one-and-a-half blend's rows are computed input by input, each input
+//   loaded once (finishColumns), rather than row by row as each row's components complete.
 #pragma once
 
 #include <cstddef>
@@ -73,11 +84,13 @@ struct TransformStage {
                                                              : 1;
   static constexpr int kRecordShift = kStride == 32 ? 7 : 6;
   static_assert(sizeof(float) * kStride == 1u << kRecordShift, "records are 64 or 128 bytes");
-  // The lanes' record offsets are computed for a run of lane groups while the run before it is
-  // blended, so that the blend's record loads wait on one load of an offset stored long before
-  // (not on the index loads and their extraction, nor on a store still on its way to the
-  // cache). Two runs of 64 vertices take the stack that one run of 128 took.
-  static constexpr size_t kOffsetRun = 64;
+  // The lanes' record offsets are computed for a run of lane groups in a loop of their own,
+  // so that the blend reads a lane's offset with one load. Where L::kOffsetsAhead, for the
+  // next run while this one is blended (two buffers of 64 vertices: the blend's record loads
+  // wait on a load of an offset stored long before); elsewhere just before the run is blended
+  // (one buffer of 128), see "Scheduling choices" above.
+  static constexpr size_t kOffsetRun = L::kOffsetsAhead ? 64 : 128;
+  static constexpr size_t kOffsetBuffers = L::kOffsetsAhead ? 2 : 1;
   static_assert(kOffsetRun % kWidth == 0, "a run of offsets holds whole lane groups");
   struct RecordOffsets {
     alignas(64) uint32_t lane[kOffsetRun / kWidth][kStoredInfluences][kWidth];
@@ -303,6 +316,33 @@ struct TransformStage {
         }
       });
     };
+    // The rows of a one-and-a-half blend, all at once, input by input (L::kRowsByInput): each
+    // input vector is loaded once, after the blend (kReload: its pointer depends on the blend's
+    // last component, so the compiler cannot move the load above the blend and keep it live
+    // across it), and multiplied into the three rows that use it.
+    auto finishColumns = [&]() __attribute__((always_inline)) {
+      auto columns = [&](const float* const* in, int row, bool translate, F* out)
+          __attribute__((always_inline)) {
+        if constexpr (kReload) asm("" : "+r"(in) : "v"(m[kBlendFloats - 1].v));
+        staticFor<3>([&](auto k) __attribute__((always_inline)) {
+          const F x = L::load(in[k] + first);
+          staticFor<3>([&](auto r) __attribute__((always_inline)) {
+            const F a = m[row + 4 * r + k];
+            if constexpr (k == 0) {
+              out[r] = translate ? M::madd(a, x, m[row + 4 * r + 3]) : L::mul(a, x);
+            } else {
+              out[r] = M::madd(a, x, out[r]);
+            }
+          });
+        });
+      };
+      if constexpr (kWantPosition) columns(b.position, 0, true, pc);
+      if constexpr (kWantTangent) columns(b.tangent, 0, false, tc);
+      if constexpr (kRecordSource == NormalSource::kBoneMatrix) columns(b.normal, 0, false, nc);
+      if constexpr (kRecordSource == NormalSource::kNormalMatrix) {
+        columns(b.normal, kNormalRowsOffset, false, nc);
+      }
+    };
     if constexpr (kInfluences == 0) {
       staticFor<kBlendFloats>([&](auto c) { m[c] = L::set1(model_view[c]); });
       finishRows(Int<0>{}, Int<kChunks>{});
@@ -313,11 +353,15 @@ struct TransformStage {
         blendOneAndHalf(frame.palette, influences, full, halves);
         L::transposeSquare(full);
         staticFor<kWidth>([&](auto k) __attribute__((always_inline)) { m[k] = full[k]; });
-        finishRows(Int<0>{}, Int<1>{});
+        if constexpr (!L::kRowsByInput) finishRows(Int<0>{}, Int<1>{});
         L::transposeHalves(halves);
         staticFor<kWidth / 2>([&](auto k)
                                   __attribute__((always_inline)) { m[kWidth + k] = halves[k]; });
-        finishRows(Int<1>{}, Int<2>{});
+        if constexpr (L::kRowsByInput) {
+          finishColumns();
+        } else {
+          finishRows(Int<1>{}, Int<2>{});
+        }
       } else {
         staticFor<kPasses>([&](auto pass) __attribute__((always_inline)) {
           constexpr int kFirst = pass * kChunksPerPass;
@@ -353,24 +397,26 @@ struct TransformStage {
     }
     // So is whether T_c is written: a scene without tangents runs the loops it ran before.
     const F mirror_limit = L::set1((b.flags & kFlagFlipMirrored) != 0 ? 0.0f : -kInfinity);
-    // Two runs' offsets, alternating: those of the next run are computed before this run is
-    // blended.
-    RecordOffsets offsets[2];
+    RecordOffsets offsets[kOffsetBuffers];
     auto runEnd = [&](size_t run) {
       return run + kOffsetRun < b.count ? run + kOffsetRun : b.count;
     };
     auto offsetsOf = [&](size_t run) __attribute__((always_inline)) {
       if constexpr (kInfluences > 0) {
-        recordOffsets(frame, b, run, runEnd(run), &offsets[(run / kOffsetRun) % 2]);
+        recordOffsets(frame, b, run, runEnd(run), &offsets[(run / kOffsetRun) % kOffsetBuffers]);
       }
     };
     auto each = [&](auto want_position, auto want_tangent, auto unit_weight)
         __attribute__((always_inline)) {
-      if (b.count > 0) offsetsOf(0);
+      if (L::kOffsetsAhead && b.count > 0) offsetsOf(0);
       for (size_t run = 0; run < b.count; run += kOffsetRun) {
         const size_t end = runEnd(run);
-        if (end < b.count) offsetsOf(end);
-        const RecordOffsets& these = offsets[(run / kOffsetRun) % 2];
+        if (!L::kOffsetsAhead) {
+          offsetsOf(run);
+        } else if (end < b.count) {
+          offsetsOf(end);
+        }
+        const RecordOffsets& these = offsets[(run / kOffsetRun) % kOffsetBuffers];
         for (size_t first = run; first < end; first += kWidth) {
           group<want_position, want_tangent, unit_weight>(frame, b, model_view, mirror_limit, first,
                                                           these.lane[(first - run) / kWidth]);
