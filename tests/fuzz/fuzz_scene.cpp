@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "fuzz_input.h"
 #include "meshdata.h"
@@ -26,7 +27,9 @@ void runScene(const io::LoadedScene& built) {
   VERTEXPIPE_FUZZ_CHECK(plan.setFrame(w.frame()).ok(), "a built scene's frame is valid");
   meshdata::OutputData outputs;
   outputs.allocate(w.scene, w.mesh.vertexCount());
-  const Status run = plan.run(w.mesh.streams(w.scene), outputs.streams(), w.mesh.vertexCount());
+  std::vector<MorphTarget> morph_targets;  // in.morph_targets points here (a scene with morphs)
+  const Status run =
+      plan.run(w.mesh.streams(w.scene, &morph_targets), outputs.streams(), w.mesh.vertexCount());
   VERTEXPIPE_FUZZ_CHECK(run.ok(), "a built scene binds and runs");
 }
 
