@@ -123,7 +123,8 @@ struct TransformStage {
   // compile-time constant, so the blend is the record itself, with no splats or multiplies.
   template <bool kUnitWeight>
   [[gnu::always_inline]] static inline Influences readInfluences(
-      const BlockArgs& b, size_t first, const uint32_t (*offsets)[kWidth]) {
+      const BlockArgs& b, const float* const* weights, size_t first,
+      const uint32_t (*offsets)[kWidth]) {
     Influences group;
     group.count = kRunTime ? b.influences : kFixed;
     group.offsets = offsets;
@@ -135,19 +136,19 @@ struct TransformStage {
       constexpr int kFixedStored = kRunTime ? kFixed : kFixed - 1;
       F sum = L::zero();
       staticFor<kFixedStored>([&](auto j) __attribute__((always_inline)) {
-        group.weight[j] = L::load(b.weight[j] + first);
+        group.weight[j] = L::load(weights[j] + first);
         sum = j == 0 ? group.weight[j] : L::add(sum, group.weight[j]);
       });
       if constexpr (kRunTime) {
         for (uint32_t j = kFixed; j + 1 < group.count; ++j) {
-          group.weight[j] = L::load(b.weight[j] + first);
+          group.weight[j] = L::load(weights[j] + first);
           sum = L::add(sum, group.weight[j]);
         }
       }
       group.weight[group.count - 1] = L::sub(L::set1(1.0f), sum);
     } else {
       auto loadWeight = [&](auto j) __attribute__((always_inline)) {
-        group.weight[j] = L::load(b.weight[j] + first);
+        group.weight[j] = L::load(weights[j] + first);
       };
       staticFor<kFixed>(loadWeight);
       if constexpr (kRunTime) {
@@ -347,7 +348,7 @@ struct TransformStage {
       staticFor<kBlendFloats>([&](auto c) { m[c] = L::set1(model_view[c]); });
       finishRows(Int<0>{}, Int<kChunks>{});
     } else {
-      const Influences influences = readInfluences<kUnitWeight>(b, first, offsets);
+      const Influences influences = readInfluences<kUnitWeight>(b, b.weight, first, offsets);
       if constexpr (kOneAndHalf) {
         F full[kWidth], halves[kWidth / 2];
         blendOneAndHalf(frame.palette, influences, full, halves);
@@ -367,7 +368,20 @@ struct TransformStage {
           constexpr int kFirst = pass * kChunksPerPass;
           constexpr int kEnd =
               kFirst + kChunksPerPass < kChunks ? kFirst + kChunksPerPass : kChunks;
-          blendPass<kFirst, kEnd>(frame.palette, influences, m);
+          // A pass after the first reads its weights and record offsets again, through
+          // pointers the compiler must assume changed: otherwise it keeps every lane's splat
+          // weights and offsets of the first pass for the later ones, on the stack (they
+          // outnumber the registers), and reloads them, and loads are what bounds the blend,
+          // the shuffles that splat again are not (docs/benchmark.md).
+          if constexpr (pass == 0) {
+            blendPass<kFirst, kEnd>(frame.palette, influences, m);
+          } else {
+            const uint32_t(*again)[kWidth] = offsets;
+            asm("" : "+r"(again));
+            blendPass<kFirst, kEnd>(
+                frame.palette,
+                readInfluences<kUnitWeight>(b, reloaded<true>(b.weight), first, again), m);
+          }
           finishRows(Int<kFirst>{}, Int<kEnd>{});
         });
       }
