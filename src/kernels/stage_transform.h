@@ -255,12 +255,14 @@ struct TransformStage {
     return L::select(L::less(det, mirror_limit), L::negate(w), w);
   }
 
-  // The same pointers, which the compiler must assume changed (kReload): each row of P_c, N_c
-  // and T_c then loads its inputs again (from L1) instead of keeping them in registers, which
-  // the blended rows need. Where it pays depends on the ISA's registers and on what bounds its
-  // loop (L::reloadsRowInputs); never without skinning, whose record stays in registers.
-  template <bool kReload>
-  [[gnu::always_inline]] static inline const float* const* reloaded(const float* const* p) {
+  // The same pointer, which the compiler must assume changed (kReload), so that what is read
+  // through it is read again (from L1) instead of kept in registers or on the stack: each row
+  // of P_c, N_c and T_c loads its inputs again, which the blended rows need registers for
+  // (where it pays depends on the ISA's registers and on what bounds its loop,
+  // L::reloadsRowInputs; never without skinning, whose record stays in registers), and a
+  // blend pass after the first reads its weights and offsets again.
+  template <bool kReload, class Pointer>
+  [[gnu::always_inline]] static inline Pointer reloaded(Pointer p) {
     if constexpr (kReload) asm("" : "+r"(p));
     return p;
   }
@@ -376,11 +378,10 @@ struct TransformStage {
           if constexpr (pass == 0) {
             blendPass<kFirst, kEnd>(frame.palette, influences, m);
           } else {
-            const uint32_t(*again)[kWidth] = offsets;
-            asm("" : "+r"(again));
-            blendPass<kFirst, kEnd>(
-                frame.palette,
-                readInfluences<kUnitWeight>(b, reloaded<true>(b.weight), first, again), m);
+            blendPass<kFirst, kEnd>(frame.palette,
+                                    readInfluences<kUnitWeight>(b, reloaded<true>(b.weight), first,
+                                                                reloaded<true>(offsets)),
+                                    m);
           }
           finishRows(Int<kFirst>{}, Int<kEnd>{});
         });
