@@ -33,6 +33,12 @@ find_package(Threads REQUIRED)
 target_link_libraries(vertexpipe PUBLIC glm::glm
                       PRIVATE Threads::Threads $<BUILD_INTERFACE:vertexpipe_warnings>)
 set_target_properties(vertexpipe PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The block loop and its inlined copies (the whole-line writer's, the tails') run per block of
+# vertices: their loops start on 64-byte boundaries too, as the kernels' do (CMakeLists.txt).
+if(VERTEXPIPE_ALIGNED_CODE_FLAGS)
+  set_source_files_properties(pipeline.cpp PROPERTIES COMPILE_OPTIONS
+                              "${VERTEXPIPE_ALIGNED_CODE_FLAGS}")
+endif()
 
 add_subdirectory(kernels)
 add_subdirectory(reference)

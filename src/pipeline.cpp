@@ -270,7 +270,10 @@ struct FloatGroup {
   size_t stride = 0;
   int components = 0;        // words of an input group, floats of an output group
   size_t wide_vertices = 0;  // vertices whose one load stays within the streams (inputs)
-  WideStore wide_store = WideStore::kNever;     // outputs
+  WideStore wide_store = WideStore::kNever;  // outputs
+  // Inputs: the first group of its vertex buffer (the groups of one buffer lie within one
+  // stride of the first, so the first's vertices span the buffer's lines).
+  bool leads_buffer = false;
   float* packed[kernels::kMaxGroupWords] = {};  // their block arrays
 };
 
@@ -297,6 +300,7 @@ struct StridedLayout {
   bool wide_indices = false;  // uint16
   FloatGroup outputs[kMaxGroups];
   int output_groups = 0;
+  bool streamed_inputs = false;  // a strided input buffer longer than kStreamedInputBytes
   // The packed stand-ins the stages read and write instead of the strided streams.
   InputStreams in;
   OutputStreams out;
@@ -334,9 +338,10 @@ void sortByStrideAndAddress(StridedFloat* list, int count) {
 // the group's first word, whatever attribute each belongs to; a word between them that no
 // stream reads goes to `gap`. An interleaved vertex of position, normal, four weights and four
 // 8-bit indices (44 bytes) is two groups (8 + 3 words) on AVX2 and AVX-512, three (4 + 4 + 3) on
-// SSE4.1.
+// SSE4.1. Marks the first group of each vertex buffer, and says whether any buffer is longer
+// than kStreamedInputBytes.
 void formInputGroups(const Pipeline& p, StridedFloat* list, int count, float* gap,
-                     FloatGroup* groups, int* group_count) {
+                     FloatGroup* groups, int* group_count, bool* streamed) {
   sortByStrideAndAddress(list, count);
   FloatGroup* open = nullptr;
   size_t open_size = 0;
@@ -364,6 +369,22 @@ void formInputGroups(const Pipeline& p, StridedFloat* list, int count, float* ga
     const size_t end = (open_size - 1) * open->stride + 4 * static_cast<size_t>(open->components);
     const size_t load = p.span_bytes[open->components - 1];
     open->wide_vertices = end < load ? 0 : (end - load) / open->stride + 1;
+  }
+  // Sorted by stride and address: the groups of one vertex buffer are consecutive.
+  const FloatGroup* lead = nullptr;
+  for (int g = 0; g < *group_count; ++g) {
+    FloatGroup& group = groups[g];
+    group.leads_buffer =
+        lead == nullptr || group.stride != lead->stride ||
+        reinterpret_cast<uintptr_t>(group.base) - reinterpret_cast<uintptr_t>(lead->base) >=
+            lead->stride;
+    if (group.leads_buffer) lead = &group;
+  }
+  // A stream's elements lie within its buffer: one stream that spans more than
+  // kStreamedInputBytes makes its buffer a streamed one.
+  *streamed = false;
+  for (int k = 0; k < count; ++k) {
+    *streamed |= list[k].size > kStreamedInputBytes / list[k].stride;
   }
 }
 
@@ -462,7 +483,8 @@ void stridedLayout(const Pipeline& p, const Binding& b, StridedScratch& s, Block
       list[count++] = {at, group.stride, group.size, s.index_words[words++]};
     }
   }
-  formInputGroups(p, list, count, s.gap, layout->inputs, &layout->input_groups);
+  formInputGroups(p, list, count, s.gap, layout->inputs, &layout->input_groups,
+                  &layout->streamed_inputs);
   count = 0;
   collectStrided(b.out.position, 3, blocks.camera_position, layout->out.position, list, &count);
   collectStrided(b.out.clip, 4, s.out_clip, layout->out.clip, list, &count);
@@ -732,6 +754,27 @@ void unpackBlock(const Pipeline& p, const StridedLayout& layout, size_t first, s
   }
 }
 
+// Asks for the lines of vertices [first, first + count) of every strided input buffer, to arrive
+// while the stages work on the block before. A prefetch reads nothing architecturally and
+// cannot fault; these ask for the lines of the buffers' own vertices (of which the first and
+// last may extend past the buffer, as the buffer's own first and last lines do). Always
+// inlined: GCC's mod/ref analysis counts a prefetch as no effect at all and drops every call of
+// a function that only prefetches.
+[[gnu::always_inline]] inline void prefetchBlock(const StridedLayout& layout, size_t first,
+                                                 size_t count) {
+  constexpr uintptr_t kLineMask = ~uintptr_t{kLine - 1};
+  for (int g = 0; g < layout.input_groups; ++g) {
+    const FloatGroup& group = layout.inputs[g];
+    if (!group.leads_buffer) continue;
+    const uintptr_t begin = reinterpret_cast<uintptr_t>(group.base) + first * group.stride;
+    const uintptr_t from = begin & kLineMask;
+    const size_t lines = (begin + count * group.stride - from + kLine - 1) / kLine;
+    for (size_t k = 0; k < lines; ++k) {
+      __builtin_prefetch(reinterpret_cast<const void*>(from + k * kLine), 0, 3);
+    }
+  }
+}
+
 // Packs the block's outputs to the destination, or into `lines`' staging where the outputs
 // go out as whole lines (its staging vertex 0 stands for the block's first vertex). `end`: the
 // run's last vertex + 1, past which no store may write.
@@ -828,13 +871,21 @@ void runStrided(const Pipeline& p, const kernels::FrameData& frame, const Bindin
   // Strided outputs with cached stores take half blocks: the pack stage's burst of stores, and
   // the unpack's of loads, shorter, wait less for memory once the streams are larger than the
   // caches; with packed outputs, or the whole-line writer's copy and partial line per block,
-  // the full size is faster (docs/benchmark.md, "Strided block size").
-  const size_t block = lines == nullptr && layout.output_groups > 0 ? kSB / 2 : kSB;
+  // the full size is faster while the inputs are in the caches. Inputs from memory take half
+  // blocks too, and each block's input lines are asked for one block ahead, so that the unpack
+  // finds them in L1 instead of waiting for a burst of misses (docs/benchmark.md, "Strided
+  // block size", "Strided inputs from memory").
+  const bool half = layout.streamed_inputs || (lines == nullptr && layout.output_groups > 0);
+  const size_t block = half ? kSB / 2 : kSB;
   static_assert(kSB / 2 % kMaxWidth == 0, "blocks hold whole lane groups");
+  if (layout.streamed_inputs) prefetchBlock(layout, first, std::min(block, full));
   for (size_t done = 0; done < full; done += block) {
     const size_t n = std::min(block, full - done);
     const size_t at = first + done;
     unpackBlock(p, layout, at, n);
+    if (layout.streamed_inputs && done + n < full) {
+      prefetchBlock(layout, at + n, std::min(block, full - done - n));
+    }
 
     // The morph stage redirects the inputs it morphs, from the arguments of vertex 0.
     if (morph != nullptr) args = at_zero;

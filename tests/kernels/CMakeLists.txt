@@ -7,6 +7,7 @@ vertexpipe_add_test(vertexpipe_kernel_tests
                             test_influence_ranges.cpp test_morph.cpp test_tangents.cpp
                     LIBS vertexpipe::vertexpipe vertexpipe::reference vertexpipe_meshdata
                     LABELS kernels)
+target_include_directories(vertexpipe_kernel_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 
 # The plan picks AVX-512 on any CPU with AVX-512F (plus AVX2 and FMA): no instruction of those
 # kernels may need AVX-512VL, BW or DQ. The compiler keeps to AVX-512F under -mavx512f, but the

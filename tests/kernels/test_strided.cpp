@@ -3,7 +3,9 @@
 // the same bytes as the packed streams of the same plan (the format stages only move data),
 // for every vertex count and range; nothing is read past the last element of an interleaved
 // buffer (guard pages) and nothing between output elements is written; write-once outputs that
-// tile a vertex take the whole-line path and write the same bytes.
+// tile a vertex take the whole-line path and write the same bytes. Interleaved inputs larger
+// than the caches take the streamed path (half blocks, the next block prefetched): the same
+// bytes again, and nothing past the buffer read there either.
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -13,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "kernel_test_util.h"
+#include "pipeline.h"  // kStreamedInputBytes
 
 namespace vertexpipe::kernel_test {
 namespace {
@@ -367,6 +370,57 @@ TEST_P(Strided, SameBytesAsPackedStreamsWithinGuardedBuffers) {
   }
   std::printf("[ kernels ] %s: %d strided runs (%d whole-line), the packed bytes every time\n",
               isaName(isa()), runs, whole_line_runs);
+}
+
+// An interleaved input buffer just over kStreamedInputBytes, the full pipeline, tiled outputs
+// cached and write-once: the whole mesh as one run and as three ranges cut off the block and
+// lane boundaries, and the last 77 vertices alone (a range near the buffer's guarded end).
+TEST_P(Strided, InputsFromMemorySameBytesAsPackedStreams) {
+  const SceneDesc scene = stridedScenes().front();
+  const InputLayout il = inputLayout(scene, InputKind::kGltf);
+  const size_t count = detail::kStreamedInputBytes / il.stride + 1001;
+  const TestMesh mesh = makeMesh(count, kBones, scene.handedness == Handedness::kRight, kSeed);
+  const Plan plan = makePlan(scene, isa(), mesh);
+  Outputs packed;
+  packed.allocate(scene, count);
+  OutputStreams packed_out = packed.streams();
+  ASSERT_TRUE(plan.run(mesh.streams(scene), packed_out, count));
+  const std::vector<float> want = gather(packed_out, count);
+  GuardedRegion in_region(bufferBytes(count, il.stride, vertexBytes(il, 1)));
+  auto* in_buffer = static_cast<unsigned char*>(in_region.data());
+  ASSERT_NE(in_buffer, nullptr);
+  const InputStreams in = interleave(mesh, scene, il, in_buffer);
+  ASSERT_GT(count * il.stride, detail::kStreamedInputBytes);
+  const OutputLayout ol = outputLayout(scene, OutputKind::kTight);
+  for (OutputStreams::Memory memory :
+       {OutputStreams::Memory::kCached, OutputStreams::Memory::kWriteOnce}) {
+    const std::string what = std::string(isaName(isa())) + " " + plan.describe() +
+                             (memory == OutputStreams::Memory::kWriteOnce ? " write-once" : "");
+    GuardedRegion out_region(bufferBytes(count, ol.stride, vertexBytes(ol)));
+    auto* out_buffer = static_cast<unsigned char*>(out_region.data());
+    ASSERT_NE(out_buffer, nullptr);
+    OutputStreams out = interleavedOutputs(ol, count, out_buffer);
+    out.memory = memory;
+    Binding binding;
+    ASSERT_TRUE(plan.bind(in, out, count, &binding)) << what;
+    ASSERT_TRUE(plan.run(binding, 0, count)) << what;
+    EXPECT_TRUE(sameBytes(gather(out, count), want)) << what << ", one run";
+    std::memset(out_buffer, kUntouched, bufferBytes(count, ol.stride, vertexBytes(ol)));
+    const size_t cut1 = count / 3 + 5, cut2 = 2 * count / 3 + 70;
+    ASSERT_TRUE(plan.run(binding, cut2, count - cut2)) << what;
+    ASSERT_TRUE(plan.run(binding, 0, cut1)) << what;
+    ASSERT_TRUE(plan.run(binding, cut1, cut2 - cut1)) << what;
+    EXPECT_TRUE(sameBytes(gather(out, count), want)) << what << ", three ranges";
+    std::memset(out_buffer, kUntouched, bufferBytes(count, ol.stride, vertexBytes(ol)));
+    ASSERT_TRUE(plan.run(binding, count - 77, 77)) << what;
+    const std::vector<float> tail = gather(out, count);
+    const size_t floats_per_stream = count;
+    bool same = true;
+    for (size_t k = 0; k < tail.size(); ++k) {
+      if (k % floats_per_stream >= count - 77) same &= std::memcmp(&tail[k], &want[k], 4) == 0;
+    }
+    EXPECT_TRUE(same) << what << ", the last 77 vertices";
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Isa, Strided, ::testing::ValuesIn(kAllIsas), isaParamName);
