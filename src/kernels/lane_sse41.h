@@ -24,6 +24,7 @@ struct Lane {
   }
   static constexpr bool kOffsetsAhead = true;
   static constexpr bool kRowsByInput = false;
+  static constexpr bool kPairedOffsets = false;
   static constexpr bool kHasFma = false;
   // Record chunks blended per pass (stage_transform.h): 3 chunks x 4 lanes = 12 of the 16 XMM
   // registers accumulate, the rest hold weights and temporaries.
@@ -109,12 +110,13 @@ struct Lane {
   }
   static void storeWord(uint8_t* at, int32_t word) { std::memcpy(at, &word, sizeof word); }
 
-  // Weight of lane l in every lane: one in-lane shuffle.
+  // Weight of lane l in every lane: one in-lane shuffle, pshufd (its own destination; shufps
+  // would need a copy of the weights first).
   using WeightSplats = F;
   static WeightSplats weightSplats(F weights) { return weights; }
   template <int kLane>
   static F splat(WeightSplats weights) {
-    return F{_mm_shuffle_ps(weights.v, weights.v, kLane * 0x55)};
+    return F{_mm_castsi128_ps(_mm_shuffle_epi32(_mm_castps_si128(weights.v), kLane * 0x55))};
   }
 
   // Always inlined: out of line, the rows would go through memory twice per block.

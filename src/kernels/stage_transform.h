@@ -33,7 +33,10 @@
 // - L::kOffsetsAhead: the record offsets of the next run of vertices are computed before this
 //   run is blended, rather than just before it is;
 // - L::kRowsByInput: a one-and-a-half blend's rows are computed input by input, each input
-//   loaded once (finishColumns), rather than row by row as each row's components complete.
+//   loaded once (finishColumns), rather than row by row as each row's components complete;
+// - L::kPairedOffsets: two lanes' record offsets are read with one 64-bit load and split with a
+//   shift (one load fewer where loads bound the loop), rather than one 32-bit load each (two
+//   instructions fewer a pair where instructions do).
 #pragma once
 
 #include <cstddef>
@@ -163,9 +166,9 @@ struct TransformStage {
   [[gnu::always_inline]] static inline const float* record(const float* palette,
                                                            const uint32_t* offsets) {
     uint32_t offset;
-    if constexpr (kWidth > 1) {
-      // Two lanes' offsets in one load: the blend is bound by its loads (docs/benchmark.md).
-      // Lane 2k is the low half: the SIMD lane types are x86's, little-endian.
+    if constexpr (kWidth > 1 && L::kPairedOffsets) {
+      // Two lanes' offsets in one load (L::kPairedOffsets). Lane 2k is the low half: the SIMD
+      // lane types are x86's, little-endian.
       uint64_t pair;
       std::memcpy(&pair, offsets + (kLane & ~1), sizeof pair);
       offset = (kLane & 1) != 0 ? static_cast<uint32_t>(pair >> 32) : static_cast<uint32_t>(pair);
