@@ -21,11 +21,11 @@ run_leg() {
 }
 
 # Line tables only (-g1) and assertions on (no NDEBUG): full debug info for the stage
-# instantiations costs build time and buys nothing a failing test needs. The two measuring
-# tools built on request only (port_limits, blend_floor) are built here too, so that they
-# keep compiling warning-free; they have no tests (their output is timings).
+# instantiations costs build time and buys nothing a failing test needs. The measuring tools
+# built on request only (port_limits, blend_floor, format_floor) are built here too, so that
+# they keep compiling warning-free; they have no tests (their output is timings).
 run_leg test "" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1" \
-  "-DVERTEXPIPE_TOOLS=vertexpipe;accuracy;tessellation;port_limits;blend_floor"
+  "-DVERTEXPIPE_TOOLS=vertexpipe;accuracy;tessellation;port_limits;blend_floor;format_floor"
 # The plan, the loaders, the tools and every test under ASan+UBSan, with every ISA's stages.
 # The stage objects themselves are built uninstrumented (VERTEXPIPE_SANITIZE_KERNELS=OFF:
 # instrumented, they take 560 CPU seconds, half of this leg, and the whole command past 20

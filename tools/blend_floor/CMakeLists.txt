@@ -10,4 +10,5 @@ add_executable(vertexpipe-blend-floor blend_floor.cpp)
 # -O3 whatever the build type: the figures are those of the loop as the Release kernels are
 # compiled (at -O2 GCC leaves the blend's lambdas and loops rolled, and the copy measures that).
 target_compile_options(vertexpipe-blend-floor PRIVATE -O3 ${VERTEXPIPE_ALIGNED_CODE_FLAGS})
+target_include_directories(vertexpipe-blend-floor PRIVATE ${PROJECT_SOURCE_DIR}/tools/support)
 target_link_libraries(vertexpipe-blend-floor PRIVATE vertexpipe_warnings)

@@ -42,6 +42,8 @@ int main() {
 #else
 #include <immintrin.h>
 
+#include "core_clock/core_clock.h"
+
 // The measured code is AVX2 + FMA; main() checks the CPU before calling any of it.
 #if defined(__clang__)
 #pragma clang attribute push(__attribute__((target("avx2,fma"))), apply_to = function)
@@ -235,27 +237,6 @@ template <int kRun, bool kAhead>
   }
 }
 
-double cycleSeconds() {
-  constexpr long kAdds = 100'000'000;
-  long x = 0;
-  const auto start = std::chrono::steady_clock::now();
-  for (long i = 0; i < kAdds / 4; ++i)
-    __asm__ volatile("add $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\tadd $1, %0" : "+r"(x));
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / kAdds;
-}
-
-double cyclesPerVertex(void (*f)()) {
-  const double cycle = cycleSeconds();
-  double best = 1e30;
-  for (int call = 0; call < 2000; ++call) {
-    const auto start = std::chrono::steady_clock::now();
-    f();
-    best = std::min(
-        best, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  }
-  return best / cycle / kVertices;
-}
-
 float* stream(int k) {
   // Each stream in its own allocation, staggered by 320 bytes (the library's placement rule).
   constexpr int kStreams = 20;
@@ -318,8 +299,10 @@ int main() {
       "AVX2 P+N blend, 4 influences, 64 bones, %d vertices; cycles per vertex, best of 2000\n",
       kVertices);
   for (int round = 0; round < 3; ++round) {
-    std::printf("round %d (core clock %.2f GHz)\n", round + 1, 1e-9 / cycleSeconds());
-    for (const Case& c : cases) std::printf("  %-50s %6.2f\n", c.name, cyclesPerVertex(c.run));
+    std::printf("round %d (core clock %.2f GHz)\n", round + 1,
+                1e-9 / vertexpipe::tools::coreCycleSeconds());
+    for (const Case& c : cases)
+      std::printf("  %-50s %6.2f\n", c.name, vertexpipe::tools::cyclesPerVertex(c.run, kVertices));
   }
   return 0;
 }
