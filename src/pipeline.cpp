@@ -878,7 +878,6 @@ void runStrided(const Pipeline& p, const kernels::FrameData& frame, const Bindin
   const bool half = layout.streamed_inputs || (lines == nullptr && layout.output_groups > 0);
   const size_t block = half ? kSB / 2 : kSB;
   static_assert(kSB / 2 % kMaxWidth == 0, "blocks hold whole lane groups");
-  if (layout.streamed_inputs) prefetchBlock(layout, first, std::min(block, full));
   for (size_t done = 0; done < full; done += block) {
     const size_t n = std::min(block, full - done);
     const size_t at = first + done;

@@ -73,10 +73,10 @@ inline constexpr size_t kBlockVertices = 512;
 // half of it (runStrided).
 inline constexpr size_t kStridedBlockVertices = 128;
 
-// A strided input buffer longer than this (its shortest stream's vertices times the stride) is
-// taken to come from memory rather than the caches: more than the last-level cache of a Zen 2
-// core complex, half a Zen 5 one (cpuid does not give cache sizes on every machine, virtual
-// ones included). Such runs take half blocks and prefetch the next block's input lines while
+// A strided input buffer longer than this (one of its streams: elements times stride) is
+// taken to come from memory rather than the caches: as large as the L3 of a Zen 2 core complex
+// and half of a Zen 5 one (cpuid does not give cache sizes on every machine, virtual ones
+// included). Such runs take half blocks and prefetch the next block's input lines while
 // the stages work on this one (runStrided).
 inline constexpr size_t kStreamedInputBytes = size_t{16} << 20;
 
