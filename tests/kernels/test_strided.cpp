@@ -271,6 +271,24 @@ Plan makePlan(const SceneDesc& scene, Isa isa, const TestMesh& mesh) {
   return plan;
 }
 
+// The plan of `scene` for a mesh of `count` vertices and what it writes to packed streams: the
+// bytes every strided run of it must reproduce.
+struct PackedRun {
+  TestMesh mesh;
+  Plan plan;
+  std::vector<float> want;
+};
+PackedRun packedRun(const SceneDesc& scene, Isa isa, size_t count) {
+  PackedRun run{makeMesh(count, kBones, scene.handedness == Handedness::kRight, kSeed), {}, {}};
+  run.plan = makePlan(scene, isa, run.mesh);
+  Outputs packed;
+  packed.allocate(scene, count);
+  OutputStreams out = packed.streams();
+  EXPECT_TRUE(run.plan.run(run.mesh.streams(scene), out, count));
+  run.want = gather(out, count);
+  return run;
+}
+
 using Strided = PerIsa;
 
 const char* inputName(InputKind k) {
@@ -291,13 +309,10 @@ TEST_P(Strided, SameBytesAsPackedStreamsWithinGuardedBuffers) {
   int runs = 0, whole_line_runs = 0;
   for (const SceneDesc& scene : stridedScenes()) {
     for (size_t count : counts) {
-      const TestMesh mesh = makeMesh(count, kBones, scene.handedness == Handedness::kRight, kSeed);
-      const Plan plan = makePlan(scene, isa(), mesh);
-      Outputs packed;
-      packed.allocate(scene, count);
-      OutputStreams packed_out = packed.streams();
-      ASSERT_TRUE(plan.run(mesh.streams(scene), packed_out, count));
-      const std::vector<float> want = gather(packed_out, count);
+      const PackedRun reference = packedRun(scene, isa(), count);
+      const TestMesh& mesh = reference.mesh;
+      const Plan& plan = reference.plan;
+      const std::vector<float>& want = reference.want;
       const size_t index_bytes = scene.index_type == IndexType::kU16 ? 2 : 1;
       for (InputKind ik : inputs) {
         const InputLayout il = inputLayout(scene, ik);
@@ -379,17 +394,13 @@ TEST_P(Strided, InputsFromMemorySameBytesAsPackedStreams) {
   const SceneDesc scene = stridedScenes().front();
   const InputLayout il = inputLayout(scene, InputKind::kGltf);
   const size_t count = detail::kStreamedInputBytes / il.stride + 1001;
-  const TestMesh mesh = makeMesh(count, kBones, scene.handedness == Handedness::kRight, kSeed);
-  const Plan plan = makePlan(scene, isa(), mesh);
-  Outputs packed;
-  packed.allocate(scene, count);
-  OutputStreams packed_out = packed.streams();
-  ASSERT_TRUE(plan.run(mesh.streams(scene), packed_out, count));
-  const std::vector<float> want = gather(packed_out, count);
+  const PackedRun reference = packedRun(scene, isa(), count);
+  const Plan& plan = reference.plan;
+  const std::vector<float>& want = reference.want;
   GuardedRegion in_region(bufferBytes(count, il.stride, vertexBytes(il, 1)));
   auto* in_buffer = static_cast<unsigned char*>(in_region.data());
   ASSERT_NE(in_buffer, nullptr);
-  const InputStreams in = interleave(mesh, scene, il, in_buffer);
+  const InputStreams in = interleave(reference.mesh, scene, il, in_buffer);
   ASSERT_GT(count * il.stride, detail::kStreamedInputBytes);
   const OutputLayout ol = outputLayout(scene, OutputKind::kTight);
   for (OutputStreams::Memory memory :

@@ -29,15 +29,9 @@ int main() {
 #else
 #include <immintrin.h>
 
-#include "core_clock/core_clock.h"
+#include "measuring/measuring.h"
 
-// The measured code is AVX2 + FMA; main() checks the CPU before calling any of it.
-#if defined(__clang__)
-#pragma clang attribute push(__attribute__((target("avx2,fma"))), apply_to = function)
-#else
-#pragma GCC push_options
-#pragma GCC target("avx2,fma")
-#endif
+VERTEXPIPE_MEASURED_AVX2_BEGIN
 
 #define VERTEXPIPE_KERNEL_NAMESPACE avx2
 #include "kernels/lane_avx2.h"
@@ -135,11 +129,7 @@ void wholeMesh(Mesh& m) {
 
 }  // namespace
 
-#if defined(__clang__)
-#pragma clang attribute pop
-#else
-#pragma GCC pop_options
-#endif
+VERTEXPIPE_MEASURED_AVX2_END
 
 int main() {
   __builtin_cpu_init();

@@ -1,11 +1,23 @@
 // SPDX-License-Identifier: MIT
-// The core clock of the measuring tools, on machines without performance counters: a chain of
-// dependent integer adds, one a cycle on every x86-64 core, timed in the same process just
-// before what it is compared with, so that clock drift between cases stays out of the figures.
+// What the measuring tools (blend_floor, format_floor) share, for machines without performance
+// counters: the core clock, a chain of dependent integer adds (one a cycle on every x86-64 core)
+// timed in the same process just before what it is compared with, so that clock drift between
+// cases stays out of the figures; best-of timing; and the region their measured AVX2 code is
+// compiled in, whatever the build's flags (main() checks the CPU before calling any of it).
 #pragma once
 
 #include <algorithm>
 #include <chrono>
+
+#if defined(__clang__)
+#define VERTEXPIPE_MEASURED_AVX2_BEGIN \
+  _Pragma("clang attribute push(__attribute__((target(\"avx2,fma\"))), apply_to = function)")
+#define VERTEXPIPE_MEASURED_AVX2_END _Pragma("clang attribute pop")
+#else
+#define VERTEXPIPE_MEASURED_AVX2_BEGIN \
+  _Pragma("GCC push_options") _Pragma("GCC target(\"avx2,fma\")")
+#define VERTEXPIPE_MEASURED_AVX2_END _Pragma("GCC pop_options")
+#endif
 
 namespace vertexpipe::tools {
 
