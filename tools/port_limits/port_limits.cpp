@@ -117,6 +117,7 @@ const Case kCases[] = {
          "vfmadd231ps 128(%0), %%ymm9, %%ymm4\n vfmadd231ps 160(%0), %%ymm9, %%ymm5\n"
          "vfmadd231ps 192(%0), %%ymm9, %%ymm6\n vfmadd231ps 224(%0), %%ymm9, %%ymm7\n")},
     {"avx512f", "512-bit vector loads", 8, VP_TIMED_LOOP(Z8("vmovups"))},
+    {"avx512f", "512-bit loads + 32-bit loads, 8 + 8", 16, VP_TIMED_LOOP(Z8("vmovups") R8)},
     {"avx512f", "vpermilps zmm, imm (in-lane shuffle)", 16,
      VP_TIMED_LOOP(ZREG8("vpermilps $0x55, %%zmm9") ZREG8("vpermilps $0xaa, %%zmm10"))},
     {"avx512f", "vshuff32x4 zmm (cross-lane shuffle)", 8,
