@@ -4,6 +4,7 @@
 #include "pipeline.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cstdint>
 #include <cstring>
 #include <utility>
@@ -804,21 +805,20 @@ void packBlock(const Pipeline& p, const StridedLayout& layout, size_t first, siz
 class MovingStreams {
  public:
   MovingStreams(const Binding& b, const kernels::BlockArgs& at_zero, kernels::BlockArgs* args) {
-    add(&inputs_, args->position, at_zero.position, b.in.position, 3);
-    add(&inputs_, args->normal, at_zero.normal, b.in.normal, 3);
-    add(&inputs_, args->texcoord, at_zero.texcoord, b.in.texcoord, 2);
-    add(&index_u8_, args->index_u8, at_zero.index_u8, b.in.bone_index_u8, kernels::kMaxInfluences);
-    add(&index_u16_, args->index_u16, at_zero.index_u16, b.in.bone_index_u16,
-        kernels::kMaxInfluences);
-    add(&inputs_, args->weight, at_zero.weight, b.in.weight, kernels::kMaxInfluences);
-    add(&inputs_, args->tangent, at_zero.tangent, b.in.tangent, 4);
-    add(&outputs_, args->out_clip, at_zero.out_clip, b.out.clip, 4);
-    add(&outputs_, args->out_texcoord, at_zero.out_texcoord, b.out.texcoord, 4);
-    add(&outputs_, args->out_bitangent, at_zero.out_bitangent, b.out.bitangent, 3);
+    add(&inputs_, args->position, at_zero.position, b.in.position);
+    add(&inputs_, args->normal, at_zero.normal, b.in.normal);
+    add(&inputs_, args->texcoord, at_zero.texcoord, b.in.texcoord);
+    add(&index_u8_, args->index_u8, at_zero.index_u8, b.in.bone_index_u8);
+    add(&index_u16_, args->index_u16, at_zero.index_u16, b.in.bone_index_u16);
+    add(&inputs_, args->weight, at_zero.weight, b.in.weight);
+    add(&inputs_, args->tangent, at_zero.tangent, b.in.tangent);
+    add(&outputs_, args->out_clip, at_zero.out_clip, b.out.clip);
+    add(&outputs_, args->out_texcoord, at_zero.out_texcoord, b.out.texcoord);
+    add(&outputs_, args->out_bitangent, at_zero.out_bitangent, b.out.bitangent);
     // P_c, N_c and T_c are the caller's packed outputs, or the block scratch (blockArgs()).
-    add(&outputs_, args->camera_position, at_zero.camera_position, b.out.position, 3);
-    add(&outputs_, args->camera_normal, at_zero.camera_normal, b.out.normal, 3);
-    add(&outputs_, args->camera_tangent, at_zero.camera_tangent, b.out.tangent, 4);
+    add(&outputs_, args->camera_position, at_zero.camera_position, b.out.position);
+    add(&outputs_, args->camera_normal, at_zero.camera_normal, b.out.normal);
+    add(&outputs_, args->camera_tangent, at_zero.camera_tangent, b.out.tangent);
   }
   // The arguments of the block at vertex `at`.
   void moveTo(size_t at) const {
@@ -828,7 +828,7 @@ class MovingStreams {
  private:
   template <class T>
   struct List {
-    static constexpr int kCapacity = 32;  // the most pointers of one element type in BlockArgs
+    static constexpr int kCapacity = 32;  // the most pointers of one type in BlockArgs (add())
     T** slot[kCapacity];
     T* at_zero[kCapacity];
     int count = 0;
@@ -836,9 +836,12 @@ class MovingStreams {
       for (int k = 0; k < count; ++k) *slot[k] = at_zero[k] + at;
     }
   };
-  template <class T, class S>
-  static void add(List<T>* list, T** slots, T* const* at_zero, const Stream<S>* streams, int n) {
-    for (int c = 0; c < n; ++c) {
+  // Each stream array of Input/OutputStreams with its BlockArgs slots, the same length.
+  template <class T, class S, size_t kStreams>
+  static void add(List<T>* list, T* (&slots)[kStreams], T* const (&at_zero)[kStreams],
+                  const Stream<S> (&streams)[kStreams]) {
+    assert(list->count + static_cast<int>(kStreams) <= List<T>::kCapacity);
+    for (size_t c = 0; c < kStreams; ++c) {
       if (streams[c].data == nullptr || !packed(streams[c])) continue;
       list->slot[list->count] = &slots[c];
       list->at_zero[list->count++] = at_zero[c];
