@@ -301,7 +301,8 @@ struct StridedLayout {
   bool wide_indices = false;  // uint16
   FloatGroup outputs[kMaxGroups];
   int output_groups = 0;
-  bool streamed_inputs = false;  // a strided input buffer longer than kStreamedInputBytes
+  bool streamed_inputs = false;   // a strided input buffer longer than kStreamedBytes
+  bool streamed_outputs = false;  // a strided output buffer longer than kStreamedBytes
   // The packed stand-ins the stages read and write instead of the strided streams.
   InputStreams in;
   OutputStreams out;
@@ -335,12 +336,21 @@ void sortByStrideAndAddress(StridedFloat* list, int count) {
   });
 }
 
+// Whether one of the streams spans more than kStreamedBytes, which makes its buffer one that
+// lives in memory (a stream's elements lie within its buffer).
+bool anyStreamed(const StridedFloat* list, int count) {
+  for (int k = 0; k < count; ++k) {
+    if (list[k].size > kStreamedBytes / list[k].stride) return true;
+  }
+  return false;
+}
+
 // Forms input groups: the words of every vertex that one load of the ISA's span reaches from
 // the group's first word, whatever attribute each belongs to; a word between them that no
 // stream reads goes to `gap`. An interleaved vertex of position, normal, four weights and four
 // 8-bit indices (44 bytes) is two groups (8 + 3 words) on AVX2 and AVX-512, three (4 + 4 + 3) on
 // SSE4.1. Marks the first group of each vertex buffer, and says whether any buffer is longer
-// than kStreamedInputBytes.
+// than kStreamedBytes.
 void formInputGroups(const Pipeline& p, StridedFloat* list, int count, float* gap,
                      FloatGroup* groups, int* group_count, bool* streamed) {
   sortByStrideAndAddress(list, count);
@@ -381,12 +391,7 @@ void formInputGroups(const Pipeline& p, StridedFloat* list, int count, float* ga
             lead->stride;
     if (group.leads_buffer) lead = &group;
   }
-  // A stream's elements lie within its buffer: one stream that spans more than
-  // kStreamedInputBytes makes its buffer a streamed one.
-  *streamed = false;
-  for (int k = 0; k < count; ++k) {
-    *streamed |= list[k].size > kStreamedInputBytes / list[k].stride;
-  }
+  *streamed = anyStreamed(list, count);
 }
 
 // Forms output groups of up to span_words floats that sit side by side in every vertex, and
@@ -494,6 +499,7 @@ void stridedLayout(const Pipeline& p, const Binding& b, StridedScratch& s, Block
   collectStrided(b.out.tangent, 4, blocks.camera_tangent, layout->out.tangent, list, &count);
   collectStrided(b.out.bitangent, 3, s.out_bitangent, layout->out.bitangent, list, &count);
   formOutputGroups(p, list, count, layout->outputs, &layout->output_groups);
+  layout->streamed_outputs = anyStreamed(list, count);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -871,14 +877,13 @@ void runStrided(const Pipeline& p, const kernels::FrameData& frame, const Bindin
   const kernels::BlockArgs at_zero = blockArgs(p, layout.in, layout.out, scratch, 0, kSB, box);
   kernels::BlockArgs args = at_zero;
   const MovingStreams moving(binding, at_zero, &args);
-  // Strided outputs with cached stores take half blocks: the pack stage's burst of stores, and
-  // the unpack's of loads, shorter, wait less for memory once the streams are larger than the
-  // caches; with packed outputs, or the whole-line writer's copy and partial line per block,
-  // the full size is faster while the inputs are in the caches. Inputs from memory take half
-  // blocks too, and each block's input lines are asked for one block ahead, so that the unpack
-  // finds them in L1 instead of waiting for a burst of misses (docs/benchmark.md, "Strided
-  // block size", "Strided inputs from memory").
-  const bool half = layout.streamed_inputs || (lines == nullptr && layout.output_groups > 0);
+  // Buffers in memory take half blocks: the unpack's burst of loads and the pack's of stores,
+  // shorter, wait less for memory. Each block's input lines are also asked for one block ahead,
+  // so that the unpack finds them in L1 instead of waiting for a burst of misses. Buffers in the
+  // caches, and outputs through the whole-line writer (its copy and partial line per block),
+  // take full blocks (docs/benchmark.md, "Strided block size", "Strided inputs from memory",
+  // "Full blocks in the caches").
+  const bool half = layout.streamed_inputs || (lines == nullptr && layout.streamed_outputs);
   const size_t block = half ? kSB / 2 : kSB;
   static_assert(kSB / 2 % kMaxWidth == 0, "blocks hold whole lane groups");
   for (size_t done = 0; done < full; done += block) {

@@ -73,12 +73,13 @@ inline constexpr size_t kBlockVertices = 512;
 // half of it (runStrided).
 inline constexpr size_t kStridedBlockVertices = 128;
 
-// A strided input buffer longer than this (one of its streams: elements times stride) is
-// taken to come from memory rather than the caches: as large as the L3 of a Zen 2 core complex
-// and half of a Zen 5 one (cpuid does not give cache sizes on every machine, virtual ones
-// included). Such runs take half blocks and prefetch the next block's input lines while
-// the stages work on this one (runStrided).
-inline constexpr size_t kStreamedInputBytes = size_t{16} << 20;
+// A strided buffer longer than this (one of its streams: elements times stride) is taken to
+// live in memory rather than the caches: as large as the L3 of a Zen 2 core complex and half of
+// a Zen 5 one (cpuid does not give cache sizes on every machine, virtual ones included). Runs
+// with such an input buffer take half blocks and prefetch the next block's input lines while
+// the stages work on this one; runs with such an output buffer (cached stores) take half
+// blocks (runStrided).
+inline constexpr size_t kStreamedBytes = size_t{16} << 20;
 
 // A stream's stride in bytes (0 means packed).
 template <class T>

@@ -15,7 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "kernel_test_util.h"
-#include "pipeline.h"  // kStreamedInputBytes
+#include "pipeline.h"  // kStreamedBytes
 
 namespace vertexpipe::kernel_test {
 namespace {
@@ -387,13 +387,13 @@ TEST_P(Strided, SameBytesAsPackedStreamsWithinGuardedBuffers) {
               isaName(isa()), runs, whole_line_runs);
 }
 
-// An interleaved input buffer just over kStreamedInputBytes, the full pipeline, tiled outputs
+// An interleaved input buffer just over kStreamedBytes, the full pipeline, tiled outputs
 // cached and write-once: the whole mesh as one run and as three ranges cut off the block and
 // lane boundaries, and the last 77 vertices alone (a range near the buffer's guarded end).
 TEST_P(Strided, InputsFromMemorySameBytesAsPackedStreams) {
   const SceneDesc scene = stridedScenes().front();
   const InputLayout il = inputLayout(scene, InputKind::kGltf);
-  const size_t count = detail::kStreamedInputBytes / il.stride + 1001;
+  const size_t count = detail::kStreamedBytes / il.stride + 1001;
   const PackedRun reference = packedRun(scene, isa(), count);
   const Plan& plan = reference.plan;
   const std::vector<float>& want = reference.want;
@@ -401,7 +401,7 @@ TEST_P(Strided, InputsFromMemorySameBytesAsPackedStreams) {
   auto* in_buffer = static_cast<unsigned char*>(in_region.data());
   ASSERT_NE(in_buffer, nullptr);
   const InputStreams in = interleave(reference.mesh, scene, il, in_buffer);
-  ASSERT_GT(count * il.stride, detail::kStreamedInputBytes);
+  ASSERT_GT(count * il.stride, detail::kStreamedBytes);
   const OutputLayout ol = outputLayout(scene, OutputKind::kTight);
   for (OutputStreams::Memory memory :
        {OutputStreams::Memory::kCached, OutputStreams::Memory::kWriteOnce}) {
