@@ -124,7 +124,6 @@ Pipeline makePipeline(const kernels::StageTable& table, const StageKey& key,
     p.pack[w] = table.pack[w];
     p.span_bytes[w] = table.span_bytes[w];
   }
-  p.split_indices = table.split_indices;
   return p;
 }
 
@@ -251,7 +250,8 @@ struct StridedScratch {
   alignas(64) float out_clip[4][kSB], out_texcoord[4][kSB], out_bitangent[3][kSB];
   alignas(64) uint16_t index_u16[kernels::kMaxInfluences][kSB];
   alignas(64) uint8_t index_u8[kernels::kMaxInfluences][kSB];
-  // Four 8-bit indices as one word per vertex, unpacked with the floats around them, then split.
+  // Four 8-bit indices as one word per vertex, unpacked with the floats around them and read
+  // as words by the transform.
   alignas(64) float index_words[kernels::kMaxInfluences / 4][kSB];
   alignas(64) float gap[kSB];  // the words of an input group that no stream reads
 };
@@ -278,15 +278,17 @@ struct FloatGroup {
   float* packed[kernels::kMaxGroupWords] = {};  // their block arrays
 };
 
-// Strided bone indices: four 8-bit indices side by side (glTF's JOINTS_0; JOINTS_0 and JOINTS_1
-// when adjacent are two words) are unpacked as words, with the floats next to them, and split;
-// others are copied one by one.
+// Strided bone indices: four 8-bit indices side by side from influence 0 or 4 (glTF's
+// JOINTS_0; JOINTS_0 and JOINTS_1 when adjacent are two words) are unpacked as words, with the
+// floats next to them, and the transform reads them as words (BlockArgs::index_words); others
+// are copied one by one.
 struct IndexGroup {
   const char* base = nullptr;
   size_t stride = 0;
-  size_t size = 0;                      // the shortest of its streams
-  int count = 0;                        // indices side by side
-  const float (*words)[kSB] = nullptr;  // its words' block arrays, when unpacked as words
+  size_t size = 0;        // the shortest of its streams
+  int count = 0;          // indices side by side
+  int first = 0;          // the influence of the first
+  bool as_words = false;  // unpacked as words
   void* packed[kernels::kMaxInfluences] = {};
 };
 
@@ -298,7 +300,8 @@ struct StridedLayout {
   int input_groups = 0;
   IndexGroup indices[kernels::kMaxInfluences];
   int index_groups = 0;
-  bool wide_indices = false;  // uint16
+  bool wide_indices = false;                                     // uint16
+  const uint8_t* index_words[kernels::kMaxInfluences / 4] = {};  // BlockArgs::index_words
   FloatGroup outputs[kMaxGroups];
   int output_groups = 0;
   bool streamed_inputs = false;   // a strided input buffer longer than kStreamedBytes
@@ -442,7 +445,7 @@ void groupIndices(const Stream<const T>* streams, T (*arrays)[kLength], Stream<c
     const char* at = reinterpret_cast<const char*>(s.data);
     if (open == nullptr || open->stride != s.stride || open->base + sizeof(T) * open->count != at) {
       open = &layout->indices[layout->index_groups++];
-      *open = IndexGroup{at, s.stride, s.size, 0, nullptr, {}};
+      *open = IndexGroup{at, s.stride, s.size, 0, j, false, {}};
     }
     open->size = std::min(open->size, s.size);
     open->packed[open->count++] = arrays[j];
@@ -478,16 +481,22 @@ void stridedLayout(const Pipeline& p, const Binding& b, StridedScratch& s, Block
   collectStrided(b.in.tangent, 4, s.tangent, layout->in.tangent, list, &count);
   groupIndices(b.in.bone_index_u8, s.index_u8, layout->in.bone_index_u8, layout);
   groupIndices(b.in.bone_index_u16, s.index_u16, layout->in.bone_index_u16, layout);
-  // Four 8-bit indices make a word: unpacked with the input groups, split afterwards.
+  // Four 8-bit indices make a word: unpacked with the input groups, and read as words by the
+  // transform instead of the index arrays. A group's word w holds influences first + 4 w..,
+  // which BlockArgs::index_words addresses by influence / 4: so a group that starts elsewhere
+  // than influence 0 or 4 is copied one by one.
   int words = 0;
   for (int g = 0; g < layout->index_groups && !layout->wide_indices; ++g) {
     IndexGroup& group = layout->indices[g];
-    if (group.count % 4 != 0) continue;
-    group.words = &s.index_words[words];
+    if (group.count % 4 != 0 || group.first % 4 != 0) continue;
+    group.as_words = true;
     for (int w = 0; w < group.count / 4; ++w) {
       char* at = const_cast<char*>(group.base) + 4 * w;
-      list[count++] = {at, group.stride, group.size, s.index_words[words++]};
+      list[count++] = {at, group.stride, group.size, s.index_words[words]};
+      layout->index_words[group.first / 4 + w] =
+          reinterpret_cast<const uint8_t*>(s.index_words[words++]);
     }
+    for (int j = group.first; j < group.first + group.count; ++j) layout->in.bone_index_u8[j] = {};
   }
   formInputGroups(p, list, count, s.gap, layout->inputs, &layout->input_groups,
                   &layout->streamed_inputs);
@@ -747,13 +756,8 @@ void unpackBlock(const Pipeline& p, const StridedLayout& layout, size_t first, s
   }
   for (int g = 0; g < layout.index_groups; ++g) {
     const IndexGroup& group = layout.indices[g];
-    if (group.words != nullptr) {
-      for (int w = 0; w < group.count / 4; ++w) {
-        uint8_t* to[4];
-        for (int j = 0; j < 4; ++j) to[j] = static_cast<uint8_t*>(group.packed[4 * w + j]);
-        p.split_indices(reinterpret_cast<const char*>(group.words[w]), sizeof(uint32_t), count, to);
-      }
-    } else if (layout.wide_indices) {
+    if (group.as_words) continue;  // unpacked with the input groups
+    if (layout.wide_indices) {
       copyIndexGroup<uint16_t>(layout.indices[g], first, count);
     } else {
       copyIndexGroup<uint8_t>(layout.indices[g], first, count);
@@ -859,6 +863,18 @@ class MovingStreams {
   List<float> outputs_;
 };
 
+// The block arguments of a strided run at its vertex 0: the packed stand-ins for its strided
+// streams, and the bone indices it reads as words.
+kernels::BlockArgs stridedBlockArgs(const Pipeline& p, const StridedLayout& layout,
+                                    BlockScratch& scratch, float* box) {
+  kernels::BlockArgs b = blockArgs(p, layout.in, layout.out, scratch, 0, kSB, box);
+  for (int w = 0; w < kernels::kMaxInfluences / 4; ++w) {
+    b.index_words[w] = layout.index_words[w];
+    if (b.index_words[w] != nullptr) b.flags |= kernels::kFlagIndexWords;
+  }
+  return b;
+}
+
 void runStrided(const Pipeline& p, const kernels::FrameData& frame, const Binding& binding,
                 size_t first, size_t count, BlockScratch& scratch, float* box, MorphRun* morph) {
   StridedScratch strided;
@@ -874,7 +890,7 @@ void runStrided(const Pipeline& p, const kernels::FrameData& frame, const Bindin
   }
   const size_t width = static_cast<size_t>(p.width);
   const size_t full = count - count % width;
-  const kernels::BlockArgs at_zero = blockArgs(p, layout.in, layout.out, scratch, 0, kSB, box);
+  const kernels::BlockArgs at_zero = stridedBlockArgs(p, layout, scratch, box);
   kernels::BlockArgs args = at_zero;
   const MovingStreams moving(binding, at_zero, &args);
   // Buffers in memory take half blocks: the unpack's burst of loads and the pack's of stores,

@@ -55,7 +55,6 @@ struct Pipeline {
   kernels::UnpackFn unpack[kernels::kMaxGroupWords] = {};
   kernels::PackFn pack[kernels::kMaxGroupWords] = {};
   uint8_t span_bytes[kernels::kMaxGroupWords] = {};
-  kernels::SplitIndicesFn split_indices = nullptr;
   uint32_t texcoord_count = 2;
   uint32_t flags = 0;  // kernels::CallFlags
 };

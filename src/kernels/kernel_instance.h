@@ -75,7 +75,6 @@ constexpr void fillFormats(ShadingSlice& slice, std::integer_sequence<int, kW...
     slice.pack[kW] = &FormatStage<Lane, kW + 1>::pack,
     slice.span_bytes[kW] = Lane::template spanBytes<kW + 1>()),
    ...);
-  slice.split_indices = &FormatStage<Lane, 1>::splitIndices;
 }
 // The tangent stage's precisions, by the same rule: only its normalization takes a root.
 constexpr PrecisionMode tangentPrecision(int normalize, int p) {
@@ -144,7 +143,6 @@ StageTable assembleTable() {
     table.pack[w] = shading.pack[w];
     table.span_bytes[w] = shading.span_bytes[w];
   }
-  table.split_indices = shading.split_indices;
   table.bounds = shading.bounds;
   table.morph[0] = shading.morph[0];
   table.morph[1] = shading.morph[1];

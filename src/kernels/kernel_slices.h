@@ -25,7 +25,6 @@ struct ShadingSlice {
   UnpackFn unpack[kMaxGroupWords];
   PackFn pack[kMaxGroupWords];
   uint8_t span_bytes[kMaxGroupWords];
-  SplitIndicesFn split_indices;
   StageFn bounds;                      // so does the bounds stage
   StageFn morph[2];                    // and the morph stage, [fma]
   StageFn tangent[2][2][kPrecisions];  // and the tangent stage

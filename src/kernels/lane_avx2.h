@@ -9,7 +9,6 @@
 
 #include <immintrin.h>
 
-#include "kernels/index_words.h"
 #include "kernels/static_for.h"
 #include "kernels/store_first.h"
 
@@ -52,36 +51,18 @@ struct Lane {
         _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(indices))), last,
         offsets);
   }
+  // The same from four 8-bit indices side by side in each vertex (glTF's JOINTS_0), unpacked as
+  // one 32-bit word a vertex: `byte` (0..3) of each of the kWidth words at `words`.
+  template <int kShift>
+  static void recordOffsets(const uint8_t* words, int byte, uint32_t last, uint32_t* offsets) {
+    const __m256i all = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(words));
+    const __m256i shifted = _mm256_srl_epi32(all, _mm_cvtsi32_si128(8 * byte));
+    storeOffsets<kShift>(_mm256_and_si256(shifted, _mm256_set1_epi32(0xff)), last, offsets);
+  }
   template <int kShift>
   static void storeOffsets(__m256i indices, uint32_t last, uint32_t* offsets) {
     const __m256i clamped = _mm256_min_epu32(indices, _mm256_set1_epi32(static_cast<int>(last)));
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(offsets), _mm256_slli_epi32(clamped, kShift));
-  }
-
-  // Four 8-bit bone indices side by side in each vertex (glTF's JOINTS_0), of kWidth vertices
-  // at base + l * stride: to[j][l] = byte j of lane l's word. Reads exactly the four bytes of
-  // each vertex.
-  static void splitIndexWords(const char* base, size_t stride, uint8_t* const* to) {
-    splitWords(
-        _mm256_set_m128i(loadIndexWords(base + 4 * stride, stride), loadIndexWords(base, stride)),
-        to);
-  }
-  // The same of kWidth words side by side (stride 4).
-  static void splitPackedIndexWords(const char* words, uint8_t* const* to) {
-    splitWords(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(words)), to);
-  }
-  static void splitWords(__m256i words, uint8_t* const* to) {
-    // In each half: byte j of its four lanes side by side, in its 32-bit element j; then element
-    // j of both halves side by side.
-    const __m256i in_halves =
-        _mm256_shuffle_epi8(words, _mm256_broadcastsi128_si256(indexWordTranspose()));
-    const __m256i split =
-        _mm256_permutevar8x32_epi32(in_halves, _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7));
-    const __m128i low = _mm256_castsi256_si128(split), high = _mm256_extracti128_si256(split, 1);
-    _mm_storel_epi64(reinterpret_cast<__m128i*>(to[0]), low);
-    _mm_storel_epi64(reinterpret_cast<__m128i*>(to[1]), _mm_unpackhi_epi64(low, low));
-    _mm_storel_epi64(reinterpret_cast<__m128i*>(to[2]), high);
-    _mm_storel_epi64(reinterpret_cast<__m128i*>(to[3]), _mm_unpackhi_epi64(high, high));
   }
 
   // The weights of lanes 0..3 and of lanes 4..7, each in both 128-bit halves: then the weight of

@@ -9,7 +9,6 @@
 
 #include <immintrin.h>
 
-#include "kernels/index_words.h"
 #include "kernels/static_for.h"
 #include "kernels/store_first.h"
 
@@ -57,32 +56,18 @@ struct Lane {
         _mm512_cvtepu16_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(indices))), last,
         offsets);
   }
+  // The same from four 8-bit indices side by side in each vertex (glTF's JOINTS_0), unpacked as
+  // one 32-bit word a vertex: `byte` (0..3) of each of the kWidth words at `words`.
+  template <int kShift>
+  static void recordOffsets(const uint8_t* words, int byte, uint32_t last, uint32_t* offsets) {
+    const __m512i shifted =
+        _mm512_srl_epi32(_mm512_loadu_si512(words), _mm_cvtsi32_si128(8 * byte));
+    storeOffsets<kShift>(_mm512_and_si512(shifted, _mm512_set1_epi32(0xff)), last, offsets);
+  }
   template <int kShift>
   static void storeOffsets(__m512i indices, uint32_t last, uint32_t* offsets) {
     const __m512i clamped = _mm512_min_epu32(indices, _mm512_set1_epi32(static_cast<int>(last)));
     _mm512_storeu_si512(offsets, _mm512_slli_epi32(clamped, kShift));
-  }
-
-  // Four 8-bit bone indices side by side in each vertex (glTF's JOINTS_0), of kWidth vertices
-  // at base + l * stride: to[j][l] = byte j of lane l's word. Reads exactly the four bytes of
-  // each vertex.
-  static void splitIndexWords(const char* base, size_t stride, uint8_t* const* to) {
-    // Scalar loads, four to a 128-bit block: no gather (docs/benchmark.md, "Issue 14").
-    __m512i words = _mm512_castsi128_si512(loadIndexWords(base, stride));
-    words = _mm512_inserti32x4(words, loadIndexWords(base + 4 * stride, stride), 1);
-    words = _mm512_inserti32x4(words, loadIndexWords(base + 8 * stride, stride), 2);
-    words = _mm512_inserti32x4(words, loadIndexWords(base + 12 * stride, stride), 3);
-    splitWords(words, to);
-  }
-  // The same of kWidth words side by side (stride 4).
-  static void splitPackedIndexWords(const char* words, uint8_t* const* to) {
-    splitWords(_mm512_loadu_si512(words), to);
-  }
-  static void splitWords(__m512i words, uint8_t* const* to) {
-    staticFor<4>([&](auto j) {
-      const __m128i bytes = _mm512_cvtepi32_epi8(_mm512_srli_epi32(words, 8 * j));
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(to[j]), bytes);
-    });
   }
 
   // Each 128-bit block of the weights broadcast to all four: then the weight of lane l in every

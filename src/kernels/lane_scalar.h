@@ -86,13 +86,13 @@ struct Lane {
     const uint32_t index = indices[0];
     offsets[0] = (index < last ? index : last) << kShift;
   }
-  // Four 8-bit bone indices side by side in the vertex: to[j][0] = byte j.
-  static void splitIndexWords(const char* base, size_t /*stride*/, uint8_t* const* to) {
-    for (int j = 0; j < 4; ++j) to[j][0] = static_cast<uint8_t>(base[j]);
+  // The same from four 8-bit indices side by side in the vertex (glTF's JOINTS_0), unpacked as
+  // one 32-bit word: its byte `byte` (0..3), in memory order.
+  template <int kShift>
+  static void recordOffsets(const uint8_t* words, int byte, uint32_t last, uint32_t* offsets) {
+    recordOffsets<kShift>(words + byte, last, offsets);
   }
-  static void splitPackedIndexWords(const char* words, uint8_t* const* to) {
-    splitIndexWords(words, sizeof(uint32_t), to);
-  }
+
   using WeightSplats = F;
   static WeightSplats weightSplats(F weights) { return weights; }
   template <int kLane>

@@ -9,7 +9,6 @@
 
 #include <smmintrin.h>
 
-#include "kernels/index_words.h"
 #include "kernels/static_for.h"
 #include "kernels/store_first.h"
 
@@ -85,30 +84,19 @@ struct Lane {
         _mm_cvtepu16_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(indices))), last,
         offsets);
   }
+  // The same from four 8-bit indices side by side in each vertex (glTF's JOINTS_0), unpacked as
+  // one 32-bit word a vertex: `byte` (0..3) of each of the kWidth words at `words`.
+  template <int kShift>
+  static void recordOffsets(const uint8_t* words, int byte, uint32_t last, uint32_t* offsets) {
+    const __m128i all = _mm_loadu_si128(reinterpret_cast<const __m128i*>(words));
+    const __m128i shifted = _mm_srl_epi32(all, _mm_cvtsi32_si128(8 * byte));
+    storeOffsets<kShift>(_mm_and_si128(shifted, _mm_set1_epi32(0xff)), last, offsets);
+  }
   template <int kShift>
   static void storeOffsets(__m128i indices, uint32_t last, uint32_t* offsets) {
     const __m128i clamped = _mm_min_epu32(indices, _mm_set1_epi32(static_cast<int>(last)));
     _mm_storeu_si128(reinterpret_cast<__m128i*>(offsets), _mm_slli_epi32(clamped, kShift));
   }
-
-  // Four 8-bit bone indices side by side in each vertex (glTF's JOINTS_0), of kWidth vertices
-  // at base + l * stride: to[j][l] = byte j of lane l's word. Reads exactly the four bytes of
-  // each vertex.
-  static void splitIndexWords(const char* base, size_t stride, uint8_t* const* to) {
-    splitWords(loadIndexWords(base, stride), to);
-  }
-  // The same of kWidth words side by side (stride 4).
-  static void splitPackedIndexWords(const char* words, uint8_t* const* to) {
-    splitWords(_mm_loadu_si128(reinterpret_cast<const __m128i*>(words)), to);
-  }
-  static void splitWords(__m128i words, uint8_t* const* to) {
-    const __m128i split = _mm_shuffle_epi8(words, indexWordTranspose());
-    storeWord(to[0], _mm_cvtsi128_si32(split));
-    storeWord(to[1], _mm_extract_epi32(split, 1));
-    storeWord(to[2], _mm_extract_epi32(split, 2));
-    storeWord(to[3], _mm_extract_epi32(split, 3));
-  }
-  static void storeWord(uint8_t* at, int32_t word) { std::memcpy(at, &word, sizeof word); }
 
   // Weight of lane l in every lane: one in-lane shuffle, pshufd (its own destination; shufps
   // would need a copy of the weights first).

@@ -46,27 +46,6 @@ struct FormatStage {
     }
   }
 
-  // Four 8-bit bone indices side by side in each vertex (SplitIndicesFn): split a lane group at
-  // a time in registers, instead of four byte stores per vertex; words already packed (stride
-  // 4) are loaded as whole vectors.
-  static void splitIndices(const char* base, size_t stride, size_t count, uint8_t* const* to) {
-    uint8_t* at[4] = {to[0], to[1], to[2], to[3]};
-    size_t i = 0;
-    if (stride == sizeof(uint32_t)) {
-      for (; i + kWidth <= count; i += kWidth) {
-        L::splitPackedIndexWords(base + i * stride, at);
-        for (int j = 0; j < 4; ++j) at[j] += kWidth;
-      }
-    }
-    for (; i + kWidth <= count; i += kWidth) {
-      L::splitIndexWords(base + i * stride, stride, at);
-      for (int j = 0; j < 4; ++j) at[j] += kWidth;
-    }
-    for (; i < count; ++i) {
-      for (int j = 0; j < 4; ++j) to[j][i] = static_cast<uint8_t>(base[i * stride + j]);
-    }
-  }
-
   static void pack(const float* const* components, size_t count, size_t wide_count, char* base,
                    size_t stride) {
     const float* from[kComponents];

@@ -144,6 +144,7 @@ enum CallFlags : uint32_t {
   // N_c is an output, or the tangent stage reads it: the shading stage stores it normalized
   kFlagWriteNormal = 1u << 4,
   kFlagFlipMirrored = 1u << 5,  // tangent w = -w where the blended 3x3 has det < 0
+  kFlagIndexWords = 1u << 6,    // some 8-bit bone indices come as words (BlockArgs::index_words)
 };
 
 // One block of `count` vertices, `count` a multiple of the ISA's width (the pipeline sends
@@ -157,6 +158,10 @@ struct BlockArgs {
   const float* texcoord[2] = {};
   const uint8_t* index_u8[kMaxInfluences] = {};
   const uint16_t* index_u16[kMaxInfluences] = {};
+  // Four 8-bit indices side by side in each vertex, unpacked from an interleaved vertex as one
+  // 32-bit word a vertex: index j of vertex i is byte 4 i + j % 4 of index_words[j / 4], where
+  // that is not null (then index_u8[j] is; kFlagIndexWords says whether any is set).
+  const uint8_t* index_words[kMaxInfluences / 4] = {};
   const float* weight[kMaxInfluences] = {};
   const float* tangent[4] = {};  // x, y, z, w
   // Written by the transform stage: P_c (null when nothing needs it) and N_c (null without a
@@ -199,10 +204,6 @@ using UnpackFn = void (*)(const char* base, size_t stride, size_t count, size_t 
                           float* const* words);
 using PackFn = void (*)(const float* const* components, size_t count, size_t wide_count, char* base,
                         size_t stride);
-// Four 8-bit bone indices side by side in each vertex (glTF's JOINTS_0), `count` vertices from
-// base, split into the four index arrays `to`; reads exactly four bytes per vertex. With
-// stride 4 (words an unpack has packed), whole vectors of words at a time.
-using SplitIndicesFn = void (*)(const char* base, size_t stride, size_t count, uint8_t* const* to);
 inline constexpr int kMaxGroupWords = 8;  // of a group: the widest ISA's span
 
 // The stages one ISA provides. A variant that does not exist (influences 0 with bone records)
@@ -220,7 +221,6 @@ struct StageTable {
   UnpackFn unpack[kMaxGroupWords];  // [words - 1], up to span_words
   PackFn pack[kMaxGroupWords];      // [components - 1], up to span_words
   uint8_t span_bytes[kMaxGroupWords];
-  SplitIndicesFn split_indices;
   StageFn bounds;    // the box of P_c (SceneDesc::bounds): one variant
   StageFn morph[2];  // morph targets before the transform: [fma]
 };

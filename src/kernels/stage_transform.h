@@ -109,11 +109,16 @@ struct TransformStage {
                             RecordOffsets* out) {
     const uint32_t last_bone = frame.bone_count - 1;
     const bool u16 = (b.flags & kFlagIndexU16) != 0;
+    const bool words = (b.flags & kFlagIndexWords) != 0;
     const uint32_t count = kRunTime ? b.influences : kFixed;
     for (size_t at = first; at < end; at += kWidth) {
       uint32_t(*to)[kWidth] = out->lane[(at - first) / kWidth];
       for (uint32_t j = 0; j < count; ++j) {
-        if (u16) {
+        const uint8_t* word = words ? b.index_words[j / 4] : nullptr;
+        if (word != nullptr) {
+          L::template recordOffsets<kRecordShift>(word + 4 * at, static_cast<int>(j % 4), last_bone,
+                                                  to[j]);
+        } else if (u16) {
           L::template recordOffsets<kRecordShift>(b.index_u16[j] + at, last_bone, to[j]);
         } else {
           L::template recordOffsets<kRecordShift>(b.index_u8[j] + at, last_bone, to[j]);

@@ -87,7 +87,7 @@ struct OutputLayout {
 
 enum class InputKind {
   kGltf,       // position, normal, uv, weights, joints in that order, components side by side
-  kReversed,   // attributes in reverse order after 8 bytes of something else
+  kReversed,   // attributes in reverse order after 8 bytes of something else, JOINTS_1 apart
   kScattered,  // every component apart, position z y x: no groups, one component each
 };
 enum class OutputKind {
@@ -134,8 +134,11 @@ InputLayout inputLayout(const SceneDesc& scene, InputKind kind) {
     a.attribute(offsets, needed, n, 4, scattered);
   };
   if (kind == InputKind::kReversed) {
-    a.attribute(l.index, index_need, kMaxInfluences, index_bytes, false);
+    // JOINTS_0 and JOINTS_1 apart, the weights between them: two index groups, the second from
+    // influence 4.
+    a.attribute(l.index, index_need, 4, index_bytes, false);
     floats(l.weight, need.in.weight, kMaxInfluences);
+    a.attribute(l.index + 4, index_need + 4, kMaxInfluences - 4, index_bytes, false);
     floats(l.texcoord, need.in.texcoord, 2);
     floats(l.tangent, need.in.tangent, 4);
     floats(l.normal, need.in.normal, 3);

@@ -5,12 +5,12 @@
 //
 // The vertices are the bench's engine scene: in, a 44-byte glTF-style vertex (position,
 // normal, four float weights, four 8-bit joints), which the library unpacks on AVX2 as an input
-// group of 8 words and one of 3 (the joints word split into four index arrays afterwards);
+// group of 8 words and one of 3 (the joints word, which the transform reads as it is);
 // out, a 20-byte vertex (position and a 2-float texture coordinate), one group of 5 floats
 // stored with one 32-byte store a vertex. The stages are the library's own (stage_format.h and
-// lane_avx2.h, compiled here with the same flags), called per block of 64 vertices as
-// runStrided() calls them for interleaved input and output. Each is measured against the same
-// loads and stores with nothing between them (no transposes): the memory operations that a
+// lane_avx2.h, compiled here with the same flags), called per block of 128 vertices as
+// runStrided() calls them for interleaved input and output in the caches. Each is measured against
+// the same loads and stores with nothing between them (no transposes): the memory operations that a
 // design which unpacks into block arrays and packs out of them cannot avoid, whatever its
 // shuffles. Cycles per vertex against the core clock, best of 2000 calls; 4096 vertices (input
 // in L2) and 100000 (in L3). x86-64 with GCC or Clang; the cases run where the CPU has AVX2 and
@@ -44,14 +44,13 @@ template <int kWords>
 using Format = vertexpipe::kernels::avx2::FormatStage<Lane, kWords>;
 
 constexpr size_t kInStride = 44, kOutStride = 20;
-constexpr size_t kBlock = 64;  // runStrided()'s block with strided outputs on cached stores
+constexpr size_t kBlock = 128;  // runStrided()'s block for buffers in the caches
 constexpr size_t kWidth = 8;
 
 // A block's packed arrays, as the library's block scratch holds them.
 struct Scratch {
   alignas(64) float words[11][kBlock];  // 8 + 3 unpacked words
-  alignas(64) uint8_t index[4][kBlock];
-  alignas(64) float out[5][kBlock];  // position and texture coordinate, to be packed
+  alignas(64) float out[5][kBlock];     // position and texture coordinate, to be packed
 };
 
 struct Mesh {
@@ -59,12 +58,10 @@ struct Mesh {
   std::vector<char> in, out;
   Scratch scratch;
   float* words[11];
-  uint8_t* index[4];
   const float* out_rows[5];
   explicit Mesh(size_t n) : vertices(n), in(n * kInStride + 64), out(n * kOutStride + 64) {
     for (size_t i = 0; i < in.size(); ++i) in[i] = static_cast<char>(std::rand());
     for (int w = 0; w < 11; ++w) words[w] = scratch.words[w];
-    for (int j = 0; j < 4; ++j) index[j] = scratch.index[j];
     for (int c = 0; c < 5; ++c) {
       out_rows[c] = scratch.out[c];
       for (size_t i = 0; i < kBlock; ++i) scratch.out[c][i] = static_cast<float>(i);
@@ -72,19 +69,16 @@ struct Mesh {
   }
 };
 
-// The library's unpack of one block: the 8-word group, the 3-word group, the joints split.
+// The library's unpack of one block: the 8-word group, the 3-word group.
 void unpackBlock(Mesh& m, size_t first) {
   const char* base = m.in.data() + first * kInStride;
   Format<8>::unpack(base, kInStride, kBlock, kBlock, m.words);
   Format<3>::unpack(base + 32, kInStride, kBlock, kBlock, m.words + 8);
-  Format<1>::splitIndices(reinterpret_cast<const char*>(m.words[10]), sizeof(float), kBlock,
-                          m.index);
 }
 
 // The same loads and stores with nothing between them: per lane group, 8 32-byte loads stored
 // to the 8 word arrays, 8 16-byte loads combined (vxorps, any FP pipe) into the 3 arrays of the
-// second group, and the joints words read and stored as the split does (one load, four 8-byte
-// stores).
+// second group.
 void unpackMemoryOnly(Mesh& m, size_t first) {
   const char* base = m.in.data() + first * kInStride;
   for (size_t i = 0; i < kBlock; i += kWidth) {
@@ -99,9 +93,6 @@ void unpackMemoryOnly(Mesh& m, size_t first) {
       const __m256 low = _mm256_castps128_ps256(_mm_xor_ps(q[w], q[w + 4]));
       _mm256_store_ps(m.words[8 + w] + i, _mm256_xor_ps(low, _mm256_castps128_ps256(q[7])));
     }
-    const __m256i joints = _mm256_load_si256(reinterpret_cast<const __m256i*>(m.words[10] + i));
-    for (int j = 0; j < 4; ++j)
-      _mm_storel_epi64(reinterpret_cast<__m128i*>(m.index[j] + i), _mm256_castsi256_si128(joints));
   }
 }
 
@@ -143,7 +134,7 @@ int main() {
     void (*run)(Mesh&);
   };
   const Case cases[] = {
-      {"unpack 44-byte vertex (8 + 3 words, joints split)", wholeMesh<unpackBlock>},
+      {"unpack 44-byte vertex (8 + 3 words)", wholeMesh<unpackBlock>},
       {"  its loads and stores alone", wholeMesh<unpackMemoryOnly>},
       {"pack 20-byte vertex (5 floats, wide stores)", wholeMesh<packBlock>},
       {"  its loads and stores alone", wholeMesh<packMemoryOnly>},
