@@ -49,6 +49,11 @@ alignas(64) float g_buffer[1024];
 #define VP_TIMED_FMA_LOOP(body) \
   VP_TIMED_LOOP_AFTER("vxorps %%xmm8, %%xmm8, %%xmm8\n vxorps %%xmm9, %%xmm9, %%xmm9\n", body)
 
+// The same for SSE arithmetic (two-operand: each accumulator is its own destination), with
+// SSE's xorps, which every x86-64 core runs.
+#define VP_TIMED_SSE_LOOP(body) \
+  VP_TIMED_LOOP_AFTER("xorps %%xmm8, %%xmm8\n xorps %%xmm9, %%xmm9\n", body)
+
 #define VP_REPEAT4(x) x x x x
 #define VP_REPEAT8(x) VP_REPEAT4(x) VP_REPEAT4(x)
 
@@ -82,6 +87,18 @@ double cycleSeconds() {
 #define Z8(op)                                                                                    \
   op " 0(%0), %%zmm0\n" op " 64(%0), %%zmm1\n" op " 128(%0), %%zmm2\n" op " 192(%0), %%zmm3\n" op \
      " 256(%0), %%zmm4\n" op " 320(%0), %%zmm5\n" op " 384(%0), %%zmm6\n" op " 448(%0), %%zmm7\n"
+// SSE4.1's blend without FMA: multiplies into xmm0..7 and adds into xmm10..15 (each its own
+// chain of one operation an iteration), shuffles from xmm9 (no chain).
+#define XMUL8                                                                                   \
+  "mulps %%xmm8, %%xmm0\n mulps %%xmm8, %%xmm1\n mulps %%xmm8, %%xmm2\n mulps %%xmm8, %%xmm3\n" \
+  "mulps %%xmm8, %%xmm4\n mulps %%xmm8, %%xmm5\n mulps %%xmm8, %%xmm6\n mulps %%xmm8, %%xmm7\n"
+#define XADD6                                                               \
+  "addps %%xmm9, %%xmm10\n addps %%xmm9, %%xmm11\n addps %%xmm9, %%xmm12\n" \
+  "addps %%xmm9, %%xmm13\n addps %%xmm9, %%xmm14\n addps %%xmm9, %%xmm15\n"
+#define XPSHUFD5                                                  \
+  "pshufd $0x55, %%xmm9, %%xmm0\n pshufd $0x55, %%xmm9, %%xmm1\n" \
+  "pshufd $0x55, %%xmm9, %%xmm2\n pshufd $0x55, %%xmm9, %%xmm3\n pshufd $0x55, %%xmm9, %%xmm4\n"
+
 // Eight accumulators, one multiply-add each per iteration: a chain of one multiply-add per
 // accumulator and iteration, so latencies up to 8 / throughput cycles stay hidden.
 #define YFMA8 YREG8("vfmadd231ps %%ymm8, %%ymm9")
@@ -91,6 +108,12 @@ const Case kCases[] = {
     {"x86-64", "32-bit integer loads", 8, VP_TIMED_LOOP(R8)},
     {"x86-64", "128-bit vector loads (movups)", 8, VP_TIMED_LOOP(X8("movups"))},
     {"x86-64", "128-bit loads + 32-bit loads, 8 + 8", 16, VP_TIMED_LOOP(X8("movups") R8)},
+    {"x86-64", "mulps xmm", 8, VP_TIMED_SSE_LOOP(XMUL8)},
+    {"x86-64", "addps xmm", 6, VP_TIMED_SSE_LOOP(XADD6)},
+    {"x86-64", "pshufd xmm (in-lane shuffle)", 10, VP_TIMED_SSE_LOOP(XPSHUFD5 XPSHUFD5)},
+    {"x86-64", "mulps + addps, 8 + 6", 14, VP_TIMED_SSE_LOOP(XMUL8 XADD6)},
+    {"x86-64", "mulps + addps + pshufd, 8 + 6 + 5 (SSE4.1 blend)", 19,
+     VP_TIMED_SSE_LOOP(XMUL8 XADD6 XPSHUFD5)},
     {"avx2", "256-bit vector loads", 8, VP_TIMED_LOOP(V8("vmovups"))},
     {"avx2", "256-bit loads + 32-bit loads, 8 + 8", 16, VP_TIMED_LOOP(V8("vmovups") R8)},
     {"avx2", "256-bit loads + 32-bit loads, 8 + 16", 24, VP_TIMED_LOOP(V8("vmovups") R8 R8)},
