@@ -21,7 +21,18 @@
 //                       precomputed for the whole mesh (plus the offsets pass alone);
 //   kernel, runs        the whole loop as the library runs it: offsets of a run of 128
 //                       vertices computed just before it is blended, implicit last weight;
-//                       and with the next run's offsets computed ahead (two runs of 64).
+//                       and with the next run's offsets computed ahead (two runs of 64);
+//   interleaved input   the whole loop reading the engine scene's 44-byte vertex (position,
+//                       normal, four weights, four 8-bit joints) itself instead of packed
+//                       streams, as a transform with the format inside it would: before the
+//                       blend, one 16-byte load a vertex for the four weights (words 6-9),
+//                       transposed in registers; after it, one 32-byte load a vertex for the
+//                       position and normal (words 0-7; kept across the blend they would not
+//                       fit the 16 registers). Offsets precomputed, or computed in the lane
+//                       group from the joints word (one 16-byte load more a vertex, words
+//                       7-10), or as the library runs packed streams, for a run of 128
+//                       vertices just before it is blended (from words 10-13). The same
+//                       results as the packed kernel, checked.
 // Cycles per vertex against a chain of dependent adds timed just before each case (the core
 // clock); best of 2000 calls. x86-64 with GCC or Clang; the cases run where the CPU has AVX2
 // and FMA and are reported as not run otherwise.
@@ -33,6 +44,7 @@
 #include <cstring>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #if !defined(__x86_64__) || !(defined(__GNUC__) || defined(__clang__))
 int main() {
@@ -59,6 +71,10 @@ float* g_out[6];  // the same, camera space
 float* g_weight[kInfluences];
 uint8_t* g_index[kInfluences];
 uint32_t* g_offsets;  // [group][influence][lane]: byte offsets of the records
+// The same vertices interleaved: 11 words each (position, normal, weights, joints as one word),
+// and a word more at the end, which the last vertex's 16-byte load reaches.
+constexpr int kVertexBytes = 44;
+char* g_vertices;
 
 enum class Rows { kNone, kReloaded, kByInput };
 enum class Halves { kRecord, kOneLoad };
@@ -110,20 +126,15 @@ const float* recordAt(uint32_t offset) {
   rows[3] = _mm256_shuffle_ps(t1, t3, 0xEE);
 }
 
-// One lane group: `offsets` its [influence][lane] record offsets.
-template <Rows kRows, Halves kHalves, bool kImplicitLast, bool kTransform>
-[[gnu::always_inline]] inline void group(int g, const uint32_t* offsets) {
-  const int first = g * 8;
-  __m256 weights[kInfluences], sum = _mm256_setzero_ps();
-  for (int j = 0; j < kInfluences; ++j) {
-    if (kImplicitLast && j == kInfluences - 1) {
-      weights[j] = _mm256_sub_ps(_mm256_set1_ps(1.0f), sum);
-    } else {
-      weights[j] = _mm256_loadu_ps(g_weight[j] + first);
-      sum = j == 0 ? weights[j] : _mm256_add_ps(sum, weights[j]);
-    }
-  }
-  __m256 full[8], halves[4];
+[[gnu::always_inline]] inline __m256 loadPair(const float* low, const float* high) {
+  return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(low)), _mm_loadu_ps(high), 1);
+}
+
+// The blend of one lane group: full[l] = lane l's floats 0..7, halves[p] = floats 8..11 of
+// lanes p and p + 4; `offsets` its [influence][lane] record offsets.
+template <Halves kHalves>
+[[gnu::always_inline]] inline void blend(const __m256* weights, const uint32_t* offsets,
+                                         __m256* full, __m256* halves) {
 #pragma GCC unroll 4
   for (int j = 0; j < kInfluences; ++j) {
     const __m256 w = weights[j];
@@ -138,20 +149,64 @@ template <Rows kRows, Halves kHalves, bool kImplicitLast, bool kTransform>
     unrolled<4>([&](auto p) __attribute__((always_inline)) {
       const float* a = recordAt(laneOffset(o, p)) + 8;
       const float* b = recordAt(laneOffset(o, p + 4)) + 8;
-      const __m256 x =
-          kHalves == Halves::kOneLoad
-              ? _mm256_loadu_ps(a)
-              : _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(a)), _mm_loadu_ps(b), 1);
+      const __m256 x = kHalves == Halves::kOneLoad ? _mm256_loadu_ps(a) : loadPair(a, b);
       const __m256 s = _mm256_permute_ps(w, p * 0x55);
       halves[p] = j == 0 ? _mm256_mul_ps(s, x) : _mm256_fmadd_ps(s, x, halves[p]);
     });
   }
+}
+
+// The blended components m[0..11] from the blend's vectors.
+[[gnu::always_inline]] inline void components(__m256* full, __m256* halves, __m256* m) {
+  transposeSquare(full);
+  transposeHalves(halves);
+  for (int k = 0; k < 8; ++k) m[k] = full[k];
+  for (int k = 0; k < 4; ++k) m[8 + k] = halves[k];
+}
+
+// P_c and N_c input by input: input(k) is component k of the position (0..2) and the normal
+// (3..5) of the lane group.
+template <class Input>
+[[gnu::always_inline]] inline void rowsByInput(const __m256* m, Input&& input, __m256* pc,
+                                               __m256* nc) {
+  for (int k = 0; k < 3; ++k) {
+    const __m256 x = input(k);
+    for (int r = 0; r < 3; ++r)
+      pc[r] = k == 0 ? _mm256_fmadd_ps(m[4 * r], x, m[4 * r + 3])
+                     : _mm256_fmadd_ps(m[4 * r + k], x, pc[r]);
+  }
+  for (int k = 0; k < 3; ++k) {
+    const __m256 x = input(3 + k);
+    for (int r = 0; r < 3; ++r)
+      nc[r] = k == 0 ? _mm256_mul_ps(m[4 * r], x) : _mm256_fmadd_ps(m[4 * r + k], x, nc[r]);
+  }
+}
+
+[[gnu::always_inline]] inline void storeOutputs(int first, const __m256* pc, const __m256* nc) {
+  for (int r = 0; r < 3; ++r) {
+    _mm256_storeu_ps(g_out[r] + first, pc[r]);
+    _mm256_storeu_ps(g_out[3 + r] + first, nc[r]);
+  }
+}
+
+// One lane group: `offsets` its [influence][lane] record offsets.
+template <Rows kRows, Halves kHalves, bool kImplicitLast, bool kTransform>
+[[gnu::always_inline]] inline void group(int g, const uint32_t* offsets) {
+  const int first = g * 8;
+  __m256 weights[kInfluences], sum = _mm256_setzero_ps();
+  for (int j = 0; j < kInfluences; ++j) {
+    if (kImplicitLast && j == kInfluences - 1) {
+      weights[j] = _mm256_sub_ps(_mm256_set1_ps(1.0f), sum);
+    } else {
+      weights[j] = _mm256_loadu_ps(g_weight[j] + first);
+      sum = j == 0 ? weights[j] : _mm256_add_ps(sum, weights[j]);
+    }
+  }
+  __m256 full[8], halves[4];
+  blend<kHalves>(weights, offsets, full, halves);
   __m256 m[12];
   if (kTransform) {
-    transposeSquare(full);
-    transposeHalves(halves);
-    for (int k = 0; k < 8; ++k) m[k] = full[k];
-    for (int k = 0; k < 4; ++k) m[8 + k] = halves[k];
+    components(full, halves, m);
   } else {  // the 12 blended vectors summed: every one of them used, none transposed
     for (int k = 0; k < 12; ++k) m[k] = k < 8 ? full[k] : halves[k - 8];
     for (int k = 1; k < 12; ++k) m[k] = _mm256_add_ps(m[k], m[k - 1]);
@@ -174,21 +229,96 @@ template <Rows kRows, Halves kHalves, bool kImplicitLast, bool kTransform>
   } else {
     float* const* in = g_in;
     __asm__("" : "+r"(in) : "x"(m[11]));  // loaded after the blend
-    for (int k = 0; k < 3; ++k) {
-      const __m256 x = _mm256_loadu_ps(in[k] + first);
-      for (int r = 0; r < 3; ++r)
-        pc[r] = k == 0 ? _mm256_fmadd_ps(m[4 * r], x, m[4 * r + 3])
-                       : _mm256_fmadd_ps(m[4 * r + k], x, pc[r]);
-    }
-    for (int k = 0; k < 3; ++k) {
-      const __m256 x = _mm256_loadu_ps(in[3 + k] + first);
-      for (int r = 0; r < 3; ++r)
-        nc[r] = k == 0 ? _mm256_mul_ps(m[4 * r], x) : _mm256_fmadd_ps(m[4 * r + k], x, nc[r]);
-    }
+    rowsByInput(
+        m, [&](int k) { return _mm256_loadu_ps(in[k] + first); }, pc, nc);
   }
-  for (int r = 0; r < 3; ++r) {
-    _mm256_storeu_ps(g_out[r] + first, pc[r]);
-    _mm256_storeu_ps(g_out[3 + r] + first, nc[r]);
+  storeOutputs(first, pc, nc);
+}
+
+// What the interleaved lane group reads before its blend: the weights (words 6-9 of each
+// vertex) and, where kOffsetsInGroup, the record offsets from the joints word (word 10).
+struct InterleavedBlendInputs {
+  __m256 weights[kInfluences];
+  alignas(32) uint32_t offsets[kInfluences * 8];
+};
+
+// Words `word`.. `word` + 3 of the interleaved lane group at `vertex`: lanes k and k + 4 in one
+// register, then a 4x4 transpose in each half, so that rows[w] = word `word` + w of the eight
+// lanes.
+[[gnu::always_inline]] inline void words4(const char* vertex, int word, __m256* rows) {
+  for (int k = 0; k < 4; ++k) {
+    rows[k] = loadPair(reinterpret_cast<const float*>(vertex + k * kVertexBytes + 4 * word),
+                       reinterpret_cast<const float*>(vertex + (k + 4) * kVertexBytes + 4 * word));
+  }
+  transposeHalves(rows);
+}
+
+// Record offsets of one lane group from its joints word.
+[[gnu::always_inline]] inline void offsetsOfJoints(__m256 joints_word, uint32_t* to) {
+  const __m256i joints = _mm256_castps_si256(joints_word);
+  const __m256i last = _mm256_set1_epi32(kBones - 1), byte = _mm256_set1_epi32(0xff);
+  unrolled<kInfluences>([&](auto j) __attribute__((always_inline)) {
+    const __m256i index = _mm256_and_si256(_mm256_srli_epi32(joints, 8 * j), byte);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(to + 8 * j),
+                       _mm256_slli_epi32(_mm256_min_epu32(index, last), 6));
+  });
+}
+
+template <bool kOffsetsInGroup>
+[[gnu::always_inline]] inline void interleavedBlendInputs(const char* vertex,
+                                                          InterleavedBlendInputs* in) {
+  words4(vertex, 6, in->weights);  // words 6-9: the four weights
+  if (kOffsetsInGroup) {
+    __m256 tail[4];
+    words4(vertex, 7, tail);  // words 7-10: the joints word last
+    offsetsOfJoints(tail[3], in->offsets);
+  }
+}
+
+// The interleaved lane group: the blend of group() with the weights and offsets from
+// interleavedBlendInputs, then the position and normal from the vertices again (rows by input).
+template <bool kOffsetsInGroup>
+[[gnu::always_inline]] inline void interleavedGroup(int g, const uint32_t* precomputed) {
+  const int first = g * 8;
+  const char* vertex = g_vertices + static_cast<size_t>(first) * kVertexBytes;
+  InterleavedBlendInputs in;
+  interleavedBlendInputs<kOffsetsInGroup>(vertex, &in);
+  const uint32_t* offsets = kOffsetsInGroup ? in.offsets : precomputed;
+  __m256 full[8], halves[4], m[12];
+  blend<Halves::kRecord>(in.weights, offsets, full, halves);
+  components(full, halves, m);
+  // The position and normal: words 0-5 of the 32-byte rows, loaded after the blend.
+  __asm__("" : "+r"(vertex) : "x"(m[11]));
+  __m256 words[8];
+  for (int l = 0; l < 8; ++l)
+    words[l] = _mm256_loadu_ps(reinterpret_cast<const float*>(vertex + l * kVertexBytes));
+  transposeSquare(words);
+  __m256 pc[3], nc[3];
+  rowsByInput(
+      m, [&](int k) { return words[k]; }, pc, nc);
+  storeOutputs(first, pc, nc);
+}
+
+template <bool kOffsetsInGroup>
+[[gnu::noinline]] void interleaved() {
+  for (int g = 0; g < kGroups; ++g)
+    interleavedGroup<kOffsetsInGroup>(g, g_offsets + g * 8 * kInfluences);
+}
+
+// As the library runs the packed streams (runs<128, false>): the offsets of a run of 128
+// vertices computed just before it is blended, here from the interleaved joints words (one
+// 16-byte load a vertex, words 10-13).
+[[gnu::noinline]] void interleavedRuns() {
+  constexpr int kRun = 128;
+  alignas(64) static uint32_t buffer[kRun / 8 * 8 * kInfluences];
+  for (int run = 0; run < kVertices; run += kRun) {
+    for (int at = run; at < run + kRun; at += 8) {
+      __m256 tail[4];
+      words4(g_vertices + static_cast<size_t>(at) * kVertexBytes, 10, tail);
+      offsetsOfJoints(tail[0], buffer + (at - run) / 8 * 8 * kInfluences);
+    }
+    for (int at = run; at < run + kRun; at += 8)
+      interleavedGroup<false>(at / 8, buffer + (at - run) / 8 * 8 * kInfluences);
   }
 }
 
@@ -261,12 +391,36 @@ int main() {
     g_weight[j] = stream(12 + j);
     g_index[j] = reinterpret_cast<uint8_t*>(stream(16 + j));
     for (int i = 0; i < kVertices; ++i) {
-      g_weight[j][i] = 0.25f;
+      g_weight[j][i] = 0.125f + 0.125f * static_cast<float>(std::rand() % 4);
       g_index[j][i] = static_cast<uint8_t>(std::rand() % kBones);
     }
   }
   g_offsets = static_cast<uint32_t*>(std::aligned_alloc(64, kVertices * kInfluences * 4));
   offsetsPass();
+  g_vertices = static_cast<char*>(std::aligned_alloc(64, kVertices * kVertexBytes + 64));
+  for (int i = 0; i < kVertices; ++i) {
+    char* vertex = g_vertices + static_cast<size_t>(i) * kVertexBytes;
+    for (int k = 0; k < 6; ++k) std::memcpy(vertex + 4 * k, g_in[k] + i, 4);
+    for (int j = 0; j < kInfluences; ++j) {
+      std::memcpy(vertex + 24 + 4 * j, g_weight[j] + i, 4);
+      vertex[40 + j] = static_cast<char>(g_index[j][i]);
+    }
+  }
+  std::memset(g_vertices + kVertices * kVertexBytes, 0, 64);
+  // The interleaved loops compute what the packed one does, bit for bit.
+  std::vector<float> expected[6];
+  precomputed<Rows::kByInput, Halves::kRecord, true>();
+  for (int k = 0; k < 6; ++k) expected[k].assign(g_out[k], g_out[k] + kVertices);
+  for (void (*run)() : {interleaved<false>, interleaved<true>, interleavedRuns}) {
+    for (int k = 0; k < 6; ++k) std::fill(g_out[k], g_out[k] + kVertices, 0.0f);
+    run();
+    for (int k = 0; k < 6; ++k) {
+      if (std::memcmp(expected[k].data(), g_out[k], kVertices * sizeof(float)) != 0) {
+        std::printf("vertexpipe-blend-floor: the interleaved loop's output %d differs\n", k);
+        return 1;
+      }
+    }
+  }
   struct Case {
     const char* name;
     void (*run)();
@@ -284,6 +438,9 @@ int main() {
       {"offsets pass alone", offsetsPass},
       {"kernel, runs of 128, offsets just before", runs<128, false>},
       {"kernel, runs of 64, next run's offsets ahead", runs<64, true>},
+      {"interleaved input, offsets precomputed", interleaved<false>},
+      {"interleaved input, offsets from the joints in the group", interleaved<true>},
+      {"interleaved input, runs of 128, offsets just before", interleavedRuns},
   };
   std::printf(
       "AVX2 P+N blend, 4 influences, 64 bones, %d vertices; cycles per vertex, best of 2000\n",
