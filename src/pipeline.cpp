@@ -972,20 +972,6 @@ bool wholeLineLayout(const OutputStreams& out, char** vertex, size_t* stride) {
 
 namespace {
 
-// Whether the run's packed input streams live in memory rather than the caches: together they
-// span more than kStreamedBytes (they are read side by side, once each).
-bool packedInputsFromMemory(const InputStreams& in) {
-  size_t bytes = 0;
-  auto add = [&](const auto& streams) {
-    for (const auto& s : streams) {
-      if (s.data != nullptr && packed(s)) bytes += s.size * sizeof(*s.data);
-    }
-  };
-  add(in.position), add(in.normal), add(in.texcoord), add(in.weight), add(in.tangent);
-  add(in.bone_index_u8), add(in.bone_index_u16);
-  return bytes > kStreamedBytes;
-}
-
 // The block loop; `morph` is the run's morph targets, or null without a morph stage.
 void runBlocksWith(const Pipeline& p, const kernels::FrameData& frame, const Binding& binding,
                    size_t first, size_t count, float* box, MorphRun* morph) {
@@ -1005,13 +991,9 @@ void runBlocksWith(const Pipeline& p, const kernels::FrameData& frame, const Bin
   const bool blocks =
       p.shading != nullptr || p.bounds != nullptr || p.tangent != nullptr || morph != nullptr;
   const size_t block = tangent_scratch ? kSB : blocks ? kBlockVertices : full;
-  // Inputs from memory: the transform asks for their lines ahead, up to the run's last lane
-  // group (not with morph targets, whose morphed arrays the transform reads instead).
-  const size_t prefetch_end = morph == nullptr && packedInputsFromMemory(binding.in) ? full : 0;
   for (size_t done = 0; done < full; done += block) {
     const size_t n = std::min(block, full - done);
     kernels::BlockArgs args = blockArgs(p, binding.in, binding.out, scratch, first + done, n, box);
-    args.prefetch_end = prefetch_end > done ? prefetch_end - done : 0;
     if (morph != nullptr) morphBlock(morph, first + done, n, &args);
     runStages(p, frame, args);
   }

@@ -77,8 +77,7 @@ inline constexpr size_t kStridedBlockVertices = 128;
 // a Zen 5 one (cpuid does not give cache sizes on every machine, virtual ones included). Runs
 // with such an input buffer take half blocks and prefetch the next block's input lines while
 // the stages work on this one; runs with such an output buffer (cached stores) take half
-// blocks (runStrided). Packed input streams that span more than this together are taken to
-// live in memory too: the transform asks for their lines ahead (BlockArgs::prefetch_end).
+// blocks (runStrided).
 inline constexpr size_t kStreamedBytes = size_t{16} << 20;
 
 // A stream's stride in bytes (0 means packed).

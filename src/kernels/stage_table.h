@@ -181,10 +181,6 @@ struct BlockArgs {
   // The morph stage's targets and arrays (null without the stage).
   const MorphArgs* morph = nullptr;
   size_t count = 0;
-  // Where the call's packed inputs live in memory (the pipeline's choice): elements
-  // [0, prefetch_end) of the position, normal and weight streams are the run's, and the
-  // transform asks for their lines ahead of the lane group that reads them, up to here. 0: none.
-  size_t prefetch_end = 0;
   uint32_t influences = 0;      // 0..kMaxInfluences: the run-time count of kRunTimeInfluences
   uint32_t texcoord_count = 2;  // 2..4
   uint32_t flags = 0;           // CallFlags

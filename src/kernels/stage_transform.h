@@ -24,7 +24,7 @@
 // full vector per lane and a half vector per lane shared by two lanes (lanes l and
 // l + kWidth / 2), whose halves then need no transposing of their own lane order.
 //
-// Scheduling choices: properties of the lane type, each measured per ISA
+// Scheduling choices: three properties of the lane type, each measured per ISA
 // (docs/benchmark.md, "Row inputs loaded again" and "Offsets ahead, rows by input"), decide
 // how the compiler is steered where the same arithmetic schedules differently on each
 // register file:
@@ -36,9 +36,7 @@
 //   loaded once (finishColumns), rather than row by row as each row's components complete;
 // - L::kPairedOffsets: two lanes' record offsets are read with one 64-bit load and split with a
 //   shift (one load fewer where loads bound the loop), rather than one 32-bit load each (two
-//   instructions fewer a pair where instructions do);
-// - L::kPrefetchesInputs: where the pipeline says the packed inputs live in memory
-//   (BlockArgs::prefetch_end), the loop asks for their lines ahead of the lane groups.
+//   instructions fewer a pair where instructions do).
 #pragma once
 
 #include <cstddef>
@@ -105,23 +103,6 @@ struct TransformStage {
     F weight[kStoredInfluences];
     uint32_t count;  // kFixed, or the call's count in a kRunTime variant
   };
-
-  // Packed inputs from memory (BlockArgs::prefetch_end): each 64-byte line of the position,
-  // normal and weight streams is asked for kPrefetchAhead elements before the lane group that
-  // reads it, one line of each stream every 16 vertices, so that the requests are spread over
-  // the loop (a burst of them per run of offsets measured slower; docs/benchmark.md, "Packed
-  // inputs from memory").
-  static constexpr size_t kPrefetchAhead = 512;
-  static constexpr size_t kPrefetchEvery = 64 / sizeof(float);
-  [[gnu::always_inline]] static inline void prefetchInputs(const BlockArgs& b, size_t at) {
-    staticFor<3>([&](auto c) __attribute__((always_inline)) {
-      __builtin_prefetch(b.position[c] + at);
-      if constexpr (kHasNormal) __builtin_prefetch(b.normal[c] + at);
-    });
-    staticFor<kStoredInfluences>([&](auto j) __attribute__((always_inline)) {
-      if (kInfluences > 0 && b.weight[j] != nullptr) __builtin_prefetch(b.weight[j] + at);
-    });
-  }
 
   // Byte offsets of the records of the lane groups in [first, end) (multiples of kWidth).
   static void recordOffsets(const FrameData& frame, const BlockArgs& b, size_t first, size_t end,
@@ -427,22 +408,7 @@ struct TransformStage {
     }
   }
 
-  // Whether the inputs' lines are asked for ahead (L::kPrefetchesInputs) is a function of its
-  // own, with the loop that writes P_c and no T_c (positions, positions + normals) only: inputs
-  // in the caches, and the other loops, run the code they ran before, compiled apart from it.
   static void run(const FrameData& frame, const BlockArgs& block) {
-    if constexpr (L::kPrefetchesInputs) {
-      if (block.prefetch_end > 0 && block.camera_tangent[0] == nullptr &&
-          (!kHasNormal || block.camera_position[0] != nullptr)) {
-        loops<true>(frame, block);
-        return;
-      }
-    }
-    loops<false>(frame, block);
-  }
-
-  template <bool kPrefetch>
-  [[gnu::noinline]] static void loops(const FrameData& frame, const BlockArgs& block) {
     // A local copy: the stores to the output arrays cannot alias it, so its pointers stay in
     // registers instead of being reloaded for every lane group.
     const BlockArgs b = block;
@@ -463,7 +429,7 @@ struct TransformStage {
         recordOffsets(frame, b, run, runEnd(run), &offsets[(run / kOffsetRun) % kOffsetBuffers]);
       }
     };
-    auto each = [&](auto want_position, auto want_tangent, auto unit_weight, auto prefetch)
+    auto each = [&](auto want_position, auto want_tangent, auto unit_weight)
         __attribute__((always_inline)) {
       if (L::kOffsetsAhead && b.count > 0) offsetsOf(0);
       for (size_t run = 0; run < b.count; run += kOffsetRun) {
@@ -475,34 +441,27 @@ struct TransformStage {
         }
         const RecordOffsets& these = offsets[(run / kOffsetRun) % kOffsetBuffers];
         for (size_t first = run; first < end; first += kWidth) {
-          if constexpr (prefetch) {
-            const size_t ahead = first + kPrefetchAhead;
-            if (first % kPrefetchEvery == 0 && ahead < b.prefetch_end) prefetchInputs(b, ahead);
-          }
           group<want_position, want_tangent, unit_weight>(frame, b, model_view, mirror_limit, first,
                                                           these.lane[(first - run) / kWidth]);
         }
       }
     };
-    auto copies = [&](auto unit_weight) __attribute__((always_inline)) {
-      const std::false_type no;
-      if constexpr (kPrefetch) {
-        each(std::true_type{}, no, unit_weight, std::true_type{});
-      } else if (b.camera_tangent[0] != nullptr) {
-        each(std::true_type{}, std::true_type{}, unit_weight, no);
+    auto loops = [&](auto unit_weight) __attribute__((always_inline)) {
+      if (b.camera_tangent[0] != nullptr) {
+        each(std::true_type{}, std::true_type{}, unit_weight);
       } else if (!kHasNormal || b.camera_position[0] != nullptr) {
-        each(std::true_type{}, no, unit_weight, no);
+        each(std::true_type{}, std::false_type{}, unit_weight);
       } else {
-        each(no, no, unit_weight, no);
+        each(std::false_type{}, std::false_type{}, unit_weight);
       }
     };
     if constexpr (kInfluences == 1) {
       if ((b.flags & kFlagImplicitLast) != 0) {
-        copies(std::true_type{});
+        loops(std::true_type{});
         return;
       }
     }
-    copies(std::false_type{});
+    loops(std::false_type{});
   }
 };
 

@@ -5,8 +5,7 @@
 // buffer (guard pages) and nothing between output elements is written; write-once outputs that
 // tile a vertex take the whole-line path and write the same bytes. Interleaved inputs larger
 // than the caches take the streamed path (half blocks, the next block prefetched): the same
-// bytes again, and nothing past the buffer read there either; packed inputs larger than the
-// caches, the transform loop that prefetches them: the same bytes as slices of them.
+// bytes again, and nothing past the buffer read there either.
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -439,76 +438,6 @@ TEST_P(Strided, InputsFromMemorySameBytesAsPackedStreams) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Isa, Strided, ::testing::ValuesIn(kAllIsas), isaParamName);
-
-// `streams` from element `first` on, `size` elements each.
-template <class T, size_t kN>
-void sliceStreams(Stream<T> (&streams)[kN], size_t first, size_t size) {
-  for (Stream<T>& s : streams) {
-    if (s.data != nullptr) s = {s.data + first, size};
-  }
-}
-InputStreams slice(InputStreams in, size_t first, size_t size) {
-  sliceStreams(in.position, first, size), sliceStreams(in.normal, first, size);
-  sliceStreams(in.texcoord, first, size), sliceStreams(in.bone_index_u8, first, size);
-  sliceStreams(in.bone_index_u16, first, size), sliceStreams(in.weight, first, size);
-  sliceStreams(in.tangent, first, size);
-  return in;
-}
-OutputStreams slice(OutputStreams out, size_t first, size_t size) {
-  sliceStreams(out.position, first, size), sliceStreams(out.clip, first, size);
-  sliceStreams(out.normal, first, size), sliceStreams(out.texcoord, first, size);
-  sliceStreams(out.tangent, first, size), sliceStreams(out.bitangent, first, size);
-  return out;
-}
-
-// Packed input streams that together span more than kStreamedBytes take the transform loop
-// that asks for their lines ahead (where the ISA's lane type does): the same bytes as the same
-// plan over slices of the streams small enough not to, for the positions + normals transform
-// alone (one call over the range) and for the full pipeline (blocks), whole and in three
-// ranges cut off the lane and block boundaries.
-using FromMemory = PerIsa;
-TEST_P(FromMemory, PackedInputsSameBytesAsSlices) {
-  RuntimeSwitches s;
-  s.bone_matrix = true;
-  SceneDesc skin =
-      makeScene(4, NormalKind::kTransform, TexGenKind::kNone, Precision::kFast, s, kBones);
-  skin.outputs = kOutputPosition | kOutputNormal;
-  s = RuntimeSwitches{};
-  SceneDesc full = makeScene(4, NormalKind::kTransformNormalize, TexGenKind::kReflectLocal,
-                             Precision::kRefined, s, kBones);
-  full.outputs = kOutputPosition | kOutputTexcoord;
-  // Position, normal, four weights and four 8-bit indices: 44 bytes a vertex.
-  const size_t count = detail::kStreamedBytes / 44 + 1001;
-  const size_t slice_size = 100000;  // 4.4 MB of inputs: in the caches
-  for (const SceneDesc& scene : {skin, full}) {
-    const TestMesh mesh = makeMesh(count, kBones, false, kSeed);
-    const Plan plan = makePlan(scene, isa(), mesh);
-    const InputStreams in = mesh.streams(scene);
-    const std::string what = std::string(isaName(isa())) + " " + plan.describe();
-    Outputs sliced;
-    sliced.allocate(scene, count);
-    for (size_t first = 0; first < count; first += slice_size) {
-      const size_t n = std::min(slice_size, count - first);
-      ASSERT_TRUE(plan.run(slice(in, first, n), slice(sliced.streams(), first, n), n)) << what;
-    }
-    const std::vector<float> want = gather(sliced.streams(), count);
-    Outputs whole;
-    whole.allocate(scene, count);
-    Binding binding;
-    ASSERT_TRUE(plan.bind(in, whole.streams(), count, &binding)) << what;
-    ASSERT_TRUE(plan.run(binding, 0, count)) << what;
-    EXPECT_TRUE(sameBytes(gather(whole.streams(), count), want)) << what << ", one run";
-    whole.allocate(scene, count);
-    ASSERT_TRUE(plan.bind(in, whole.streams(), count, &binding)) << what;
-    const size_t cut1 = count / 3 + 5, cut2 = 2 * count / 3 + 70;
-    ASSERT_TRUE(plan.run(binding, cut2, count - cut2)) << what;
-    ASSERT_TRUE(plan.run(binding, 0, cut1)) << what;
-    ASSERT_TRUE(plan.run(binding, cut1, cut2 - cut1)) << what;
-    EXPECT_TRUE(sameBytes(gather(whole.streams(), count), want)) << what << ", three ranges";
-  }
-}
-
-INSTANTIATE_TEST_SUITE_P(Isa, FromMemory, ::testing::ValuesIn(kAllIsas), isaParamName);
 
 }  // namespace
 }  // namespace vertexpipe::kernel_test
