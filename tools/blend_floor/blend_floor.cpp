@@ -33,15 +33,18 @@
 //                       7-10), or as the library runs packed streams, for a run of 128
 //                       vertices just before it is blended (from words 10-13). The same
 //                       results as the packed kernel, checked.
+// And an SSE4.1 copy of the kernel (compiled for SSE4.1: lane groups of 4, 4-float chunks,
+// multiplies and adds), packed and interleaved, offsets precomputed or per run of 64.
 // Cycles per vertex against a chain of dependent adds timed just before each case (the core
-// clock); best of 2000 calls. x86-64 with GCC or Clang; the cases run where the CPU has AVX2
-// and FMA and are reported as not run otherwise.
+// clock); best of 2000 calls. x86-64 with GCC or Clang; the AVX2 cases run where the CPU has
+// AVX2 and FMA, the SSE4.1 ones where it has SSE4.1, and are reported as not run otherwise.
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <initializer_list>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -56,7 +59,18 @@ int main() {
 
 #include "measuring/measuring.h"
 
-VERTEXPIPE_MEASURED_AVX2_BEGIN
+// unrolled<kCount>(f): f(integral_constant<int, k>) for k = 0 .. kCount - 1, intrinsics'
+// immediates from a loop. Defined in each target region: an always-inline helper must have the
+// target of the code it calls.
+#define VERTEXPIPE_UNROLLED_HELPERS                                                         \
+  template <class F, int... k>                                                              \
+  [[gnu::always_inline]] inline void unrolledOver(F& f, std::integer_sequence<int, k...>) { \
+    (f(std::integral_constant<int, k>{}), ...);                                             \
+  }                                                                                         \
+  template <int kCount, class F>                                                            \
+  [[gnu::always_inline]] inline void unrolled(F&& f) {                                      \
+    unrolledOver(f, std::make_integer_sequence<int, kCount>{});                             \
+  }
 
 namespace {
 
@@ -79,23 +93,30 @@ char* g_vertices;
 enum class Rows { kNone, kReloaded, kByInput };
 enum class Halves { kRecord, kOneLoad };
 
-// f(integral_constant<int, k>) for k = 0 .. kCount - 1: intrinsics' immediates from a loop.
-template <class F, int... k>
-[[gnu::always_inline]] inline void unrolledOver(F& f, std::integer_sequence<int, k...>) {
-  (f(std::integral_constant<int, k>{}), ...);
+float* stream(int k) {
+  // Each stream in its own allocation, staggered by 320 bytes (the library's placement rule).
+  constexpr int kStreams = 20;
+  auto* p =
+      static_cast<float*>(std::aligned_alloc(64, (kVertices + 80 * kStreams) * sizeof(float)));
+  return p + 80 * k;
 }
-template <int kCount, class F>
-[[gnu::always_inline]] inline void unrolled(F&& f) {
-  unrolledOver(f, std::make_integer_sequence<int, kCount>{});
+
+const float* recordAt(uint32_t offset) {
+  return reinterpret_cast<const float*>(reinterpret_cast<const char*>(g_palette) + offset);
 }
+
+}  // namespace
+
+VERTEXPIPE_MEASURED_AVX2_BEGIN
+
+namespace {
+
+VERTEXPIPE_UNROLLED_HELPERS
 
 uint32_t laneOffset(const uint32_t* offsets, int lane) {
   uint64_t pair;
   std::memcpy(&pair, offsets + (lane & ~1), sizeof pair);
   return (lane & 1) != 0 ? static_cast<uint32_t>(pair >> 32) : static_cast<uint32_t>(pair);
-}
-const float* recordAt(uint32_t offset) {
-  return reinterpret_cast<const float*>(reinterpret_cast<const char*>(g_palette) + offset);
 }
 
 [[gnu::always_inline]] inline void transposeSquare(__m256* rows) {
@@ -361,24 +382,183 @@ template <int kRun, bool kAhead>
   }
 }
 
-float* stream(int k) {
-  // Each stream in its own allocation, staggered by 320 bytes (the library's placement rule).
-  constexpr int kStreams = 20;
-  auto* p =
-      static_cast<float*>(std::aligned_alloc(64, (kVertices + 80 * kStreams) * sizeof(float)));
-  return p + 80 * k;
-}
-
 }  // namespace
 
 VERTEXPIPE_MEASURED_AVX2_END
 
+VERTEXPIPE_MEASURED_SSE41_BEGIN
+
+namespace {
+namespace sse41 {
+
+VERTEXPIPE_UNROLLED_HELPERS
+
+// The same P+N blend on SSE4.1, as the library's SSE4.1 transform does it: lane groups of 4,
+// each lane's 12-float record in three chunks of 4 (12 accumulators), weights splat with
+// pshufd, multiplies and adds (no FMA), one 32-bit offset load a lane, a 4x4 transpose per
+// chunk, the rows after the blend. Packed streams, or the engine vertex read by the loop itself
+// (the weights before the blend, words 6-9; the position and normal after it, words 0-7), to
+// tell what the interleaved layout costs where the loop is bound by its FP pipes and its loads
+// together (docs/architecture.md, "Counts per vertex").
+constexpr int kGroups4 = kVertices / 4;
+uint32_t* g_offsets4;  // [group of 4][influence][lane]
+
+[[gnu::always_inline]] inline void transpose4(__m128* r) {
+  _MM_TRANSPOSE4_PS(r[0], r[1], r[2], r[3]);
+}
+template <int kLane>
+[[gnu::always_inline]] inline __m128 splat(__m128 w) {
+  return _mm_castsi128_ps(_mm_shuffle_epi32(_mm_castps_si128(w), kLane * 0x55));
+}
+// Words `word`.. `word` + 3 of the four vertices at `vertex`: rows[w] = word `word` + w.
+[[gnu::always_inline]] inline void words4(const char* vertex, int word, __m128* rows) {
+  for (int l = 0; l < 4; ++l)
+    rows[l] = _mm_loadu_ps(reinterpret_cast<const float*>(vertex + l * kVertexBytes + 4 * word));
+  transpose4(rows);
+}
+
+template <bool kInterleaved>
+[[gnu::always_inline]] inline void group(int g, const uint32_t* offsets) {
+  const int first = 4 * g;
+  const char* vertex = g_vertices + static_cast<size_t>(first) * kVertexBytes;
+  __m128 w[kInfluences];
+  if (kInterleaved) {
+    words4(vertex, 6, w);
+  } else {
+    for (int j = 0; j < kInfluences; ++j) w[j] = _mm_loadu_ps(g_weight[j] + first);
+  }
+  __m128 acc[3][4];
+  unrolled<kInfluences>([&](auto j) __attribute__((always_inline)) {
+    unrolled<4>([&](auto l) __attribute__((always_inline)) {
+      const float* record = recordAt(offsets[4 * j + l]);
+      const __m128 s = splat<l>(w[j]);
+      unrolled<3>([&](auto c) __attribute__((always_inline)) {
+        const __m128 p = _mm_mul_ps(s, _mm_loadu_ps(record + 4 * c));
+        acc[c][l] = j == 0 ? p : _mm_add_ps(acc[c][l], p);
+      });
+    });
+  });
+  __m128 m[12];
+  for (int c = 0; c < 3; ++c) {
+    transpose4(acc[c]);
+    for (int k = 0; k < 4; ++k) m[4 * c + k] = acc[c][k];
+  }
+  __m128 in[8];
+  if (kInterleaved) {
+    __asm__("" : "+r"(vertex) : "x"(m[11]));  // loaded after the blend
+    words4(vertex, 0, in);
+    words4(vertex, 4, in + 4);
+  } else {
+    float* const* streams = g_in;
+    __asm__("" : "+r"(streams) : "x"(m[11]));
+    for (int k = 0; k < 6; ++k) in[k] = _mm_loadu_ps(streams[k] + first);
+  }
+  for (int r = 0; r < 3; ++r) {
+    const __m128* row = m + 4 * r;
+    const __m128 pc =
+        _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(row[0], in[0]), _mm_mul_ps(row[1], in[1])),
+                              _mm_mul_ps(row[2], in[2])),
+                   row[3]);
+    const __m128 nc = _mm_add_ps(_mm_add_ps(_mm_mul_ps(row[0], in[3]), _mm_mul_ps(row[1], in[4])),
+                                 _mm_mul_ps(row[2], in[5]));
+    _mm_storeu_ps(g_out[r] + first, pc);
+    _mm_storeu_ps(g_out[3 + r] + first, nc);
+  }
+}
+
+// Offsets of the lane groups of 4 in [first, end), from the packed indices or the interleaved
+// joints words (word 10), stored from `to`.
+template <bool kInterleaved>
+[[gnu::always_inline]] inline void offsetsOf(int first, int end, uint32_t* to) {
+  const __m128i last = _mm_set1_epi32(kBones - 1);
+  for (int at = first; at < end; at += 4) {
+    uint32_t* group = to + (at - first) * kInfluences;
+    if (kInterleaved) {
+      __m128 words[4];
+      words4(g_vertices + static_cast<size_t>(at) * kVertexBytes, 10, words);
+      const __m128i joints = _mm_castps_si128(words[0]);
+      unrolled<kInfluences>([&](auto j) __attribute__((always_inline)) {
+        const __m128i index = _mm_and_si128(_mm_srli_epi32(joints, 8 * j), _mm_set1_epi32(0xff));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(group + 4 * j),
+                         _mm_slli_epi32(_mm_min_epu32(index, last), 6));
+      });
+    } else {
+      for (int j = 0; j < kInfluences; ++j) {
+        int32_t packed;
+        std::memcpy(&packed, g_index[j] + at, sizeof packed);
+        _mm_storeu_si128(
+            reinterpret_cast<__m128i*>(group + 4 * j),
+            _mm_slli_epi32(_mm_min_epu32(_mm_cvtepu8_epi32(_mm_cvtsi32_si128(packed)), last), 6));
+      }
+    }
+  }
+}
+
+template <bool kInterleaved>
+[[gnu::noinline]] void precomputed() {
+  for (int g = 0; g < kGroups4; ++g) group<kInterleaved>(g, g_offsets4 + g * 4 * kInfluences);
+}
+[[gnu::noinline]] void offsetsPass() { offsetsOf<false>(0, kVertices, g_offsets4); }
+
+// As the library's SSE4.1 transform runs: the offsets of a run of 64 vertices, then its blend.
+template <bool kInterleaved>
+[[gnu::noinline]] void runs() {
+  constexpr int kRun = 64;
+  alignas(64) static uint32_t buffer[kRun * kInfluences];
+  for (int run = 0; run < kVertices; run += kRun) {
+    offsetsOf<kInterleaved>(run, run + kRun, buffer);
+    for (int at = run; at < run + kRun; at += 4)
+      group<kInterleaved>(at / 4, buffer + (at - run) * kInfluences);
+  }
+}
+
+}  // namespace sse41
+}  // namespace
+
+VERTEXPIPE_MEASURED_SSE41_END
+
+struct Case {
+  const char* name;
+  void (*run)();
+};
+
+// Whether each of `runs` writes what `reference` writes, bit for bit.
+bool sameOutputs(void (*reference)(), std::initializer_list<void (*)()> runs, const char* what) {
+  std::vector<float> expected[6];
+  reference();
+  for (int k = 0; k < 6; ++k) expected[k].assign(g_out[k], g_out[k] + kVertices);
+  for (void (*run)() : runs) {
+    for (int k = 0; k < 6; ++k) std::fill(g_out[k], g_out[k] + kVertices, 0.0f);
+    run();
+    for (int k = 0; k < 6; ++k) {
+      if (std::memcmp(expected[k].data(), g_out[k], kVertices * sizeof(float)) != 0) {
+        std::printf("vertexpipe-blend-floor: the %s interleaved loop's output %d differs\n", what,
+                    k);
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+void measure(const char* title, const Case* cases, size_t count) {
+  std::printf(
+      "%s P+N blend, 4 influences, 64 bones, %d vertices; cycles per vertex, best of 2000\n", title,
+      kVertices);
+  for (int round = 0; round < 3; ++round) {
+    std::printf("round %d (core clock %.2f GHz)\n", round + 1,
+                1e-9 / vertexpipe::tools::coreCycleSeconds());
+    for (size_t c = 0; c < count; ++c) {
+      std::printf("  %-56s %6.2f\n", cases[c].name,
+                  vertexpipe::tools::cyclesPerVertex(cases[c].run, kVertices));
+    }
+  }
+}
+
 int main() {
   __builtin_cpu_init();
-  if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) {
-    std::printf("vertexpipe-blend-floor: NOT RUN: this CPU has no AVX2 + FMA\n");
-    return 0;
-  }
+  const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  const bool sse41 = __builtin_cpu_supports("sse4.1");
   std::srand(1);
   for (float& v : g_palette) v = static_cast<float>(std::rand()) / static_cast<float>(RAND_MAX);
   for (int k = 0; k < 6; ++k) {
@@ -395,8 +575,6 @@ int main() {
       g_index[j][i] = static_cast<uint8_t>(std::rand() % kBones);
     }
   }
-  g_offsets = static_cast<uint32_t*>(std::aligned_alloc(64, kVertices * kInfluences * 4));
-  offsetsPass();
   g_vertices = static_cast<char*>(std::aligned_alloc(64, kVertices * kVertexBytes + 64));
   for (int i = 0; i < kVertices; ++i) {
     char* vertex = g_vertices + static_cast<size_t>(i) * kVertexBytes;
@@ -407,50 +585,56 @@ int main() {
     }
   }
   std::memset(g_vertices + kVertices * kVertexBytes, 0, 64);
-  // The interleaved loops compute what the packed one does, bit for bit.
-  std::vector<float> expected[6];
-  precomputed<Rows::kByInput, Halves::kRecord, true>();
-  for (int k = 0; k < 6; ++k) expected[k].assign(g_out[k], g_out[k] + kVertices);
-  for (void (*run)() : {interleaved<false>, interleaved<true>, interleavedRuns}) {
-    for (int k = 0; k < 6; ++k) std::fill(g_out[k], g_out[k] + kVertices, 0.0f);
-    run();
-    for (int k = 0; k < 6; ++k) {
-      if (std::memcmp(expected[k].data(), g_out[k], kVertices * sizeof(float)) != 0) {
-        std::printf("vertexpipe-blend-floor: the interleaved loop's output %d differs\n", k);
-        return 1;
-      }
+  g_offsets = static_cast<uint32_t*>(std::aligned_alloc(64, kVertices * kInfluences * 4));
+  sse41::g_offsets4 = static_cast<uint32_t*>(std::aligned_alloc(64, kVertices * kInfluences * 4));
+  int not_run = 0;
+  if (avx2) {
+    offsetsPass();
+    // The interleaved loops compute what the packed one does, bit for bit.
+    if (!sameOutputs(precomputed<Rows::kByInput, Halves::kRecord, true>,
+                     {interleaved<false>, interleaved<true>, interleavedRuns}, "AVX2")) {
+      return 1;
     }
+    const Case cases[] = {
+        {"skeleton (loads, splats, multiply-adds, stores)",
+         precomputed<Rows::kByInput, Halves::kRecord, false>},
+        {"skeleton, each row reloading its inputs",
+         precomputed<Rows::kReloaded, Halves::kRecord, false>},
+        {"skeleton, one load a half vector", precomputed<Rows::kByInput, Halves::kOneLoad, false>},
+        {"kernel, offsets precomputed, rows reloading",
+         precomputed<Rows::kReloaded, Halves::kRecord, true>},
+        {"kernel, offsets precomputed, rows by input",
+         precomputed<Rows::kByInput, Halves::kRecord, true>},
+        {"offsets pass alone", offsetsPass},
+        {"kernel, runs of 128, offsets just before", runs<128, false>},
+        {"kernel, runs of 64, next run's offsets ahead", runs<64, true>},
+        {"interleaved input, offsets precomputed", interleaved<false>},
+        {"interleaved input, offsets from the joints in the group", interleaved<true>},
+        {"interleaved input, runs of 128, offsets just before", interleavedRuns},
+    };
+    measure("AVX2", cases, sizeof cases / sizeof cases[0]);
+  } else {
+    std::printf("vertexpipe-blend-floor: AVX2 cases NOT RUN: this CPU has no AVX2 + FMA\n");
+    ++not_run;
   }
-  struct Case {
-    const char* name;
-    void (*run)();
-  };
-  const Case cases[] = {
-      {"skeleton (loads, splats, multiply-adds, stores)",
-       precomputed<Rows::kByInput, Halves::kRecord, false>},
-      {"skeleton, each row reloading its inputs",
-       precomputed<Rows::kReloaded, Halves::kRecord, false>},
-      {"skeleton, one load a half vector", precomputed<Rows::kByInput, Halves::kOneLoad, false>},
-      {"kernel, offsets precomputed, rows reloading",
-       precomputed<Rows::kReloaded, Halves::kRecord, true>},
-      {"kernel, offsets precomputed, rows by input",
-       precomputed<Rows::kByInput, Halves::kRecord, true>},
-      {"offsets pass alone", offsetsPass},
-      {"kernel, runs of 128, offsets just before", runs<128, false>},
-      {"kernel, runs of 64, next run's offsets ahead", runs<64, true>},
-      {"interleaved input, offsets precomputed", interleaved<false>},
-      {"interleaved input, offsets from the joints in the group", interleaved<true>},
-      {"interleaved input, runs of 128, offsets just before", interleavedRuns},
-  };
-  std::printf(
-      "AVX2 P+N blend, 4 influences, 64 bones, %d vertices; cycles per vertex, best of 2000\n",
-      kVertices);
-  for (int round = 0; round < 3; ++round) {
-    std::printf("round %d (core clock %.2f GHz)\n", round + 1,
-                1e-9 / vertexpipe::tools::coreCycleSeconds());
-    for (const Case& c : cases)
-      std::printf("  %-50s %6.2f\n", c.name, vertexpipe::tools::cyclesPerVertex(c.run, kVertices));
+  if (sse41) {
+    sse41::offsetsPass();
+    if (!sameOutputs(sse41::precomputed<false>,
+                     {sse41::precomputed<true>, sse41::runs<false>, sse41::runs<true>}, "SSE4.1")) {
+      return 1;
+    }
+    const Case cases[] = {
+        {"kernel, offsets precomputed", sse41::precomputed<false>},
+        {"kernel, runs of 64, offsets just before", sse41::runs<false>},
+        {"interleaved input, offsets precomputed", sse41::precomputed<true>},
+        {"interleaved input, runs of 64, offsets just before", sse41::runs<true>},
+    };
+    measure("SSE4.1", cases, sizeof cases / sizeof cases[0]);
+  } else {
+    std::printf("vertexpipe-blend-floor: SSE4.1 cases NOT RUN: this CPU has no SSE4.1\n");
+    ++not_run;
   }
+  if (not_run > 0) std::printf("%d of the 2 ISAs' cases not run on this CPU\n", not_run);
   return 0;
 }
 #endif

@@ -2,8 +2,9 @@
 // What the measuring tools (blend_floor, format_floor) share, for machines without performance
 // counters: the core clock, a chain of dependent integer adds (one a cycle on every x86-64 core)
 // timed in the same process just before what it is compared with, so that clock drift between
-// cases stays out of the figures; best-of timing; and the region their measured AVX2 code is
-// compiled in, whatever the build's flags (main() checks the CPU before calling any of it).
+// cases stays out of the figures; best-of timing; and the regions their measured AVX2 and SSE4.1
+// code is compiled in, whatever the build's flags (main() checks the CPU before calling any of
+// it).
 #pragma once
 
 #include <algorithm>
@@ -13,10 +14,16 @@
 #define VERTEXPIPE_MEASURED_AVX2_BEGIN \
   _Pragma("clang attribute push(__attribute__((target(\"avx2,fma\"))), apply_to = function)")
 #define VERTEXPIPE_MEASURED_AVX2_END _Pragma("clang attribute pop")
+#define VERTEXPIPE_MEASURED_SSE41_BEGIN \
+  _Pragma("clang attribute push(__attribute__((target(\"sse4.1\"))), apply_to = function)")
+#define VERTEXPIPE_MEASURED_SSE41_END _Pragma("clang attribute pop")
 #else
 #define VERTEXPIPE_MEASURED_AVX2_BEGIN \
   _Pragma("GCC push_options") _Pragma("GCC target(\"avx2,fma\")")
 #define VERTEXPIPE_MEASURED_AVX2_END _Pragma("GCC pop_options")
+#define VERTEXPIPE_MEASURED_SSE41_BEGIN \
+  _Pragma("GCC push_options") _Pragma("GCC target(\"sse4.1\")")
+#define VERTEXPIPE_MEASURED_SSE41_END _Pragma("GCC pop_options")
 #endif
 
 namespace vertexpipe::tools {
