@@ -24,7 +24,7 @@
 // full vector per lane and a half vector per lane shared by two lanes (lanes l and
 // l + kWidth / 2), whose halves then need no transposing of their own lane order.
 //
-// Scheduling choices: three properties of the lane type, each measured per ISA
+// Scheduling choices: four properties of the lane type, each measured per ISA
 // (docs/benchmark.md, "Row inputs loaded again" and "Offsets ahead, rows by input"), decide
 // how the compiler is steered where the same arithmetic schedules differently on each
 // register file:
