@@ -34,7 +34,8 @@
 //                       vertices just before it is blended (from words 10-13). The same
 //                       results as the packed kernel, checked.
 // And an SSE4.1 copy of the kernel (compiled for SSE4.1: lane groups of 4, 4-float chunks,
-// multiplies and adds), packed and interleaved, offsets precomputed or per run of 64.
+// multiplies and adds), packed and interleaved, offsets precomputed or per run of 64, and with
+// P_c and N_c written as an interleaved 24-byte vertex.
 // Cycles per vertex against a chain of dependent adds timed just before each case (the core
 // clock); best of 2000 calls. x86-64 with GCC or Clang; the AVX2 cases run where the CPU has
 // AVX2 and FMA, the SSE4.1 ones where it has SSE4.1, and are reported as not run otherwise.
@@ -89,6 +90,9 @@ uint32_t* g_offsets;  // [group][influence][lane]: byte offsets of the records
 // and a word more at the end, which the last vertex's 16-byte load reaches.
 constexpr int kVertexBytes = 44;
 char* g_vertices;
+// P_c and N_c interleaved, 24 bytes a vertex (the SSE4.1 cases with interleaved outputs).
+constexpr int kOutVertexBytes = 24;
+char* g_vertices_out;
 
 enum class Rows { kNone, kReloaded, kByInput };
 enum class Halves { kRecord, kOneLoad };
@@ -417,7 +421,7 @@ template <int kLane>
   transpose4(rows);
 }
 
-template <bool kInterleaved>
+template <bool kInterleaved, bool kInterleavedOut>
 [[gnu::always_inline]] inline void group(int g, const uint32_t* offsets) {
   const int first = 4 * g;
   const char* vertex = g_vertices + static_cast<size_t>(first) * kVertexBytes;
@@ -453,16 +457,32 @@ template <bool kInterleaved>
     __asm__("" : "+r"(streams) : "x"(m[11]));
     for (int k = 0; k < 6; ++k) in[k] = _mm_loadu_ps(streams[k] + first);
   }
+  __m128 pc[3], nc[3];
   for (int r = 0; r < 3; ++r) {
     const __m128* row = m + 4 * r;
-    const __m128 pc =
-        _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(row[0], in[0]), _mm_mul_ps(row[1], in[1])),
-                              _mm_mul_ps(row[2], in[2])),
-                   row[3]);
-    const __m128 nc = _mm_add_ps(_mm_add_ps(_mm_mul_ps(row[0], in[3]), _mm_mul_ps(row[1], in[4])),
-                                 _mm_mul_ps(row[2], in[5]));
-    _mm_storeu_ps(g_out[r] + first, pc);
-    _mm_storeu_ps(g_out[3 + r] + first, nc);
+    pc[r] = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(row[0], in[0]), _mm_mul_ps(row[1], in[1])),
+                                  _mm_mul_ps(row[2], in[2])),
+                       row[3]);
+    nc[r] = _mm_add_ps(_mm_add_ps(_mm_mul_ps(row[0], in[3]), _mm_mul_ps(row[1], in[4])),
+                       _mm_mul_ps(row[2], in[5]));
+  }
+  if (kInterleavedOut) {
+    // Each lane's P_c and N_c side by side (24 bytes a vertex): a 4x4 transpose of P_c x, y, z
+    // and N_c x, one of N_c y, z; a 16-byte and an 8-byte store a vertex.
+    __m128 low[4] = {pc[0], pc[1], pc[2], nc[0]};
+    __m128 high[4] = {nc[1], nc[2], _mm_setzero_ps(), _mm_setzero_ps()};
+    transpose4(low);
+    transpose4(high);
+    char* out = g_vertices_out + static_cast<size_t>(first) * kOutVertexBytes;
+    for (int l = 0; l < 4; ++l) {
+      _mm_storeu_ps(reinterpret_cast<float*>(out + l * kOutVertexBytes), low[l]);
+      _mm_storel_pi(reinterpret_cast<__m64*>(out + l * kOutVertexBytes + 16), high[l]);
+    }
+  } else {
+    for (int r = 0; r < 3; ++r) {
+      _mm_storeu_ps(g_out[r] + first, pc[r]);
+      _mm_storeu_ps(g_out[3 + r] + first, nc[r]);
+    }
   }
 }
 
@@ -496,19 +516,33 @@ template <bool kInterleaved>
 
 template <bool kInterleaved>
 [[gnu::noinline]] void precomputed() {
-  for (int g = 0; g < kGroups4; ++g) group<kInterleaved>(g, g_offsets4 + g * 4 * kInfluences);
+  for (int g = 0; g < kGroups4; ++g)
+    group<kInterleaved, false>(g, g_offsets4 + g * 4 * kInfluences);
 }
 [[gnu::noinline]] void offsetsPass() { offsetsOf<false>(0, kVertices, g_offsets4); }
 
-// As the library's SSE4.1 transform runs: the offsets of a run of 64 vertices, then its blend.
-template <bool kInterleaved>
+// As the library's SSE4.1 transform runs: the offsets of a run of 64 vertices, then its blend;
+// kInterleavedOut: P_c and N_c stored into an interleaved 24-byte vertex instead of 6 streams.
+template <bool kInterleaved, bool kInterleavedOut = false>
 [[gnu::noinline]] void runs() {
   constexpr int kRun = 64;
   alignas(64) static uint32_t buffer[kRun * kInfluences];
   for (int run = 0; run < kVertices; run += kRun) {
     offsetsOf<kInterleaved>(run, run + kRun, buffer);
     for (int at = run; at < run + kRun; at += 4)
-      group<kInterleaved>(at / 4, buffer + (at - run) * kInfluences);
+      group<kInterleaved, kInterleavedOut>(at / 4, buffer + (at - run) * kInfluences);
+  }
+}
+
+// kRun, then its interleaved outputs copied into the output streams, for the check.
+template <void (*kRun)()>
+void deinterleaved() {
+  kRun();
+  for (int i = 0; i < kVertices; ++i) {
+    for (int k = 0; k < 6; ++k) {
+      std::memcpy(g_out[k] + i, g_vertices_out + static_cast<size_t>(i) * kOutVertexBytes + 4 * k,
+                  sizeof(float));
+    }
   }
 }
 
@@ -587,6 +621,7 @@ int main() {
   std::memset(g_vertices + kVertices * kVertexBytes, 0, 64);
   g_offsets = static_cast<uint32_t*>(std::aligned_alloc(64, kVertices * kInfluences * 4));
   sse41::g_offsets4 = static_cast<uint32_t*>(std::aligned_alloc(64, kVertices * kInfluences * 4));
+  g_vertices_out = static_cast<char*>(std::aligned_alloc(64, kVertices * kOutVertexBytes));
   int not_run = 0;
   if (avx2) {
     offsetsPass();
@@ -620,7 +655,10 @@ int main() {
   if (sse41) {
     sse41::offsetsPass();
     if (!sameOutputs(sse41::precomputed<false>,
-                     {sse41::precomputed<true>, sse41::runs<false>, sse41::runs<true>}, "SSE4.1")) {
+                     {sse41::precomputed<true>, sse41::runs<false>, sse41::runs<true>,
+                      sse41::deinterleaved<sse41::runs<false, true> >,
+                      sse41::deinterleaved<sse41::runs<true, true> >},
+                     "SSE4.1")) {
       return 1;
     }
     const Case cases[] = {
@@ -628,6 +666,8 @@ int main() {
         {"kernel, runs of 64, offsets just before", sse41::runs<false>},
         {"interleaved input, offsets precomputed", sse41::precomputed<true>},
         {"interleaved input, runs of 64, offsets just before", sse41::runs<true>},
+        {"interleaved output (P_c, N_c: 24 bytes), runs of 64", sse41::runs<false, true>},
+        {"interleaved input and output, runs of 64", sse41::runs<true, true>},
     };
     measure("SSE4.1", cases, sizeof cases / sizeof cases[0]);
   } else {
