@@ -352,10 +352,9 @@ bool anyStreamed(const StridedFloat* list, int count) {
 // the group's first word, whatever attribute each belongs to; a word between them that no
 // stream reads goes to `gap`. An interleaved vertex of position, normal, four weights and four
 // 8-bit indices (44 bytes) is two groups (8 + 3 words) on AVX2 and AVX-512, three (4 + 4 + 3) on
-// SSE4.1. Marks the first group of each vertex buffer, and says whether any buffer is longer
-// than kStreamedBytes.
+// SSE4.1. Marks the first group of each vertex buffer.
 void formInputGroups(const Pipeline& p, StridedFloat* list, int count, float* gap,
-                     FloatGroup* groups, int* group_count, bool* streamed) {
+                     FloatGroup* groups, int* group_count) {
   sortByStrideAndAddress(list, count);
   FloatGroup* open = nullptr;
   size_t open_size = 0;
@@ -394,7 +393,6 @@ void formInputGroups(const Pipeline& p, StridedFloat* list, int count, float* ga
             lead->stride;
     if (group.leads_buffer) lead = &group;
   }
-  *streamed = anyStreamed(list, count);
 }
 
 // Forms output groups of up to span_words floats that sit side by side in every vertex, and
@@ -498,8 +496,8 @@ void stridedLayout(const Pipeline& p, const Binding& b, StridedScratch& s, Block
     }
     for (int j = group.first; j < group.first + group.count; ++j) layout->in.bone_index_u8[j] = {};
   }
-  formInputGroups(p, list, count, s.gap, layout->inputs, &layout->input_groups,
-                  &layout->streamed_inputs);
+  formInputGroups(p, list, count, s.gap, layout->inputs, &layout->input_groups);
+  layout->streamed_inputs = anyStreamed(list, count);
   count = 0;
   collectStrided(b.out.position, 3, blocks.camera_position, layout->out.position, list, &count);
   collectStrided(b.out.clip, 4, s.out_clip, layout->out.clip, list, &count);
