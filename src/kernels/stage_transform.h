@@ -280,7 +280,7 @@ struct TransformStage {
   // the unskinned record (a local, the output stores cannot alias it, and its broadcasts stay
   // out of the loop).
   template <bool kWantPosition, bool kWantTangent, bool kUnitWeight>
-  [[gnu::always_inline]] static inline void group(const FrameData& frame, const BlockArgs& b,
+  [[gnu::always_inline]] static inline void group(const float* palette, const BlockArgs& b,
                                                   const float* model_view, F mirror_limit,
                                                   size_t first, const uint32_t (*offsets)[kWidth]) {
     // Record components, SoA: m[0..11] the 3x4 rows, m[12..23] the normal rows (3 used of 4).
@@ -361,7 +361,7 @@ struct TransformStage {
       const Influences influences = readInfluences<kUnitWeight>(b, b.weight, first, offsets);
       if constexpr (kOneAndHalf) {
         F full[kWidth], halves[kWidth / 2];
-        blendOneAndHalf(frame.palette, influences, full, halves);
+        blendOneAndHalf(palette, influences, full, halves);
         L::transposeSquare(full);
         staticFor<kWidth>([&](auto k) __attribute__((always_inline)) { m[k] = full[k]; });
         if constexpr (!L::kRowsByInput) finishRows(Int<0>{}, Int<1>{});
@@ -384,9 +384,9 @@ struct TransformStage {
           // outnumber the registers), and reloads them, and loads are what bounds the blend,
           // the shuffles that splat again are not (docs/benchmark.md).
           if constexpr (pass == 0) {
-            blendPass<kFirst, kEnd>(frame.palette, influences, m);
+            blendPass<kFirst, kEnd>(palette, influences, m);
           } else {
-            blendPass<kFirst, kEnd>(frame.palette,
+            blendPass<kFirst, kEnd>(palette,
                                     readInfluences<kUnitWeight>(b, reloaded<true>(b.weight), first,
                                                                 reloaded<true>(offsets)),
                                     m);
@@ -412,6 +412,10 @@ struct TransformStage {
     // A local copy: the stores to the output arrays cannot alias it, so its pointers stay in
     // registers instead of being reloaded for every lane group.
     const BlockArgs b = block;
+    // The palette pointer too: read through `frame` in each lane group, every record load of
+    // the group waited on two dependent loads (the frame's address from the stack, then the
+    // palette's) instead of on its offset alone.
+    const float* const palette = frame.palette;
     // Whether P_c is written is a compile-time switch of the loop: as a run-time branch inside
     // it, the compiler splits the blend's loads from its arithmetic around the branch and spills.
     float model_view[kInfluences == 0 ? kBlendFloats : 1];
@@ -441,8 +445,8 @@ struct TransformStage {
         }
         const RecordOffsets& these = offsets[(run / kOffsetRun) % kOffsetBuffers];
         for (size_t first = run; first < end; first += kWidth) {
-          group<want_position, want_tangent, unit_weight>(frame, b, model_view, mirror_limit, first,
-                                                          these.lane[(first - run) / kWidth]);
+          group<want_position, want_tangent, unit_weight>(
+              palette, b, model_view, mirror_limit, first, these.lane[(first - run) / kWidth]);
         }
       }
     };
