@@ -21,6 +21,7 @@
 #include "meshdata.h"
 #include "peer_ozz_side.h"
 #include "pool.h"
+#include "roofline.h"
 #include "rounds.h"
 #include "timer.h"
 #include "vertexpipe/mesh_buffers.h"
@@ -225,7 +226,8 @@ std::vector<glm::mat4> inverseTransposes(const std::vector<glm::mat4>& bones) {
 // ---------------------------------------------------------------------------------------------
 // The contenders of one case.
 
-enum class Side { kOzz, kVertexpipe };
+// kTraffic: the case's memory traffic alone (roofline.h, widestTraffic), timed as a contender.
+enum class Side { kOzz, kVertexpipe, kTraffic };
 
 // Its work (run), calls per sample and per-round times are the Timed part (rounds.h).
 struct Contender : Timed {
@@ -577,6 +579,13 @@ void PeerRun::runCase(Kind kind, const CaseData& d, const meshdata::Workload& w,
   std::unique_ptr<WorkerPool> pool;
   if (threads) pool = std::make_unique<WorkerPool>(2, context_.worker_cpus, context_.pin);
   std::deque<HalfJobs> halves;  // the contenders point to them
+  struct TrafficStreams {
+    std::vector<const void*> in;
+    std::vector<int> in_bytes;
+    std::vector<float*> out;
+    volatile float sink = 0;  // what the loads read, so that they are not dead
+  };
+  std::deque<TrafficStreams> traffic_streams;  // the same
 
   std::deque<Contender> cs;
   int ozz_index[2][2] = {{-1, -1}, {-1, -1}};  // [build][threads - 1]
@@ -686,6 +695,46 @@ void PeerRun::runCase(Kind kind, const CaseData& d, const meshdata::Workload& w,
     }
   }
 
+  // The streams vertexpipe's plan reads and writes, read and written and nothing else: how fast
+  // any kernel on them could be, beside ozz as the kernels are (the single-thread cases).
+  if (!threads) {
+    Contender c;
+    Isa traffic_isa = Isa::kScalar;
+    const TrafficFn traffic = widestTraffic(&traffic_isa);
+    c.name = std::string("traffic ") + isaName(traffic_isa);
+    c.side = Side::kTraffic;
+    c.isa = traffic_isa;
+    c.build = ozz_index[1][0] >= 0 ? 1 : 0;
+    c.versus = ozz_index[c.build][0];
+    traffic_streams.emplace_back();
+    TrafficStreams* t = &traffic_streams.back();
+    const VpArrays& v = d.vp;
+    const bool reads_normals = scene.texgen != TexGen::kNone || (scene.outputs & kOutputNormal);
+    for (const auto& stream : v.in.position) t->in.push_back(stream.data);
+    if (reads_normals)
+      for (const auto& stream : v.in.normal) t->in.push_back(stream.data);
+    t->in_bytes.assign(t->in.size(), static_cast<int>(sizeof(float)));
+    for (uint32_t j = 0; j < k; ++j) {
+      t->in.push_back(v.in.bone_index_u16[j].data);
+      t->in_bytes.push_back(static_cast<int>(sizeof(uint16_t)));
+    }
+    for (uint32_t j = 0; j + 1 < k; ++j) {
+      t->in.push_back(v.in.weight[j].data);
+      t->in_bytes.push_back(static_cast<int>(sizeof(float)));
+    }
+    for (float* out : v.out_position) t->out.push_back(out);
+    if ((scene.outputs & kOutputNormal) != 0)
+      for (float* out : v.out_normal) t->out.push_back(out);
+    if ((scene.outputs & kOutputTexcoord) != 0)
+      for (float* out : v.out_uv) t->out.push_back(out);
+    c.run = [t, traffic, n] {
+      t->sink = traffic(t->in.data(), t->in_bytes.data(), static_cast<int>(t->in.size()),
+                        t->out.data(), static_cast<int>(t->out.size()), n);
+      clobberMemory(t->out[0]);
+    };
+    cs.push_back(std::move(c));
+  }
+
   // Cache-resident when one side's streams fit in half the last-level cache.
   const size_t l3 = context_.machine.l3_bytes != 0 ? context_.machine.l3_bytes : (32u << 20);
   OutputStreams probe_out;
@@ -716,6 +765,10 @@ void PeerRun::runCase(Kind kind, const CaseData& d, const meshdata::Workload& w,
     agreement[ref].passed = !cs[ref].failed;
     for (size_t i = 0; i < cs.size(); ++i) {
       if (static_cast<int>(i) == ref || !cs[i].not_run.empty()) continue;
+      if (cs[i].side == Side::kTraffic) {
+        agreement[i].text = "(memory traffic only: no results)";
+        continue;
+      }
       cs[i].run();
       agreement[i] = compare(cs[i], outputs, snapshot, n);
     }
@@ -746,6 +799,11 @@ void PeerRun::runCase(Kind kind, const CaseData& d, const meshdata::Workload& w,
   };
   const char* suffix = threads ? " 2 threads" : "";
   for (const Contender& c : cs) {
+    if (c.side == Side::kTraffic) {
+      summarise(order, case_name, "traffic alone / ozz " + std::string(sides_[c.build]->name),
+                size_index, cell(c, c.versus));
+      continue;
+    }
     if (c.side != Side::kVertexpipe || c.threads != (threads ? 2 : 1)) continue;
     const std::string pair =
         std::string(isaName(c.isa)) + suffix + " / ozz " + sides_[c.build]->name + suffix;
@@ -784,7 +842,7 @@ void PeerRun::printCase(const std::string& title, const std::deque<Contender>& c
     const double best = *std::min_element(t.begin(), t.end());
     const double med = median(t);
     char ratio_text[64] = "";
-    if (c.side == Side::kVertexpipe) {
+    if (c.side != Side::kOzz) {
       if (c.versus < 0) {
         std::snprintf(ratio_text, sizeof ratio_text, "(its ozz build did not run)");
       } else {

@@ -54,6 +54,23 @@ double Roofline::peakFor(Isa isa) const {
   return 0.0;
 }
 
+TrafficFn trafficFor(Isa isa) {
+  roofline::MicroKernels k;
+  return kernelsFor(isa, &k) ? k.traffic : nullptr;
+}
+
+TrafficFn widestTraffic(Isa* isa) {
+  *isa = Isa::kScalar;
+  TrafficFn widest = trafficFor(Isa::kScalar);
+  for (Isa candidate : kIsas) {
+    if (TrafficFn f = trafficFor(candidate)) {
+      widest = f;
+      *isa = candidate;
+    }
+  }
+  return widest;
+}
+
 Roofline measureRoofline(const Clock& clock, size_t array_bytes, double peak_seconds) {
   Roofline result;
   roofline::MicroKernels widest = roofline::kernelsScalar();

@@ -16,6 +16,7 @@ struct V {
   static void stream(float* p, Reg v) { _mm256_stream_ps(p, v); }
   static void fence() { _mm_sfence(); }
   static Reg set1(float x) { return _mm256_set1_ps(x); }
+  static Reg orBits(Reg a, Reg b) { return _mm256_or_ps(a, b); }
   static Reg add(Reg a, Reg b) { return _mm256_add_ps(a, b); }
   static Reg mul(Reg a, Reg b) { return _mm256_mul_ps(a, b); }
   static Reg madd(Reg a, Reg b, Reg c) { return _mm256_fmadd_ps(a, b, c); }
@@ -36,6 +37,7 @@ MicroKernels kernelsAvx2() {
           avx2::readBody<avx2::V>,
           avx2::triadBody<avx2::V, false>,
           avx2::triadBody<avx2::V, true>,
+          avx2::trafficBody<avx2::V>,
           avx2::peakBody<avx2::V>};
 }
 

@@ -16,6 +16,9 @@ struct V {
   static void stream(float* p, Reg v) { _mm512_stream_ps(p, v); }
   static void fence() { _mm_sfence(); }
   static Reg set1(float x) { return _mm512_set1_ps(x); }
+  static Reg orBits(Reg a, Reg b) {  // AVX-512F has the integer form only
+    return _mm512_castsi512_ps(_mm512_or_epi32(_mm512_castps_si512(a), _mm512_castps_si512(b)));
+  }
   static Reg add(Reg a, Reg b) { return _mm512_add_ps(a, b); }
   static Reg mul(Reg a, Reg b) { return _mm512_mul_ps(a, b); }
   static Reg madd(Reg a, Reg b, Reg c) { return _mm512_fmadd_ps(a, b, c); }
@@ -39,6 +42,7 @@ MicroKernels kernelsAvx512() {
           avx512::readBody<avx512::V>,
           avx512::triadBody<avx512::V, false>,
           avx512::triadBody<avx512::V, true>,
+          avx512::trafficBody<avx512::V>,
           avx512::peakBody<avx512::V>};
 }
 

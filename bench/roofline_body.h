@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The SIMD roofline kernels, written once against a register wrapper V that each ISA
 // translation unit defines in its own namespace before including this file:
-//   using Reg; kLanes; kHasFma; load/store/stream(float*) (aligned), set1, add, mul,
+//   using Reg; kLanes; kHasFma; load/store/stream(float*) (aligned), set1, add, mul, orBits,
 //   madd(a, b, c) = a * b + c (only used when kHasFma), horizontalSum, fence (sfence).
 // Everything here has internal linkage, so the copies compiled with different flags never
 // meet at link time. Array lengths are multiples of 16 * V::kLanes (the caller sizes them).
@@ -34,6 +34,34 @@ void triadBody(float* a, const float* b, const float* c, float s, size_t n) {
       V::store(a + i, r);
   }
   if constexpr (kStreaming) V::fence();  // streaming stores are weakly ordered
+}
+
+// Each step takes 2 * kLanes vertices of every stream, as a kernel's lane groups do (a float
+// stream two vectors, a 16-bit one one vector). The loads are folded with a bitwise or (16-bit
+// indices read as floats are denormals, which an add might take slowly) into two registers
+// (named, not an array indexed at run time, which would live on the stack). What is stored
+// does not wait for the loads: stores that did would hold the store queue until the lines
+// arrived, which a kernel's stores, each waiting on its own lane group only, do not.
+template <class V>
+float trafficBody(const void* const* in, const int* in_bytes, int in_count, float* const* out,
+                  int out_count, size_t vertices) {
+  using R = typename V::Reg;
+  constexpr size_t kStep = 2 * V::kLanes;
+  R low = V::set1(0), high = V::set1(0);
+  for (size_t v = 0; v + kStep <= vertices; v += kStep) {
+    for (int k = 0; k < in_count; ++k) {
+      const size_t bytes = static_cast<size_t>(in_bytes[k]);
+      const float* at = static_cast<const float*>(in[k]) + v * bytes / sizeof(float);
+      low = V::orBits(low, V::load(at));
+      if (bytes == sizeof(float)) high = V::orBits(high, V::load(at + V::kLanes));
+    }
+    const R value = V::set1(static_cast<float>(v));
+    for (int k = 0; k < out_count; ++k) {
+      V::store(out[k] + v, value);
+      V::store(out[k] + v + V::kLanes, value);
+    }
+  }
+  return V::horizontalSum(V::orBits(low, high));
 }
 
 // Twelve independent chains cover a 4-cycle latency on 3 pipes; more would only add spills.

@@ -18,6 +18,13 @@ struct MicroKernels {
   void (*triad)(float* a, const float* b, const float* c, float s, size_t n);
   // The same with non-temporal (streaming) stores; `a` must be 64-byte aligned.
   void (*triad_nt)(float* a, const float* b, const float* c, float s, size_t n);
+  // A vertex pass's memory traffic and nothing else: `in_count` input arrays, input k read at
+  // in_bytes[k] bytes a vertex (4: a float, 2: a 16-bit index), and `out_count` float arrays
+  // written, all advancing together a few vertices at a time as a kernel's streams do (the
+  // last vertices % (2 * lanes) are left out). Arrays 64-byte aligned. Returns the bits of
+  // what was read or-ed together, so that the loads cannot be dropped.
+  float (*traffic)(const void* const* in, const int* in_bytes, int in_count, float* const* out,
+                   int out_count, size_t vertices);
   // `rounds` rounds of independent multiply-adds (or, without FMA, as many multiplies as
   // adds) on enough accumulators to cover the latency; returns the lane operations done.
   // `seed` holds 2 floats (multiplier, addend) the compiler cannot see, and receives the

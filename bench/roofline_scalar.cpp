@@ -3,6 +3,8 @@
 // plain loop would be auto-vectorised and stop measuring one lane.
 #include "roofline_kernels.h"
 
+#include <cstring>
+
 #if defined(__x86_64__) || defined(_M_X64)
 #include <emmintrin.h>
 #endif
@@ -26,6 +28,29 @@ float read(const float* a, size_t n) {
 
 void triad(float* a, const float* b, const float* c, float s, size_t n) {
   for (size_t i = 0; i < n; ++i) a[i] = b[i] + s * c[i];
+}
+
+float traffic(const void* const* in, const int* in_bytes, int in_count, float* const* out,
+              int out_count, size_t vertices) {
+  // Words of any type, or-ed as integers (memcpy: a 16-bit stream is not a float array), two
+  // vertices a step.
+  uint32_t s0 = 0, s1 = 0;
+  for (size_t v = 0; v + 2 <= vertices; v += 2) {
+    for (int k = 0; k < in_count; ++k) {
+      const size_t bytes = 2 * static_cast<size_t>(in_bytes[k]);
+      const auto* at =
+          static_cast<const unsigned char*>(in[k]) + v * static_cast<size_t>(in_bytes[k]);
+      uint32_t w[2] = {};
+      std::memcpy(w, at, bytes);
+      s0 |= w[0];
+      s1 |= w[1];
+    }
+    for (int k = 0; k < out_count; ++k) out[k][v] = out[k][v + 1] = static_cast<float>(v);
+  }
+  const uint32_t bits = s0 | s1;
+  float read;
+  std::memcpy(&read, &bits, sizeof read);
+  return read;
 }
 
 double peak(uint64_t rounds, float* seed) {
@@ -69,7 +94,7 @@ double peak(uint64_t rounds, float* seed) {
 
 // Without SIMD there is no streaming store; the ordinary triad stands in for it.
 MicroKernels kernelsScalar() {
-  return {1, "mul|add", scalar::read, scalar::triad, scalar::triad, scalar::peak};
+  return {1, "mul|add", scalar::read, scalar::triad, scalar::triad, scalar::traffic, scalar::peak};
 }
 
 }  // namespace vertexpipe::bench::roofline

@@ -16,6 +16,7 @@ struct V {
   static void stream(float* p, Reg v) { _mm_stream_ps(p, v); }
   static void fence() { _mm_sfence(); }
   static Reg set1(float x) { return _mm_set1_ps(x); }
+  static Reg orBits(Reg a, Reg b) { return _mm_or_ps(a, b); }
   static Reg add(Reg a, Reg b) { return _mm_add_ps(a, b); }
   static Reg mul(Reg a, Reg b) { return _mm_mul_ps(a, b); }
   static Reg madd(Reg a, Reg b, Reg c) { return _mm_add_ps(_mm_mul_ps(a, b), c); }
@@ -35,6 +36,7 @@ MicroKernels kernelsSse41() {
           sse41::readBody<sse41::V>,
           sse41::triadBody<sse41::V, false>,
           sse41::triadBody<sse41::V, true>,
+          sse41::trafficBody<sse41::V>,
           sse41::peakBody<sse41::V>};
 }
 

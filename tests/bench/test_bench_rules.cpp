@@ -7,6 +7,7 @@
 // streams on tiny meshes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -14,9 +15,11 @@
 
 #include <glm/ext/matrix_transform.hpp>
 
+#include "aligned.h"
 #include "cases.h"
 #include "engine.h"
 #include "meshdata.h"
+#include "roofline.h"
 #include "rounds.h"
 #include "sections.h"
 #include "vertexpipe/reference.h"
@@ -225,6 +228,44 @@ TEST(EngineSection, EveryCaseMatchesThePackedStreams) {
         EXPECT_EQ(r[0].checksum, r[layout].checksum) << isaName(isa) << " layout " << layout;
       EXPECT_EQ(r[5].checksum, r[6].checksum) << isaName(isa);
       EXPECT_EQ(r[6].spec.threads, 2u);
+    }
+  }
+}
+
+// The peer benchmark's traffic pass reads every input it is given up to the last whole step of
+// two registers of vertices and nothing after it, and writes every output there and nowhere
+// else: one 1.0f planted in an input is returned (or-ed with zeros) exactly when it lies in a
+// step, and the outputs' sentinels stay past the last step.
+TEST(TrafficPass, ReadsAndWritesEachStreamUpToTheLastStep) {
+  constexpr size_t kVertices = 1000;  // a tail for every ISA: 1000 % 32 = 8
+  constexpr float kSentinel = -7.0f;
+  for (Isa isa : {Isa::kScalar, Isa::kSse41, Isa::kAvx2, Isa::kAvx512}) {
+    const TrafficFn traffic = trafficFor(isa);
+    if (traffic == nullptr) continue;
+    const size_t lanes = isa == Isa::kAvx512  ? 16
+                         : isa == Isa::kAvx2  ? 8
+                         : isa == Isa::kSse41 ? 4
+                                              : 1;
+    const size_t step = 2 * lanes;  // floats a register, two registers a step
+    const size_t covered = kVertices - kVertices % step;
+    AlignedVector<float> a(kVertices + 64), b(kVertices + 64), out0(kVertices + 64),
+        out1(kVertices + 64);
+    AlignedVector<uint16_t> index(kVertices + 64);
+    const void* in[] = {a.data(), index.data(), b.data()};
+    const int in_bytes[] = {4, 2, 4};
+    float* out[] = {out0.data(), out1.data()};
+    for (size_t planted : {size_t{0}, covered / 2, covered - 1, covered, kVertices - 1}) {
+      std::fill(a.begin(), a.end(), 0.0f);
+      std::fill(b.begin(), b.end(), 0.0f);
+      std::fill(out0.begin(), out0.end(), kSentinel);
+      std::fill(out1.begin(), out1.end(), kSentinel);
+      b[planted] = 1.0f;
+      const float read = traffic(in, in_bytes, 3, out, 2, kVertices);
+      EXPECT_EQ(read, planted < covered ? 1.0f : 0.0f) << isaName(isa) << " at " << planted;
+      for (size_t v = 0; v < kVertices + 64; ++v) {
+        ASSERT_EQ(out0[v] != kSentinel, v < covered) << isaName(isa) << " vertex " << v;
+        ASSERT_EQ(out1[v] != kSentinel, v < covered) << isaName(isa) << " vertex " << v;
+      }
     }
   }
 }
