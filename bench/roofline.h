@@ -39,7 +39,7 @@ struct Roofline {
 Roofline measureRoofline(const Clock& clock, size_t array_bytes, double peak_seconds = 0.02);
 
 // A vertex pass's memory traffic alone, roofline_kernels.h's MicroKernels::traffic: the inputs
-// read (in_bytes[k] bytes a vertex each), the float outputs written, in blocks of 64 vertices.
+// read (in_bytes[k] bytes a vertex each) and the float outputs written, all advancing together.
 using TrafficFn = float (*)(const void* const* in, const int* in_bytes, int in_count,
                             float* const* out, int out_count, size_t vertices);
 // The traffic pass of `isa` (null where this CPU or build does not run it), and that of the
