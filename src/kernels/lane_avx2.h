@@ -24,6 +24,7 @@ struct Lane {
   static constexpr bool kOffsetsAhead = false;
   static constexpr bool kRowsByInput = true;
   static constexpr bool kPairedOffsets = true;
+  static constexpr bool kOffsetsByPointer = true;
   static constexpr bool kHasFma = true;
   // Record chunks blended per pass (stage_transform.h): 8 accumulators per chunk: two chunks would
   // take all 16 YMM registers.

@@ -24,6 +24,7 @@ struct Lane {
   static constexpr bool kOffsetsAhead = true;
   static constexpr bool kRowsByInput = false;
   static constexpr bool kPairedOffsets = true;
+  static constexpr bool kOffsetsByPointer = false;
   static constexpr bool kHasFma = true;
   // Record chunks blended per pass (stage_transform.h): 16 accumulators per chunk: two would take
   // all 32 ZMM registers (records with normals use the half vectors instead).

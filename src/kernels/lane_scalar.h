@@ -30,6 +30,7 @@ struct Lane {
   static constexpr bool kOffsetsAhead = true;
   static constexpr bool kRowsByInput = false;
   static constexpr bool kPairedOffsets = false;
+  static constexpr bool kOffsetsByPointer = false;
   static constexpr bool kHasFma = false;
   // Record chunks blended per pass (stage_transform.h): every chunk in one pass: the compiler keeps
   // one lane's offsets and weights in registers.

@@ -24,6 +24,7 @@ struct Lane {
   static constexpr bool kOffsetsAhead = true;
   static constexpr bool kRowsByInput = false;
   static constexpr bool kPairedOffsets = false;
+  static constexpr bool kOffsetsByPointer = true;
   static constexpr bool kHasFma = false;
   // Record chunks blended per pass (stage_transform.h): 3 chunks x 4 lanes = 12 of the 16 XMM
   // registers accumulate, the rest hold weights and temporaries.

@@ -24,10 +24,10 @@
 // full vector per lane and a half vector per lane shared by two lanes (lanes l and
 // l + kWidth / 2), whose halves then need no transposing of their own lane order.
 //
-// Scheduling choices: four properties of the lane type, each measured per ISA
-// (docs/benchmark.md, "Row inputs loaded again" and "Offsets ahead, rows by input"), decide
-// how the compiler is steered where the same arithmetic schedules differently on each
-// register file:
+// Scheduling choices: five properties of the lane type, each measured per ISA
+// (docs/benchmark.md, "Row inputs loaded again", "Offsets ahead, rows by input" and "The
+// palette pointer, and the traffic alone"), decide how the compiler is steered where the same
+// arithmetic schedules differently on each register file:
 // - L::reloadsRowInputs(normal, wide_record, tangent): the rows load their inputs again after
 //   the blend instead of keeping them live across it (reloaded());
 // - L::kOffsetsAhead: the record offsets of the next run of vertices are computed before this
@@ -36,7 +36,10 @@
 //   loaded once (finishColumns), rather than row by row as each row's components complete;
 // - L::kPairedOffsets: two lanes' record offsets are read with one 64-bit load and split with a
 //   shift (one load fewer where loads bound the loop), rather than one 32-bit load each (two
-//   instructions fewer a pair where instructions do).
+//   instructions fewer a pair where instructions do);
+// - L::kOffsetsByPointer: the lane groups of a run reach their offsets through a pointer that
+//   advances with them, rather than by the group's index in the run (which GCC keeps in a
+//   stack slot in some loops, and in registers in others).
 #pragma once
 
 #include <cstddef>
@@ -444,9 +447,17 @@ struct TransformStage {
           offsetsOf(end);
         }
         const RecordOffsets& these = offsets[(run / kOffsetRun) % kOffsetBuffers];
-        for (size_t first = run; first < end; first += kWidth) {
-          group<want_position, want_tangent, unit_weight>(
-              palette, b, model_view, mirror_limit, first, these.lane[(first - run) / kWidth]);
+        if constexpr (L::kOffsetsByPointer) {
+          const uint32_t(*lane)[kStoredInfluences][kWidth] = these.lane;
+          for (size_t first = run; first < end; first += kWidth, ++lane) {
+            group<want_position, want_tangent, unit_weight>(palette, b, model_view, mirror_limit,
+                                                            first, *lane);
+          }
+        } else {
+          for (size_t first = run; first < end; first += kWidth) {
+            group<want_position, want_tangent, unit_weight>(
+                palette, b, model_view, mirror_limit, first, these.lane[(first - run) / kWidth]);
+          }
         }
       }
     };
