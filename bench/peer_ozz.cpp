@@ -223,6 +223,27 @@ std::vector<glm::mat4> inverseTransposes(const std::vector<glm::mat4>& bones) {
   return it;
 }
 
+// The streams a vertexpipe plan for `scene` binds: the case's inputs, the normals only where
+// the scene reads them, and the outputs it asks for.
+InputStreams planInputs(const SceneDesc& scene, const CaseData& d) {
+  InputStreams in = d.vp.in;
+  if (scene.texgen == TexGen::kNone && (scene.outputs & kOutputNormal) == 0)
+    for (auto& s : in.normal) s = {};
+  return in;
+}
+
+OutputStreams planOutputs(const SceneDesc& scene, const CaseData& d) {
+  OutputStreams out;
+  const VpArrays& v = d.vp;
+  if ((scene.outputs & kOutputPosition) != 0)
+    for (int c = 0; c < 3; ++c) out.position[c] = {v.out_position[c], d.n};
+  if ((scene.outputs & kOutputNormal) != 0)
+    for (int c = 0; c < 3; ++c) out.normal[c] = {v.out_normal[c], d.n};
+  if ((scene.outputs & kOutputTexcoord) != 0)
+    for (int c = 0; c < 2; ++c) out.texcoord[c] = {v.out_uv[c], d.n};
+  return out;
+}
+
 // ---------------------------------------------------------------------------------------------
 // The contenders of one case.
 
@@ -479,20 +500,9 @@ PeerRun::VpRunner* PeerRun::vpRunner(Isa isa, const SceneDesc& scene, const Fram
   PlanOptions options;
   options.isa = isa;
   options.honour_environment = false;
-  OutputStreams out;
-  const VpArrays& v = d.vp;
-  if ((scene.outputs & kOutputPosition) != 0)
-    for (int c = 0; c < 3; ++c) out.position[c] = {v.out_position[c], d.n};
-  if ((scene.outputs & kOutputNormal) != 0)
-    for (int c = 0; c < 3; ++c) out.normal[c] = {v.out_normal[c], d.n};
-  if ((scene.outputs & kOutputTexcoord) != 0)
-    for (int c = 0; c < 2; ++c) out.texcoord[c] = {v.out_uv[c], d.n};
-  InputStreams in = v.in;
-  if (scene.texgen == TexGen::kNone && (scene.outputs & kOutputNormal) == 0)
-    for (auto& s : in.normal) s = {};
   Status s = Plan::create(scene, options, &r->plan);
   if (s) s = r->plan.setFrame(frame);
-  if (s) s = r->plan.bind(in, out, d.n, &r->binding);
+  if (s) s = r->plan.bind(planInputs(scene, d), planOutputs(scene, d), d.n, &r->binding);
   if (!s) {
     *error = std::string(errorCodeName(s.code)) + " " + s.field + ": " + s.message;
     return nullptr;
@@ -708,25 +718,23 @@ void PeerRun::runCase(Kind kind, const CaseData& d, const meshdata::Workload& w,
     c.versus = ozz_index[c.build][0];
     traffic_streams.emplace_back();
     TrafficStreams* t = &traffic_streams.back();
-    const VpArrays& v = d.vp;
-    const bool reads_normals = scene.texgen != TexGen::kNone || (scene.outputs & kOutputNormal);
-    for (const auto& stream : v.in.position) t->in.push_back(stream.data);
-    if (reads_normals)
-      for (const auto& stream : v.in.normal) t->in.push_back(stream.data);
-    t->in_bytes.assign(t->in.size(), static_cast<int>(sizeof(float)));
-    for (uint32_t j = 0; j < k; ++j) {
-      t->in.push_back(v.in.bone_index_u16[j].data);
-      t->in_bytes.push_back(static_cast<int>(sizeof(uint16_t)));
-    }
-    for (uint32_t j = 0; j + 1 < k; ++j) {
-      t->in.push_back(v.in.weight[j].data);
-      t->in_bytes.push_back(static_cast<int>(sizeof(float)));
-    }
-    for (float* out : v.out_position) t->out.push_back(out);
-    if ((scene.outputs & kOutputNormal) != 0)
-      for (float* out : v.out_normal) t->out.push_back(out);
-    if ((scene.outputs & kOutputTexcoord) != 0)
-      for (float* out : v.out_uv) t->out.push_back(out);
+    const InputStreams in = planInputs(scene, d);
+    const OutputStreams out = planOutputs(scene, d);
+    auto read = [t](const void* data, size_t bytes) {
+      if (data == nullptr) return;
+      t->in.push_back(data);
+      t->in_bytes.push_back(static_cast<int>(bytes));
+    };
+    for (const auto& stream : in.position) read(stream.data, sizeof(float));
+    for (const auto& stream : in.normal) read(stream.data, sizeof(float));
+    for (const auto& stream : in.bone_index_u16) read(stream.data, sizeof(uint16_t));
+    for (const auto& stream : in.weight) read(stream.data, sizeof(float));
+    auto write = [t](float* data) {
+      if (data != nullptr) t->out.push_back(data);
+    };
+    for (const auto& stream : out.position) write(stream.data);
+    for (const auto& stream : out.normal) write(stream.data);
+    for (const auto& stream : out.texcoord) write(stream.data);
     c.run = [t, traffic, n] {
       t->sink = traffic(t->in.data(), t->in_bytes.data(), static_cast<int>(t->in.size()),
                         t->out.data(), static_cast<int>(t->out.size()), n);

@@ -447,17 +447,11 @@ struct TransformStage {
           offsetsOf(end);
         }
         const RecordOffsets& these = offsets[(run / kOffsetRun) % kOffsetBuffers];
-        if constexpr (L::kOffsetsByPointer) {
-          const uint32_t(*lane)[kStoredInfluences][kWidth] = these.lane;
-          for (size_t first = run; first < end; first += kWidth, ++lane) {
-            group<want_position, want_tangent, unit_weight>(palette, b, model_view, mirror_limit,
-                                                            first, *lane);
-          }
-        } else {
-          for (size_t first = run; first < end; first += kWidth) {
-            group<want_position, want_tangent, unit_weight>(
-                palette, b, model_view, mirror_limit, first, these.lane[(first - run) / kWidth]);
-          }
+        const uint32_t(*lane)[kStoredInfluences][kWidth] = these.lane;
+        for (size_t first = run; first < end; first += kWidth, ++lane) {
+          group<want_position, want_tangent, unit_weight>(
+              palette, b, model_view, mirror_limit, first,
+              L::kOffsetsByPointer ? *lane : these.lane[(first - run) / kWidth]);
         }
       }
     };
